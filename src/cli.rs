@@ -1,0 +1,138 @@
+//! The `platoon` command line (clap). Exit status: 0 success (whatever the claims
+//! say), 1 `check` found the world invalid, 2 an error (message on stderr).
+
+use crate::error::Result;
+use clap::{Parser, Subcommand};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+/// Simulate robot and vessel platoons steered by distributed guiding vector fields.
+#[derive(Parser, Debug)]
+#[command(name = "platoon", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Simulate a world and report Definition 2's claims (exit 0 whatever they say).
+    Run {
+        /// World file (RON), e.g. worlds/lissajous3d.ron
+        world: PathBuf,
+        /// Write trajectory.csv, summary.json and world.ron into this directory
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Print the summary as one JSON object on stdout instead of the readable report
+        #[arg(long)]
+        json: bool,
+        /// Override the world's seed (random starts, noise)
+        #[arg(long, value_name = "N")]
+        seed: Option<u64>,
+        /// No progress bar
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Validate a world: conditions C1–C5 and what the world implies (exit 1 if invalid).
+    Check {
+        /// World file (RON)
+        world: PathBuf,
+        /// Override the world's seed
+        #[arg(long, value_name = "N")]
+        seed: Option<u64>,
+        /// Print the assessment as JSON
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// Parse arguments, run, and return the process exit code.
+pub fn main() -> i32 {
+    let cli = Cli::parse();
+    match dispatch(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            2
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<i32> {
+    match cli.command {
+        Command::Run {
+            world,
+            out,
+            json,
+            seed,
+            quiet,
+        } => {
+            let w = crate::world::load(&world, seed)?;
+            let show = !quiet && std::io::stderr().is_terminal();
+            let bar = show.then(|| {
+                let pb = indicatif::ProgressBar::new(1000);
+                pb.set_style(
+                    indicatif::ProgressStyle::with_template(
+                        "{msg} [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})",
+                    )
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+                );
+                pb.set_message(format!("simulating {}", w.file.name));
+                pb
+            });
+            let t_end = w.time.t_end;
+            let mut last = 0u64;
+            let mut progress = |t: f64| {
+                if let Some(pb) = &bar {
+                    let p = ((t / t_end) * 1000.0) as u64;
+                    if p != last {
+                        last = p;
+                        pb.set_position(p);
+                    }
+                }
+            };
+            let started = std::time::Instant::now();
+            let run = crate::sim::run_kinematic(&w, &mut progress)?;
+            let wall = started.elapsed().as_secs_f64();
+            if let Some(pb) = &bar {
+                pb.finish_and_clear();
+            }
+            let metrics = crate::metrics::evaluate(
+                &run.trajectory,
+                &w.metrics,
+                w.safety_radius,
+                w.sensing_radius,
+            );
+            let s = crate::report::summary(&w, &run.trajectory, metrics, run.stats);
+            if let Some(dir) = &out {
+                crate::report::write_outputs(dir, &w, &run.trajectory, &s)?;
+            }
+            if json {
+                println!("{}", crate::report::to_json(&s));
+            } else {
+                print!("{}", crate::report::text(&w, &s));
+                println!("wall time: {:.3} s", wall);
+                if let Some(dir) = &out {
+                    println!("outputs in {}", dir.display());
+                }
+            }
+            Ok(0)
+        }
+        Command::Check { world, seed, json } => {
+            let w = match crate::world::load_unchecked(&world, seed) {
+                Ok(w) => w,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return Ok(1);
+                }
+            };
+            let a = crate::conditions::assess(&w);
+            if json {
+                println!("{}", serde_json::to_string_pretty(&a).unwrap_or_default());
+            } else {
+                print!("{}", crate::report::check_text(&w, &a));
+            }
+            Ok(if a.ok() { 0 } else { 1 })
+        }
+    }
+}

@@ -1,0 +1,87 @@
+//! The distributed estimator of ω* (SPEC §2, Remark on C3), analysed.
+//!
+//! eᵢ = Σ_{j∈Nᶜᵢ}(ω̂ⱼ − ω̂ᵢ) + bᵢ(ω* − ω̂ᵢ), ω̂̇ᵢ = γ₁eᵢ + ς̂ᵢ, ς̂̇ᵢ = γ₁γ₂eᵢ.
+//! With χ = ω̂ − ω*, ζ = ς̂ − ω̇* the error obeys χ̇ = −γ₁(L+B)χ + ζ, ζ̇ = −γ₁γ₂(L+B)χ.
+//! In the eigenbasis of the symmetric L + B each eigenvalue λ gives the mode
+//! s² + γ₁λ s + γ₁γ₂λ = 0, stable for every γ₁, γ₂ > 0 iff λ > 0. The slowest decay
+//! rate is min over λ of −max Re(root) (1/s). The integration itself lives in
+//! [`crate::kinematic`].
+
+use crate::graph::Graph;
+
+/// Eigen-analysis of L + B and the estimator's error modes.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct EstimatorModes {
+    /// Eigenvalues of L + B, ascending.
+    pub eigenvalues: Vec<f64>,
+    /// Slowest exponential decay rate of the estimation error (1/s).
+    pub slowest_rate: f64,
+}
+
+/// Decay rate of the mode s² + γ₁λ s + γ₁γ₂λ (1/s); 0 for λ ≤ 0.
+pub fn mode_rate(lambda: f64, gamma1: f64, gamma2: f64) -> f64 {
+    if lambda <= 0.0 {
+        return 0.0;
+    }
+    let b = gamma1 * lambda;
+    let disc = b * b - 4.0 * gamma1 * gamma2 * lambda;
+    if disc >= 0.0 {
+        0.5 * (b - disc.sqrt())
+    } else {
+        0.5 * b
+    }
+}
+
+/// Largest robot count for which `check` computes the dense eigen-decomposition.
+pub const MAX_EIGEN_N: usize = 2000;
+
+/// Components of the graph (robot indices) that contain no robot hearing ω*.
+pub fn leaderless_components(graph: &Graph, leaders: &[bool]) -> Vec<Vec<usize>> {
+    let keep = vec![true; graph.len()];
+    graph
+        .components(&keep)
+        .into_iter()
+        .filter(|c| !c.iter().any(|&i| leaders[i]))
+        .collect()
+}
+
+/// Eigenvalues of L + B and the slowest rate (None above [`MAX_EIGEN_N`] robots).
+pub fn modes(graph: &Graph, leaders: &[bool], gamma1: f64, gamma2: f64) -> Option<EstimatorModes> {
+    if graph.len() > MAX_EIGEN_N {
+        return None;
+    }
+    let m = graph.laplacian_plus(leaders);
+    let mut eigenvalues: Vec<f64> = m.symmetric_eigen().eigenvalues.iter().copied().collect();
+    eigenvalues.sort_by(f64::total_cmp);
+    let slowest_rate = eigenvalues
+        .iter()
+        .map(|&l| mode_rate(l, gamma1, gamma2))
+        .fold(f64::INFINITY, f64::min);
+    Some(EstimatorModes {
+        eigenvalues,
+        slowest_rate,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn single_leader_mode_closed_form() {
+        // One robot hearing ω*: λ = 1, s² + 20 s + 80 → roots −10 ± √20.
+        let g = Graph::chain(1);
+        let m = modes(&g, &[true], 20.0, 4.0).unwrap();
+        assert!((m.eigenvalues[0] - 1.0).abs() < 1e-12);
+        assert!((m.slowest_rate - (10.0 - 20f64.sqrt())).abs() < 1e-12);
+    }
+
+    #[test]
+    fn leaderless_component_found() {
+        let g = Graph::from_edges(4, &[(0, 1), (2, 3)]);
+        assert_eq!(
+            leaderless_components(&g, &[true, false, false, false]),
+            vec![vec![2, 3]]
+        );
+    }
+}

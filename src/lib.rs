@@ -1,0 +1,38 @@
+//! `platoon`: simulate robot and vessel platoons steered by distributed guiding
+//! vector fields (DGVF), after "Spontaneous-Ordering Platoon Control for Multi-Robot
+//! Path Navigation Using Guiding Vector Fields".
+//!
+//! Data flows one way: world file → [`world`] → [`path`] → [`guidance`] →
+//! plant ([`kinematic`]) integrated by [`integrator`] in [`sim`] → [`trajectory`] →
+//! [`metrics`] → [`report`] and [`cli`].
+//!
+//! ```
+//! let world = platoon::load_world(std::path::Path::new("worlds/si-circle.ron"), None).unwrap();
+//! let run = platoon::run_kinematic(&world, &mut |_| {}).unwrap();
+//! let m = platoon::evaluate(&run.trajectory, &world.metrics, world.safety_radius, world.sensing_radius);
+//! assert!(m.platoon);
+//! ```
+
+pub mod cli;
+pub mod conditions;
+pub mod error;
+pub mod estimator;
+pub mod expr;
+pub mod graph;
+pub mod guidance;
+pub mod integrator;
+pub mod kinematic;
+pub mod metrics;
+pub mod path;
+pub mod report;
+pub mod sim;
+pub mod trajectory;
+pub mod world;
+
+pub use conditions::{assess, Assessment, Verdict};
+pub use error::{Error, Result};
+pub use metrics::{evaluate, Claims, Metrics};
+pub use path::{Path, PathPoint};
+pub use sim::{run_kinematic, Run};
+pub use trajectory::{RobotSample, Trajectory};
+pub use world::{load as load_world, load_unchecked, parse_unchecked, World, WorldFile};

@@ -1,0 +1,297 @@
+//! Reports: the readable text, the summary JSON, and the output directory
+//! (`trajectory.csv`, `summary.json`, `world.ron`), each written to a temporary file
+//! and renamed, so an output is whole or absent.
+
+use crate::conditions::Assessment;
+use crate::error::{Error, Result};
+use crate::integrator::Stats;
+use crate::metrics::Metrics;
+use crate::trajectory::Trajectory;
+use crate::world::{Controller, World};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The object printed by `--json` and written to `summary.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub world: String,
+    pub seed: u64,
+    pub robots: usize,
+    pub dim: usize,
+    pub controller: &'static str,
+    pub safety_radius: f64,
+    pub sensing_radius: f64,
+    pub t_end: f64,
+    #[serde(flatten)]
+    pub metrics: Metrics,
+    /// When the run stopped before t_end: {t, reason}.
+    pub stopped: Option<Stopped>,
+    pub solver: Stats,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Stopped {
+    pub t: f64,
+    pub reason: String,
+}
+
+pub fn controller_name(w: &World) -> &'static str {
+    match w.controller {
+        Controller::Dgvf { .. } => "dgvf",
+        Controller::FixedOrdering { .. } => "fixed-ordering",
+    }
+}
+
+pub fn summary(world: &World, traj: &Trajectory, metrics: Metrics, stats: Stats) -> Summary {
+    Summary {
+        world: world.file.name.clone(),
+        seed: world.seed,
+        robots: world.len(),
+        dim: world.dim,
+        controller: controller_name(world),
+        safety_radius: world.safety_radius,
+        sensing_radius: world.sensing_radius,
+        t_end: world.time.t_end,
+        metrics,
+        stopped: traj.stopped.as_ref().map(|(t, r)| Stopped {
+            t: *t,
+            reason: r.clone(),
+        }),
+        solver: stats,
+    }
+}
+
+pub fn to_json(s: &Summary) -> String {
+    serde_json::to_string_pretty(s).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+}
+
+fn yes(b: bool) -> &'static str {
+    if b {
+        "yes"
+    } else {
+        "NO "
+    }
+}
+
+fn list_f(v: &[f64], prec: usize) -> String {
+    v.iter()
+        .map(|x| format!("{x:.prec$}"))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The readable report of a run.
+pub fn text(world: &World, s: &Summary) -> String {
+    let m = &s.metrics;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "world {} (seed {}): {} robots in {}D, {}, t_end {} s",
+        s.world, s.seed, s.robots, s.dim, s.controller, s.t_end
+    );
+    if let Some(st) = &s.stopped {
+        let _ = writeln!(o, "STOPPED at t = {:.6} s: {}", st.t, st.reason);
+    }
+    let ms = &world.metrics;
+    let _ = writeln!(
+        o,
+        "Definition 2 over the final window [{:.2}, {:.2}] s, alive robots {:?}:",
+        m.window_start_s, m.t_final, m.alive
+    );
+    let _ = writeln!(
+        o,
+        "  1 path convergence  {}  max|φ| = {:.3e} m (tol {})",
+        yes(m.claims.path_convergence),
+        m.window_max_abs_phi,
+        ms.tol_phi
+    );
+    let _ = writeln!(
+        o,
+        "  2 common speed      {}  max|ω̇ᵢ−ω̇ₖ| = {:.3e} (tol {}), min|ω̇| = {:.4} (≥ {})",
+        yes(m.claims.common_speed),
+        m.window_omega_dot_spread,
+        ms.tol_omega_dot,
+        m.window_min_abs_omega_dot,
+        ms.min_speed
+    );
+    let _ = writeln!(
+        o,
+        "  3 gaps in ({}, {})  {}  adjacent gaps in [{:.4}, {:.4}]",
+        s.safety_radius,
+        s.sensing_radius,
+        yes(m.claims.gaps_in_band),
+        m.window_min_gap,
+        m.window_max_gap
+    );
+    let _ = writeln!(
+        o,
+        "  4 no overlap        {}  min |ωᵢ−ωₖ| over the run = {} (r = {})",
+        yes(m.claims.no_overlap),
+        m.min_virtual_gap
+            .map_or("n/a".into(), |g| format!("{g:.6}")),
+        s.safety_radius
+    );
+    for ov in m.overlaps.iter().take(10) {
+        let _ = writeln!(
+            o,
+            "    overlap: robots {} and {} at t = {:.4} s, |Δω| = {:.6}",
+            ov.pair.0, ov.pair.1, ov.t, ov.gap
+        );
+    }
+    if m.overlaps.len() > 10 {
+        let _ = writeln!(o, "    … {} overlap onsets in all", m.overlaps.len());
+    }
+    let _ = writeln!(
+        o,
+        "spontaneous-ordering platoon: {}",
+        if m.platoon { "yes" } else { "no" }
+    );
+    let _ = writeln!(
+        o,
+        "convergence time (max|φ| ≤ {} to the end): {}",
+        ms.tol_phi,
+        m.convergence_time_s
+            .map_or("never".into(), |t| format!("{t:.2} s"))
+    );
+    let ord: Vec<String> = m.ordering.iter().map(|i| i.to_string()).collect();
+    let _ = writeln!(o, "ordering (ascending ω): {{{}}}", ord.join(","));
+    let _ = writeln!(o, "final gaps: {}", list_f(&m.final_gaps, 4));
+    let _ = writeln!(
+        o,
+        "final ω̇ (robots {:?}): {}",
+        m.alive,
+        list_f(&m.final_omega_dot, 4)
+    );
+    let _ = writeln!(o, "final max|φ|: {:.3e} m", m.final_max_abs_phi);
+    let _ = writeln!(
+        o,
+        "solver: {} steps ({} rejected), {} f-evals, {} Jacobians",
+        s.solver.steps, s.solver.rejected, s.solver.rhs_evals, s.solver.jacobians
+    );
+    o
+}
+
+/// The readable report of `platoon check`.
+pub fn check_text(world: &World, a: &Assessment) -> String {
+    let mut o = String::new();
+    let f = &a.facts;
+    let _ = writeln!(
+        o,
+        "world {} ({}): {} robots in {}D, {}",
+        world.file.name,
+        world.source.display(),
+        f.robots,
+        f.dim,
+        controller_name(world)
+    );
+    for v in &a.verdicts {
+        let _ = writeln!(
+            o,
+            "  {} {}  [{}] {}",
+            v.name,
+            if v.ok { "ok  " } else { "FAIL" },
+            v.field,
+            v.detail
+        );
+    }
+    let _ = writeln!(o, "implied:");
+    match (f.period, f.path_length_m) {
+        (Some(t), Some(l)) => {
+            let _ = writeln!(o, "  path period {t:.6} in ω, length {l:.4} m");
+        }
+        _ => {
+            let _ = writeln!(o, "  open path");
+        }
+    }
+    let _ = writeln!(
+        o,
+        "  platoon span N·R = {:.4} (arc length up to {:.4} m)",
+        f.platoon_span, f.platoon_arc_m
+    );
+    let _ = writeln!(
+        o,
+        "  max |f'| = {:.4} m, max |f''| = {:.4} m",
+        f.max_abs_df, f.max_abs_ddf
+    );
+    if let Some(e) = &f.estimator {
+        let _ = writeln!(
+            o,
+            "  estimator eigenvalues of L+B: {}",
+            list_f(&e.eigenvalues, 4)
+        );
+        let _ = writeln!(
+            o,
+            "  estimator slowest decay rate: {:.4} 1/s (time constant {:.3} s)",
+            e.slowest_rate,
+            1.0 / e.slowest_rate
+        );
+    }
+    let _ = writeln!(o, "valid: {}", if a.ok() { "yes" } else { "no" });
+    o
+}
+
+/// The trajectory as CSV: one row per sample and robot.
+pub fn trajectory_csv(traj: &Trajectory) -> String {
+    let d = traj.dim;
+    let axes = ["x", "y", "z"];
+    let mut o = String::with_capacity(traj.samples.len() * 120);
+    o.push_str("t,robot,alive");
+    for a in &axes[..d] {
+        let _ = write!(o, ",{a}");
+    }
+    o.push_str(",omega,omega_hat");
+    for a in &axes[..d] {
+        let _ = write!(o, ",phi_{a}");
+    }
+    o.push_str(",omega_dot\n");
+    for k in 0..traj.len() {
+        let t = traj.times[k];
+        for (i, s) in traj.at(k).iter().enumerate() {
+            let _ = write!(o, "{t},{},{}", i + 1, u8::from(s.alive));
+            for j in 0..d {
+                let _ = write!(o, ",{}", s.x[j]);
+            }
+            let _ = write!(o, ",{},{}", s.omega, s.omega_hat);
+            for j in 0..d {
+                let _ = write!(o, ",{}", s.phi[j]);
+            }
+            let _ = writeln!(o, ",{}", s.omega_dot);
+        }
+    }
+    o
+}
+
+/// Write `contents` to `path` through a temporary file in the same directory.
+pub fn write_atomic(path: &Path, contents: &str) -> Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    let werr = |source| Error::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    std::fs::write(&tmp, contents).map_err(werr)?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        werr(e)
+    })
+}
+
+/// Write the run's outputs into `dir` (created if missing).
+pub fn write_outputs(dir: &Path, world: &World, traj: &Trajectory, s: &Summary) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::Write {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    write_atomic(&dir.join("trajectory.csv"), &trajectory_csv(traj))?;
+    write_atomic(&dir.join("world.ron"), &crate::world::to_ron(&world.file))?;
+    write_atomic(&dir.join("summary.json"), &(to_json(s) + "\n"))?;
+    Ok(())
+}

@@ -1,0 +1,70 @@
+//! Recorded states at the world's fixed sample rate: what metrics and reports read.
+
+/// One robot at one sample time.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RobotSample {
+    /// Position (m); unused components zero.
+    pub x: [f64; 3],
+    pub omega: f64,
+    /// ω̂ (ω* itself with the exact estimator).
+    pub omega_hat: f64,
+    /// φ = x − f(ω) (m).
+    pub phi: [f64; 3],
+    /// ω̇ (1/s).
+    pub omega_dot: f64,
+    pub alive: bool,
+}
+
+impl RobotSample {
+    /// maxⱼ |φⱼ|.
+    pub fn max_abs_phi(&self) -> f64 {
+        self.phi.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
+    }
+}
+
+/// A pair whose |ωᵢ − ωₖ| reached r or below (Claim 4 violated), as found by the
+/// integrator's step monitor.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Overlap {
+    pub t: f64,
+    /// 1-based robot ids.
+    pub pair: (usize, usize),
+    pub gap: f64,
+}
+
+/// States sampled at fixed times, plus what happened between samples.
+#[derive(Clone, Debug, Default)]
+pub struct Trajectory {
+    pub robots: usize,
+    pub dim: usize,
+    pub times: Vec<f64>,
+    /// `times.len() × robots`, sample-major.
+    pub samples: Vec<RobotSample>,
+    /// Per sample: the smallest gap between ω-consecutive alive robots over every
+    /// accepted integration step since the previous sample (∞ with fewer than 2 alive).
+    pub min_gap_between: Vec<f64>,
+    /// Onsets of |ωᵢ − ωₖ| ≤ r.
+    pub overlaps: Vec<Overlap>,
+    /// Set when the run stopped before t_end (time, reason).
+    pub stopped: Option<(f64, String)>,
+}
+
+impl Trajectory {
+    pub fn new(robots: usize, dim: usize) -> Self {
+        Trajectory {
+            robots,
+            dim,
+            ..Default::default()
+        }
+    }
+    /// The robots at sample k.
+    pub fn at(&self, k: usize) -> &[RobotSample] {
+        &self.samples[k * self.robots..(k + 1) * self.robots]
+    }
+    pub fn len(&self) -> usize {
+        self.times.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.times.is_empty()
+    }
+}
