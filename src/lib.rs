@@ -36,3 +36,7 @@ pub use path::{Path, PathPoint};
 pub use sim::{run_kinematic, Run};
 pub use trajectory::{RobotSample, Trajectory};
 pub use world::{load as load_world, load_unchecked, parse_unchecked, World, WorldFile};
+
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
