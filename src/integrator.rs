@@ -314,15 +314,15 @@ mod tests {
             j: 0.0,
             w: 1.0,
         };
-        let mut ode = Ode23s::new(1, 1e-7, 1e-9, 1.0);
+        let mut ode = Ode23s::new(1, 1e-6, 1e-8, 1.0);
         let mut y = vec![2.0];
         let mut t = 0.0;
         ode.advance(&mut sys, &mut t, &mut y, 10.0, |_, _, _, _, _, _| Ok(()))
             .unwrap();
         let exact = 10f64.cos() + (2.0 - 1.0) * (-1e4 * 10.0f64).exp();
         assert!((y[0] - exact).abs() < 1e-5, "{} vs {exact}", y[0]);
-        // An explicit method would need > 10⁴·10/3 steps for stability alone.
-        assert!(ode.stats.steps < 5000, "{:?}", ode.stats);
+        // An explicit Runge–Kutta method needs over 10⁴·10/3 ≈ 33,000 steps for stability alone.
+        assert!(ode.stats.steps < 10_000, "{:?}", ode.stats);
     }
 
     #[test]

@@ -15,6 +15,7 @@
 
 pub mod cli;
 pub mod conditions;
+pub mod current;
 pub mod error;
 pub mod estimator;
 pub mod expr;
@@ -24,9 +25,12 @@ pub mod integrator;
 pub mod kinematic;
 pub mod metrics;
 pub mod path;
+pub mod pool;
 pub mod report;
 pub mod sim;
+pub mod tracker;
 pub mod trajectory;
+pub mod vessel;
 pub mod world;
 
 pub use conditions::{assess, Assessment, Verdict};

@@ -123,7 +123,7 @@ pub enum RobotsSpec {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, rename = "Robot")]
 pub struct RobotStart {
     pub position: Vec<f64>,
     pub omega: f64,
@@ -185,7 +185,7 @@ pub enum EstimatorSpec {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, rename = "Target")]
 pub struct TargetSpec {
     /// ω*(0)
     #[serde(default)]
@@ -204,7 +204,7 @@ pub enum Direction {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, rename = "Disturbance")]
 pub struct DisturbanceSpec {
     #[serde(default)]
     pub robots: RobotSelection,
@@ -243,7 +243,7 @@ pub enum EventSpec {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, rename = "Time")]
 pub struct TimeSpec {
     pub t_end: f64,
     #[serde(default = "d_rtol")]
@@ -267,7 +267,7 @@ fn d_rate() -> f64 {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, rename = "Metrics")]
 pub struct MetricsSpec {
     #[serde(default = "d_window")]
     pub final_window_s: f64,
@@ -619,7 +619,16 @@ impl Validator<'_> {
                 p
             }
             PathSpec::Waypoints { points, period } => {
-                let dim = points.first().map(|p| p.len()).unwrap_or(0);
+                if points.len() < 3 {
+                    return Err(self.err(
+                        "path.Waypoints.points",
+                        format!(
+                            "a closed waypoint path needs at least 3 points, got {}",
+                            points.len()
+                        ),
+                    ));
+                }
+                let dim = points[0].len();
                 if dim != 2 && dim != 3 {
                     return Err(self.err(
                         "path.Waypoints.points",
@@ -855,6 +864,26 @@ impl Validator<'_> {
         self.positive("time.sample_rate_hz", time.sample_rate_hz)?;
         if let Some(h) = time.max_step {
             self.positive("time.max_step", h)?;
+            if time.t_end / h > 1e9 {
+                return Err(self.err(
+                    "time.max_step",
+                    format!(
+                        "{h} s would take more than 10⁹ steps over t_end = {} s",
+                        time.t_end
+                    ),
+                ));
+            }
+        }
+        // Recorded samples are kept in memory: bound them (≈ 80 bytes per robot and sample).
+        let recorded = (time.t_end * time.sample_rate_hz + 1.0) * n as f64;
+        if recorded > 5e7 {
+            return Err(self.err(
+                "time.sample_rate_hz",
+                format!(
+                    "{} Hz over {} s for {n} robots records {recorded:.3e} robot samples; at most 5·10⁷ are allowed (lower the rate)",
+                    time.sample_rate_hz, time.t_end
+                ),
+            ));
         }
         let m = &file.metrics;
         self.positive("metrics.final_window_s", m.final_window_s)?;

@@ -1,0 +1,403 @@
+//! Water currents V_c(p, t) in the pool plane (m/s), with the material acceleration
+//! DV_c/Dt = ∂V_c/∂t + (∇V_c) ṗ that a body moving through the field sees.
+//!
+//! Kinds: uniform; linear shear V = V₀ + G p; a Lamb–Oseen vortex (gyre)
+//! V_θ(ρ) = Γ/(2πρ) (1 − e^{−ρ²/ρ_c²}); time-varying gusts V = V₀ + A sin(2πft + φ);
+//! and a gridded field read from CSV (`x,y,vx,vy`, a regular grid) with bilinear
+//! interpolation, clamped at the edges. Several currents add up.
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum CurrentSpec {
+    Uniform {
+        velocity: (f64, f64),
+    },
+    /// V = base + gradient · p, gradient = ((∂Vx/∂x, ∂Vx/∂y), (∂Vy/∂x, ∂Vy/∂y)) in 1/s.
+    Shear {
+        base: (f64, f64),
+        gradient: ((f64, f64), (f64, f64)),
+    },
+    /// Circulation Γ (m²/s, positive counter-clockwise) around `center`, core radius ρ_c (m).
+    Vortex {
+        center: (f64, f64),
+        circulation: f64,
+        core_radius: f64,
+    },
+    /// base + amplitude · sin(2π frequency_hz t + phase).
+    Gust {
+        base: (f64, f64),
+        amplitude: (f64, f64),
+        frequency_hz: f64,
+        #[serde(default)]
+        phase: f64,
+    },
+    /// A CSV file (relative to the world file) with header `x,y,vx,vy` on a regular grid.
+    Grid {
+        file: String,
+    },
+}
+
+/// A validated current.
+#[derive(Clone, Debug)]
+pub enum Current {
+    Uniform([f64; 2]),
+    Shear {
+        base: [f64; 2],
+        g: [[f64; 2]; 2],
+    },
+    Vortex {
+        c: [f64; 2],
+        gamma: f64,
+        rc: f64,
+    },
+    Gust {
+        base: [f64; 2],
+        amp: [f64; 2],
+        w: f64,
+        phase: f64,
+    },
+    Grid(Grid),
+}
+
+/// Regular grid of velocities, row-major in y then x.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    v: Vec<[f64; 2]>,
+}
+
+impl Current {
+    /// Velocity (m/s) and its material acceleration for a point moving at `pdot`.
+    #[inline]
+    pub fn sample(&self, p: [f64; 2], t: f64, pdot: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+        let (v, dvdt, g) = self.eval(p, t);
+        let a = [
+            dvdt[0] + g[0][0] * pdot[0] + g[0][1] * pdot[1],
+            dvdt[1] + g[1][0] * pdot[0] + g[1][1] * pdot[1],
+        ];
+        (v, a)
+    }
+
+    /// (V, ∂V/∂t, ∇V).
+    fn eval(&self, p: [f64; 2], t: f64) -> ([f64; 2], [f64; 2], [[f64; 2]; 2]) {
+        match self {
+            Current::Uniform(v) => (*v, [0.0; 2], [[0.0; 2]; 2]),
+            Current::Shear { base, g } => (
+                [
+                    base[0] + g[0][0] * p[0] + g[0][1] * p[1],
+                    base[1] + g[1][0] * p[0] + g[1][1] * p[1],
+                ],
+                [0.0; 2],
+                *g,
+            ),
+            Current::Vortex { c, gamma, rc } => {
+                let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
+                let q = dx * dx + dy * dy;
+                // V = k(q)(−dy, dx), k = Γ(1 − e^{−q/ρc²})/(2π q); k → Γ/(2πρc²) at the centre
+                let a = 1.0 / (rc * rc);
+                let two_pi = 2.0 * std::f64::consts::PI;
+                let (k, dk) = if q < 1e-12 {
+                    (gamma * a / two_pi, -gamma * a * a / (2.0 * two_pi))
+                } else {
+                    let e = (-q * a).exp();
+                    let k = gamma * (1.0 - e) / (two_pi * q);
+                    let dk = gamma * (a * e * q - (1.0 - e)) / (two_pi * q * q);
+                    (k, dk)
+                };
+                // ∂k/∂x = dk·2dx
+                let g = [
+                    [-dy * dk * 2.0 * dx, -k - dy * dk * 2.0 * dy],
+                    [k + dx * dk * 2.0 * dx, dx * dk * 2.0 * dy],
+                ];
+                ([-k * dy, k * dx], [0.0; 2], g)
+            }
+            Current::Gust {
+                base,
+                amp,
+                w,
+                phase,
+            } => {
+                let (s, c) = (w * t + phase).sin_cos();
+                (
+                    [base[0] + amp[0] * s, base[1] + amp[1] * s],
+                    [amp[0] * w * c, amp[1] * w * c],
+                    [[0.0; 2]; 2],
+                )
+            }
+            Current::Grid(g) => g.eval(p),
+        }
+    }
+
+    /// The largest speed this current can have in the box [lo, hi] (m/s), for C5.
+    pub fn bound(&self, lo: [f64; 2], hi: [f64; 2]) -> f64 {
+        let mut m = 0.0_f64;
+        for i in 0..=16 {
+            for j in 0..=16 {
+                let p = [
+                    lo[0] + (hi[0] - lo[0]) * i as f64 / 16.0,
+                    lo[1] + (hi[1] - lo[1]) * j as f64 / 16.0,
+                ];
+                let v = match self {
+                    Current::Gust { base, amp, .. } => {
+                        [base[0].abs() + amp[0].abs(), base[1].abs() + amp[1].abs()]
+                    }
+                    _ => self.eval(p, 0.0).0,
+                };
+                m = m.max(v[0].hypot(v[1]));
+            }
+        }
+        m
+    }
+
+    /// Validate a spec; `world` names the file in messages, `field` the entry.
+    pub fn from_spec(spec: &CurrentSpec, world: &Path, field: &str) -> Result<Current> {
+        let bad = |f: &str, m: String| Error::invalid(world, format!("{field}.{f}"), m);
+        let fin = |f: &str, x: f64| {
+            if x.is_finite() {
+                Ok(x)
+            } else {
+                Err(bad(f, format!("{x} is not a finite number")))
+            }
+        };
+        Ok(match spec {
+            CurrentSpec::Uniform { velocity } => Current::Uniform([
+                fin("Uniform.velocity.0", velocity.0)?,
+                fin("Uniform.velocity.1", velocity.1)?,
+            ]),
+            CurrentSpec::Shear { base, gradient } => Current::Shear {
+                base: [fin("Shear.base.0", base.0)?, fin("Shear.base.1", base.1)?],
+                g: [
+                    [
+                        fin("Shear.gradient.0.0", gradient.0 .0)?,
+                        fin("Shear.gradient.0.1", gradient.0 .1)?,
+                    ],
+                    [
+                        fin("Shear.gradient.1.0", gradient.1 .0)?,
+                        fin("Shear.gradient.1.1", gradient.1 .1)?,
+                    ],
+                ],
+            },
+            CurrentSpec::Vortex {
+                center,
+                circulation,
+                core_radius,
+            } => {
+                let rc = fin("Vortex.core_radius", *core_radius)?;
+                if rc <= 0.0 {
+                    return Err(bad("Vortex.core_radius", format!("{rc} must be > 0")));
+                }
+                Current::Vortex {
+                    c: [
+                        fin("Vortex.center.0", center.0)?,
+                        fin("Vortex.center.1", center.1)?,
+                    ],
+                    gamma: fin("Vortex.circulation", *circulation)?,
+                    rc,
+                }
+            }
+            CurrentSpec::Gust {
+                base,
+                amplitude,
+                frequency_hz,
+                phase,
+            } => {
+                let f = fin("Gust.frequency_hz", *frequency_hz)?;
+                if f < 0.0 {
+                    return Err(bad("Gust.frequency_hz", format!("{f} must be ≥ 0")));
+                }
+                Current::Gust {
+                    base: [fin("Gust.base.0", base.0)?, fin("Gust.base.1", base.1)?],
+                    amp: [
+                        fin("Gust.amplitude.0", amplitude.0)?,
+                        fin("Gust.amplitude.1", amplitude.1)?,
+                    ],
+                    w: 2.0 * std::f64::consts::PI * f,
+                    phase: fin("Gust.phase", *phase)?,
+                }
+            }
+            CurrentSpec::Grid { file } => {
+                let p = world.parent().unwrap_or(Path::new(".")).join(file);
+                Current::Grid(Grid::load(&p)?)
+            }
+        })
+    }
+}
+
+impl Grid {
+    /// Read `x,y,vx,vy` rows on a regular grid; every error names the file and line.
+    pub fn load(path: &Path) -> Result<Grid> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Grid::parse(&text, path)
+    }
+
+    pub fn parse(text: &str, path: &Path) -> Result<Grid> {
+        let perr = |line: usize, msg: String| Error::Parse {
+            path: path.to_path_buf(),
+            line,
+            col: 1,
+            msg,
+        };
+        let mut rows: Vec<[f64; 4]> = Vec::new();
+        let mut header_seen = false;
+        for (k, raw) in text.lines().enumerate() {
+            let line = k + 1;
+            let s = raw.trim();
+            if s.is_empty() || s.starts_with('#') {
+                continue;
+            }
+            if !header_seen {
+                header_seen = true;
+                let h: Vec<&str> = s.split(',').map(|c| c.trim()).collect();
+                if h != ["x", "y", "vx", "vy"] {
+                    return Err(perr(
+                        line,
+                        format!("header must be `x,y,vx,vy`, found `{s}`"),
+                    ));
+                }
+                continue;
+            }
+            let cells: Vec<&str> = s.split(',').map(|c| c.trim()).collect();
+            if cells.len() != 4 {
+                return Err(perr(
+                    line,
+                    format!("expected 4 values (x,y,vx,vy), found {}", cells.len()),
+                ));
+            }
+            let mut r = [0.0; 4];
+            for (j, c) in cells.iter().enumerate() {
+                r[j] = c
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| {
+                        perr(
+                            line,
+                            format!("column {} (`{c}`) is not a finite number", j + 1),
+                        )
+                    })?;
+            }
+            rows.push(r);
+        }
+        if rows.is_empty() {
+            return Err(perr(1, "no data rows".into()));
+        }
+        let uniq = |j: usize| {
+            let mut v: Vec<f64> = rows.iter().map(|r| r[j]).collect();
+            v.sort_by(f64::total_cmp);
+            v.dedup();
+            v
+        };
+        let (xs, ys) = (uniq(0), uniq(1));
+        if xs.len() < 2 || ys.len() < 2 || xs.len() * ys.len() != rows.len() {
+            return Err(perr(
+                1,
+                format!(
+                    "the rows do not form a regular grid: {} distinct x × {} distinct y (at least 2 each) but {} rows",
+                    xs.len(),
+                    ys.len(),
+                    rows.len()
+                ),
+            ));
+        }
+        let mut v = vec![[f64::NAN; 2]; rows.len()];
+        for r in &rows {
+            let i = xs.partition_point(|&x| x < r[0]);
+            let j = ys.partition_point(|&y| y < r[1]);
+            v[j * xs.len() + i] = [r[2], r[3]];
+        }
+        if v.iter().any(|c| c[0].is_nan()) {
+            return Err(perr(
+                1,
+                "a grid point appears twice, so another is missing".into(),
+            ));
+        }
+        Ok(Grid { xs, ys, v })
+    }
+
+    fn eval(&self, p: [f64; 2]) -> ([f64; 2], [f64; 2], [[f64; 2]; 2]) {
+        let cell = |a: &[f64], x: f64| {
+            let i = (a.partition_point(|&q| q <= x).max(1) - 1).min(a.len() - 2);
+            let s = ((x - a[i]) / (a[i + 1] - a[i])).clamp(0.0, 1.0);
+            let inside = x >= a[0] && x <= a[a.len() - 1];
+            (i, s, a[i + 1] - a[i], inside)
+        };
+        let (i, s, hx, inx) = cell(&self.xs, p[0]);
+        let (j, t, hy, iny) = cell(&self.ys, p[1]);
+        let nx = self.xs.len();
+        let at = |a: usize, b: usize| self.v[b * nx + a];
+        let (v00, v10, v01, v11) = (at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1));
+        let mut v = [0.0; 2];
+        let mut g = [[0.0; 2]; 2];
+        for c in 0..2 {
+            v[c] = (1.0 - s) * (1.0 - t) * v00[c]
+                + s * (1.0 - t) * v10[c]
+                + (1.0 - s) * t * v01[c]
+                + s * t * v11[c];
+            if inx {
+                g[c][0] = ((1.0 - t) * (v10[c] - v00[c]) + t * (v11[c] - v01[c])) / hx;
+            }
+            if iny {
+                g[c][1] = ((1.0 - s) * (v01[c] - v00[c]) + s * (v11[c] - v10[c])) / hy;
+            }
+        }
+        (v, [0.0; 2], g)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vortex_gradient_matches_its_velocity() {
+        let c = Current::Vortex {
+            c: [0.1, -0.2],
+            gamma: 0.3,
+            rc: 0.5,
+        };
+        let p = [0.7, 0.4];
+        let (_, _, g) = c.eval(p, 0.0);
+        let h = 1e-6;
+        for k in 0..2 {
+            let mut a = p;
+            let mut b = p;
+            a[k] -= h;
+            b[k] += h;
+            let (va, vb) = (c.eval(a, 0.0).0, c.eval(b, 0.0).0);
+            for comp in 0..2 {
+                assert!(((vb[comp] - va[comp]) / (2.0 * h) - g[comp][k]).abs() < 1e-6);
+            }
+        }
+        // solid-body rotation at the centre: speed ≈ Γ ρ / (2π ρc²) for ρ ≪ ρc
+        let v = c.eval([0.1 + 1e-3, -0.2], 0.0).0;
+        assert!((v[1] - 0.3 * 1e-3 / (2.0 * std::f64::consts::PI * 0.25)).abs() < 1e-8);
+    }
+
+    #[test]
+    fn grid_bilinear_and_errors_with_lines() {
+        let g = Grid::parse(
+            "x,y,vx,vy\n0,0,0,0\n1,0,1,0\n0,1,0,2\n1,1,1,2\n",
+            Path::new("g.csv"),
+        )
+        .unwrap();
+        let (v, _, gr) = g.eval([0.25, 0.5]);
+        assert!((v[0] - 0.25).abs() < 1e-12 && (v[1] - 1.0).abs() < 1e-12);
+        assert!((gr[0][0] - 1.0).abs() < 1e-12 && (gr[1][1] - 2.0).abs() < 1e-12);
+        let e = Grid::parse("x,y,vx,vy\n0,0,0,0\n1,0,abc,0\n", Path::new("g.csv"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("g.csv:3:1") && e.contains("abc"), "{e}");
+        let e = Grid::parse("x,y,u\n", Path::new("g.csv"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("header"), "{e}");
+    }
+}

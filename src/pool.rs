@@ -1,0 +1,220 @@
+//! The pool plant on rapier2d: one dynamic rigid body per hull, four fixed walls,
+//! and the hydrodynamic force that makes each body obey its vessel's identified
+//! model on the velocity relative to the water (see [`crate::vessel`]).
+//!
+//! Physics in f32 (Rapier), forces computed in f64. Rapier integrates
+//! v ← v + dt F/m, x ← x + dt v; the force of each step is evaluated at the
+//! model's predicted mid-step state (u, v, r, ψ, p advanced by dt/2), which makes the
+//! velocity update second order, so a vessel follows the identified model to well
+//! under a centimetre at the default 200 Hz (tests/pool_model.rs). Knows nothing of DGVF.
+
+use crate::current::Current;
+use crate::vessel::Vessel;
+use rapier2d::prelude::*;
+
+/// One vessel's state read from the physics (f64).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct VesselState {
+    pub pos: [f64; 2],
+    /// Heading ψ (rad), unwrapped by Rapier's rotation (in (−π, π]).
+    pub psi: f64,
+    /// World-frame velocity over ground (m/s).
+    pub vel: [f64; 2],
+    /// Yaw rate r (rad/s).
+    pub r: f64,
+    /// Surge and sway relative to the water (m/s).
+    pub u: f64,
+    pub v: f64,
+}
+
+/// The pool: walls, hulls, currents.
+pub struct PoolPhysics {
+    world: PhysicsWorld,
+    bodies: Vec<RigidBodyHandle>,
+    pub hull_colliders: Vec<ColliderHandle>,
+    pub wall_colliders: Vec<ColliderHandle>,
+    vessels: Vec<Vessel>,
+    currents: Vec<Current>,
+    pub dt: f64,
+    pub t: f64,
+}
+
+#[inline]
+fn rot(psi: f64, x: [f64; 2]) -> [f64; 2] {
+    let (s, c) = psi.sin_cos();
+    [c * x[0] - s * x[1], s * x[0] + c * x[1]]
+}
+
+#[inline]
+fn rot_t(psi: f64, x: [f64; 2]) -> [f64; 2] {
+    let (s, c) = psi.sin_cos();
+    [c * x[0] + s * x[1], -s * x[0] + c * x[1]]
+}
+
+impl PoolPhysics {
+    /// A pool of `size` (m) centred at `center`, with vessels at poses (x, y, ψ).
+    pub fn new(
+        size: [f64; 2],
+        center: [f64; 2],
+        dt: f64,
+        currents: Vec<Current>,
+        vessels: Vec<(Vessel, [f64; 3])>,
+    ) -> Self {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::ZERO;
+        world.integration_parameters = IntegrationParameters {
+            dt: dt as f32,
+            ..Default::default()
+        };
+        let (hx, hy) = (0.5 * size[0], 0.5 * size[1]);
+        let th = 0.5_f64;
+        let mut wall_colliders = Vec::new();
+        for (cx, cy, ex, ey) in [
+            (center[0], center[1] + hy + th, hx + 2.0 * th, th),
+            (center[0], center[1] - hy - th, hx + 2.0 * th, th),
+            (center[0] + hx + th, center[1], th, hy + 2.0 * th),
+            (center[0] - hx - th, center[1], th, hy + 2.0 * th),
+        ] {
+            let c = ColliderBuilder::cuboid(ex as f32, ey as f32)
+                .translation(Vector::new(cx as f32, cy as f32))
+                .friction(0.3)
+                .restitution(0.2)
+                .active_events(ActiveEvents::COLLISION_EVENTS)
+                .build();
+            wall_colliders.push(world.colliders.insert(c));
+        }
+        let mut bodies = Vec::new();
+        let mut hull_colliders = Vec::new();
+        let mut vs = Vec::new();
+        for (k, (v, pose)) in vessels.into_iter().enumerate() {
+            let rb = RigidBodyBuilder::dynamic()
+                .translation(Vector::new(pose[0] as f32, pose[1] as f32))
+                .rotation(pose[2] as f32)
+                .can_sleep(false)
+                .additional_mass_properties(MassProperties::new(
+                    Vector::ZERO,
+                    v.file.mass as f32,
+                    v.file.yaw_inertia as f32,
+                ))
+                .build();
+            let h = world.bodies.insert(rb);
+            let pts: Vec<Vector> = v
+                .outline
+                .iter()
+                .map(|p| Vector::new(p[0] as f32, p[1] as f32))
+                .collect();
+            let builder = ColliderBuilder::convex_hull(&pts).unwrap_or_else(|| {
+                let r = v.bounding_radius() as f32;
+                ColliderBuilder::ball(r)
+            });
+            let c = builder
+                .density(0.0)
+                .friction(0.3)
+                .restitution(0.2)
+                .user_data(k as u128)
+                .active_events(ActiveEvents::COLLISION_EVENTS)
+                .build();
+            let ch = world.colliders.insert_with_parent(c, h, &mut world.bodies);
+            bodies.push(h);
+            hull_colliders.push(ch);
+            vs.push(v);
+        }
+        PoolPhysics {
+            world,
+            bodies,
+            hull_colliders,
+            wall_colliders,
+            vessels: vs,
+            currents,
+            dt,
+            t: 0.0,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.bodies.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.bodies.is_empty()
+    }
+
+    pub fn vessel(&self, i: usize) -> &Vessel {
+        &self.vessels[i]
+    }
+
+    /// Sum of the currents: velocity and material acceleration for a point moving at `pdot`.
+    #[inline]
+    pub fn current(&self, p: [f64; 2], t: f64, pdot: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+        let (mut v, mut a) = ([0.0; 2], [0.0; 2]);
+        for c in &self.currents {
+            let (cv, ca) = c.sample(p, t, pdot);
+            v[0] += cv[0];
+            v[1] += cv[1];
+            a[0] += ca[0];
+            a[1] += ca[1];
+        }
+        (v, a)
+    }
+
+    /// Vessel i's state.
+    pub fn state(&self, i: usize) -> VesselState {
+        let rb = &self.world.bodies[self.bodies[i]];
+        let p = rb.translation();
+        let v = rb.linvel();
+        let pos = [p.x as f64, p.y as f64];
+        let vel = [v.x as f64, v.y as f64];
+        let psi = rb.rotation().angle() as f64;
+        let (vc, _) = self.current(pos, self.t, vel);
+        let rel = rot_t(psi, [vel[0] - vc[0], vel[1] - vc[1]]);
+        VesselState {
+            pos,
+            psi,
+            vel,
+            r: rb.angvel() as f64,
+            u: rel[0],
+            v: rel[1],
+        }
+    }
+
+    /// Apply (τ₁, τ₂) to every vessel for one step and advance the physics by dt.
+    pub fn step(&mut self, taus: &[(f64, f64)]) {
+        let (dt, t) = (self.dt, self.t);
+        for i in 0..self.bodies.len() {
+            let s = self.state(i);
+            let ves = &self.vessels[i];
+            let (tau1, tau2) = taus[i];
+            // model state predicted to mid-step
+            let d = ves.model_rates(s.u, s.v, s.r, tau1, tau2);
+            let (um, vm, rm) = (
+                s.u + 0.5 * dt * d[0],
+                s.v + 0.5 * dt * d[1],
+                s.r + 0.5 * dt * d[2],
+            );
+            let psim = s.psi + 0.5 * dt * s.r;
+            let pm = [
+                s.pos[0] + 0.5 * dt * s.vel[0],
+                s.pos[1] + 0.5 * dt * s.vel[1],
+            ];
+            let (vc, _) = self.current(pm, t + 0.5 * dt, s.vel);
+            let wm = rot(psim, [um, vm]);
+            let velm = [wm[0] + vc[0], wm[1] + vc[1]];
+            let (_, ac) = self.current(pm, t + 0.5 * dt, velm);
+            let f = ves.body_force(um, vm, rm, tau1, tau2);
+            let m = ves.file.mass;
+            let acb = rot_t(psim, ac);
+            let fw = rot(psim, [f[0] + m * acb[0], f[1] + m * acb[1]]);
+            let rb = &mut self.world.bodies[self.bodies[i]];
+            rb.reset_forces(true);
+            rb.reset_torques(true);
+            rb.add_force(Vector::new(fw[0] as f32, fw[1] as f32), true);
+            rb.add_torque(f[2] as f32, true);
+        }
+        self.world.step();
+        self.t += dt;
+    }
+
+    /// The Rapier world (for contact queries).
+    pub fn rapier(&self) -> &PhysicsWorld {
+        &self.world
+    }
+}

@@ -1,0 +1,91 @@
+//! The low-level velocity tracker and the twin-thruster actuator of a pool vessel.
+//!
+//! Sway is not actuated, so the tracker steers the heading toward the desired world
+//! velocity V_d (from guidance) and regulates surge:
+//! ψ_d = atan2(V_d), speed_d = min(|V_d|, u_max) (direction kept),
+//! u_d = speed_d · max(cos(ψ_d − ψ), 0), r_d = sat(k_ψ (ψ_d − ψ), r_max),
+//! and cancels the identified model by feedback linearisation:
+//! τ₁ = (−λ_u (u − u_d) − l₁u − l₂vr)/l₃, τ₂ = (−λ_r (r − r_d) − l₄r)/l₅,
+//! so that, without saturation or motor lag, u − u_d and r − r_d decay as e^{−λt}.
+//! Thrust allocation: T_R − T_L = τ₂/b (yaw first), T_L + T_R = τ₁, each motor within
+//! [T_min, T_max], then a first-order lag Ṫ = (T_cmd − T)/τ_m.
+
+use crate::vessel::Vessel;
+
+/// Wrap an angle to (−π, π].
+#[inline]
+pub fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let mut x = a.rem_euclid(t);
+    if x > std::f64::consts::PI {
+        x -= t;
+    }
+    x
+}
+
+/// (τ₁, τ₂) that track V_d given heading ψ and water-relative (u, v, r).
+#[inline]
+pub fn track(vessel: &Vessel, vd: [f64; 2], psi: f64, u: f64, v: f64, r: f64) -> (f64, f64) {
+    let g = &vessel.file.tracker;
+    let l = vessel.model();
+    let speed = vd[0].hypot(vd[1]);
+    let (ud, rd) = if speed > 1e-9 {
+        let e = wrap(vd[1].atan2(vd[0]) - psi);
+        let s = speed.min(g.max_surge);
+        (
+            s * e.cos().max(0.0),
+            (g.heading_gain * e).clamp(-g.max_yaw_rate, g.max_yaw_rate),
+        )
+    } else {
+        (0.0, 0.0)
+    };
+    let tau1 = (-g.surge_rate * (u - ud) - l.l1 * u - l.l2 * v * r) / l.l3;
+    let tau2 = (-g.yaw_rate_rate * (r - rd) - l.l4 * r) / l.l5;
+    (tau1, tau2)
+}
+
+/// Twin propellers with saturation and lag.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Motors {
+    /// Actual thrusts (N): left, right.
+    pub thrust: [f64; 2],
+    /// Whether the last command was clipped by a limit.
+    pub saturated: bool,
+}
+
+impl Motors {
+    /// Commanded motor thrusts for (τ₁, τ₂), yaw moment first; and whether clipped.
+    pub fn allocate(vessel: &Vessel, tau1: f64, tau2: f64) -> ([f64; 2], bool) {
+        let t = &vessel.file.thrusters;
+        let (lo, hi) = (t.min_thrust, t.max_thrust);
+        let want_diff = tau2 / t.lateral_offset;
+        let diff = want_diff.clamp(-(hi - lo), hi - lo);
+        let half = 0.5 * diff.abs();
+        let want_common = 0.5 * tau1;
+        let common = want_common.clamp(lo + half, hi - half);
+        let sat = diff != want_diff || common != want_common;
+        ([common - 0.5 * diff, common + 0.5 * diff], sat)
+    }
+
+    /// Advance the motors by dt toward `cmd` (exact first-order lag).
+    pub fn step(&mut self, vessel: &Vessel, cmd: [f64; 2], dt: f64) {
+        let tau = vessel.file.thrusters.time_constant;
+        let a = if tau > 0.0 {
+            1.0 - (-dt / tau).exp()
+        } else {
+            1.0
+        };
+        for k in 0..2 {
+            self.thrust[k] += a * (cmd[k] - self.thrust[k]);
+        }
+    }
+
+    /// (τ₁, τ₂) of the actual thrusts.
+    pub fn wrench(&self, vessel: &Vessel) -> (f64, f64) {
+        let b = vessel.file.thrusters.lateral_offset;
+        (
+            self.thrust[0] + self.thrust[1],
+            (self.thrust[1] - self.thrust[0]) * b,
+        )
+    }
+}

@@ -1,0 +1,398 @@
+//! Vessel files (RON): hull, rigid-body mass and yaw inertia, the identified model
+//! l₁…l₇ (SPEC §3), twin thrusters and tracker gains.
+//!
+//! Identified model on the velocity relative to the water (u surge, v sway, r yaw rate):
+//! u̇ = l₁u + l₂vr + l₃τ₁, ṙ = l₄r + l₅τ₂, v̇ = l₆v + l₇ur, with
+//! l₁ = −d₁₁/m₁₁, l₂ = m₂₂/m₁₁, l₃ = 1/m₁₁, l₄ = −d₃₃/m₃₃, l₅ = 1/m₃₃, l₆ = −d₂₂/m₂₂, l₇ = −m₁₁/m₂₂.
+//! A rigid body already has u̇ = Fₓ/m + vr, v̇ = F_y/m − ur, ṙ = N/I_z, so the
+//! hydrodynamic force that makes it obey the model is (body frame, N and N·m)
+//! Fₓ = m(l₁u + l₂vr + l₃τ₁ − vr), F_y = m(l₆v + l₇ur + ur), N = I_z(l₄r + l₅τ₂),
+//! see [`Vessel::body_force`].
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum Hull {
+    /// A box (m), x forward.
+    Box {
+        length: f64,
+        width: f64,
+        height: f64,
+    },
+    /// A convex hull of body-frame points (m): x forward, y to port, z up.
+    Points(Vec<[f64; 3]>),
+}
+
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Model {
+    pub l1: f64,
+    pub l2: f64,
+    pub l3: f64,
+    pub l4: f64,
+    pub l5: f64,
+    pub l6: f64,
+    pub l7: f64,
+}
+
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Thrusters {
+    /// Lateral offset b of each propeller from the centre line (m): τ₂ = (T_R − T_L)·b.
+    pub lateral_offset: f64,
+    /// Per-motor thrust limits (N), min < max.
+    pub min_thrust: f64,
+    pub max_thrust: f64,
+    /// First-order motor lag (s); 0 for none.
+    pub time_constant: f64,
+}
+
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TrackerGains {
+    /// Decay rate of the surge-speed error (1/s).
+    pub surge_rate: f64,
+    /// Decay rate of the yaw-rate error (1/s).
+    pub yaw_rate_rate: f64,
+    /// Desired yaw rate per radian of heading error (1/s).
+    pub heading_gain: f64,
+    /// Largest surge speed asked for (m/s); faster references are scaled down keeping direction.
+    pub max_surge: f64,
+    /// Largest yaw rate asked for (rad/s).
+    pub max_yaw_rate: f64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, rename = "Vessel")]
+pub struct VesselFile {
+    pub name: String,
+    pub hull: Hull,
+    /// Rigid-body mass m (kg).
+    pub mass: f64,
+    /// Rigid-body yaw inertia I_z (kg·m²).
+    pub yaw_inertia: f64,
+    pub model: Model,
+    pub thrusters: Thrusters,
+    pub tracker: TrackerGains,
+}
+
+/// Fields a world may override in the vessel it refers to.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct VesselOverrides {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hull: Option<Hull>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub yaw_inertia: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<Model>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thrusters: Option<Thrusters>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracker: Option<TrackerGains>,
+}
+
+/// A validated vessel.
+#[derive(Clone, Debug)]
+pub struct Vessel {
+    pub source: PathBuf,
+    pub file: VesselFile,
+    /// Hull outline in the body frame (x forward, y port), counter-clockwise convex polygon (m).
+    pub outline: Vec<[f64; 2]>,
+    /// Hull height (m) for 3D posing.
+    pub height: f64,
+}
+
+impl Vessel {
+    pub fn model(&self) -> &Model {
+        &self.file.model
+    }
+
+    /// Body-frame hydrodynamic and thrust force (Fₓ, F_y, N) that makes the rigid
+    /// body obey the identified model on the water-relative velocity (u, v, r).
+    #[inline]
+    pub fn body_force(&self, u: f64, v: f64, r: f64, tau1: f64, tau2: f64) -> [f64; 3] {
+        let l = &self.file.model;
+        let (m, iz) = (self.file.mass, self.file.yaw_inertia);
+        [
+            m * (l.l1 * u + l.l2 * v * r + l.l3 * tau1 - v * r),
+            m * (l.l6 * v + l.l7 * u * r + u * r),
+            iz * (l.l4 * r + l.l5 * tau2),
+        ]
+    }
+
+    /// (u̇, v̇, ṙ) of the identified model.
+    #[inline]
+    pub fn model_rates(&self, u: f64, v: f64, r: f64, tau1: f64, tau2: f64) -> [f64; 3] {
+        let l = &self.file.model;
+        [
+            l.l1 * u + l.l2 * v * r + l.l3 * tau1,
+            l.l6 * v + l.l7 * u * r,
+            l.l4 * r + l.l5 * tau2,
+        ]
+    }
+
+    /// Radius of the circle around the body origin that contains the hull (m).
+    pub fn bounding_radius(&self) -> f64 {
+        self.outline
+            .iter()
+            .map(|p| p[0].hypot(p[1]))
+            .fold(0.0, f64::max)
+    }
+
+    /// Load `path` and apply `overrides`; errors name `path` (or `world` for overrides).
+    pub fn load(path: &Path, overrides: Option<&VesselOverrides>, world: &Path) -> Result<Vessel> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mut file: VesselFile =
+            crate::world::ron_options()
+                .from_str(&text)
+                .map_err(|e| Error::Parse {
+                    path: path.to_path_buf(),
+                    line: e.position.line,
+                    col: e.position.col,
+                    msg: e.code.to_string(),
+                })?;
+        validate(&file, path, "")?;
+        if let Some(o) = overrides {
+            if let Some(h) = &o.hull {
+                file.hull = h.clone();
+            }
+            if let Some(m) = o.mass {
+                file.mass = m;
+            }
+            if let Some(i) = o.yaw_inertia {
+                file.yaw_inertia = i;
+            }
+            if let Some(m) = o.model {
+                file.model = m;
+            }
+            if let Some(t) = o.thrusters {
+                file.thrusters = t;
+            }
+            if let Some(t) = o.tracker {
+                file.tracker = t;
+            }
+            validate(&file, world, "plant.Pool.vessel_overrides.")?;
+        }
+        let (outline, height) = outline(&file.hull).map_err(|m| Error::invalid(path, "hull", m))?;
+        Ok(Vessel {
+            source: path.to_path_buf(),
+            file,
+            outline,
+            height,
+        })
+    }
+}
+
+fn validate(f: &VesselFile, path: &Path, prefix: &str) -> Result<()> {
+    let err = |field: &str, msg: String| Error::invalid(path, format!("{prefix}{field}"), msg);
+    let finite = |field: &str, x: f64| {
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(err(field, format!("{x} is not a finite number")))
+        }
+    };
+    let positive = |field: &str, x: f64| {
+        finite(field, x)?;
+        if x > 0.0 {
+            Ok(x)
+        } else {
+            Err(err(field, format!("{x} must be > 0")))
+        }
+    };
+    positive("mass", f.mass)?;
+    positive("yaw_inertia", f.yaw_inertia)?;
+    let l = &f.model;
+    for (name, v) in [("l1", l.l1), ("l4", l.l4), ("l6", l.l6)] {
+        finite(&format!("model.{name}"), v)?;
+        if v >= 0.0 {
+            return Err(err(
+                &format!("model.{name}"),
+                format!("{v} makes the model unstable: {name} = −d/m must be < 0 (damping)"),
+            ));
+        }
+    }
+    for (name, v) in [("l3", l.l3), ("l5", l.l5)] {
+        positive(&format!("model.{name}"), v)?;
+    }
+    finite("model.l2", l.l2)?;
+    finite("model.l7", l.l7)?;
+    let t = &f.thrusters;
+    positive("thrusters.lateral_offset", t.lateral_offset)?;
+    finite("thrusters.min_thrust", t.min_thrust)?;
+    positive("thrusters.max_thrust", t.max_thrust)?;
+    if t.min_thrust >= t.max_thrust {
+        return Err(err(
+            "thrusters.min_thrust",
+            format!(
+                "{} must be below max_thrust = {} (limits in the wrong order?)",
+                t.min_thrust, t.max_thrust
+            ),
+        ));
+    }
+    finite("thrusters.time_constant", t.time_constant)?;
+    if t.time_constant < 0.0 {
+        return Err(err(
+            "thrusters.time_constant",
+            format!("{} must be ≥ 0", t.time_constant),
+        ));
+    }
+    let g = &f.tracker;
+    positive("tracker.surge_rate", g.surge_rate)?;
+    positive("tracker.yaw_rate_rate", g.yaw_rate_rate)?;
+    positive("tracker.heading_gain", g.heading_gain)?;
+    positive("tracker.max_surge", g.max_surge)?;
+    positive("tracker.max_yaw_rate", g.max_yaw_rate)?;
+    match &f.hull {
+        Hull::Box {
+            length,
+            width,
+            height,
+        } => {
+            positive("hull.Box.length", *length)?;
+            positive("hull.Box.width", *width)?;
+            positive("hull.Box.height", *height)?;
+        }
+        Hull::Points(p) => {
+            for (k, q) in p.iter().enumerate() {
+                for (j, v) in q.iter().enumerate() {
+                    finite(&format!("hull.Points[{k}][{j}]"), *v)?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The hull's plan-view outline (convex, counter-clockwise) and height.
+fn outline(h: &Hull) -> std::result::Result<(Vec<[f64; 2]>, f64), String> {
+    match h {
+        Hull::Box {
+            length,
+            width,
+            height,
+        } => {
+            let (a, b) = (0.5 * length, 0.5 * width);
+            Ok((vec![[a, -b], [a, b], [-a, b], [-a, -b]], *height))
+        }
+        Hull::Points(p) => {
+            if p.len() < 4 {
+                return Err(format!(
+                    "a hull of points needs at least 4 points, got {}",
+                    p.len()
+                ));
+            }
+            let zmin = p.iter().map(|q| q[2]).fold(f64::INFINITY, f64::min);
+            let zmax = p.iter().map(|q| q[2]).fold(f64::NEG_INFINITY, f64::max);
+            let hull = convex_hull_2d(p.iter().map(|q| [q[0], q[1]]).collect());
+            if hull.len() < 3 {
+                return Err("the hull's points are collinear in plan view".into());
+            }
+            Ok((hull, (zmax - zmin).max(1e-3)))
+        }
+    }
+}
+
+/// Andrew's monotone chain; counter-clockwise, no repeated points.
+fn convex_hull_2d(mut p: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    p.dedup();
+    if p.len() < 3 {
+        return p;
+    }
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    let mut h: Vec<[f64; 2]> = Vec::with_capacity(2 * p.len());
+    for pass in 0..2 {
+        let start = h.len();
+        let iter: Box<dyn Iterator<Item = &[f64; 2]>> = if pass == 0 {
+            Box::new(p.iter())
+        } else {
+            Box::new(p.iter().rev())
+        };
+        for &q in iter {
+            while h.len() >= start + 2 && cross(h[h.len() - 2], h[h.len() - 1], q) <= 0.0 {
+                h.pop();
+            }
+            h.push(q);
+        }
+        h.pop();
+    }
+    h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rigid_body_plus_force_equals_identified_model() {
+        // u̇ = Fₓ/m + vr, v̇ = F_y/m − ur, ṙ = N/I must reproduce the model's rates.
+        let v = Vessel {
+            source: PathBuf::new(),
+            file: VesselFile {
+                name: "t".into(),
+                hull: Hull::Box {
+                    length: 0.3,
+                    width: 0.12,
+                    height: 0.06,
+                },
+                mass: 1.0,
+                yaw_inertia: 0.0087,
+                model: Model {
+                    l1: -1.0,
+                    l2: 1.6,
+                    l3: 0.9,
+                    l4: -1.0,
+                    l5: 77.0,
+                    l6: -3.3,
+                    l7: -0.6,
+                },
+                thrusters: Thrusters {
+                    lateral_offset: 0.05,
+                    min_thrust: -0.5,
+                    max_thrust: 1.0,
+                    time_constant: 0.05,
+                },
+                tracker: TrackerGains {
+                    surge_rate: 2.0,
+                    yaw_rate_rate: 8.0,
+                    heading_gain: 2.5,
+                    max_surge: 1.0,
+                    max_yaw_rate: 2.0,
+                },
+            },
+            outline: vec![],
+            height: 0.06,
+        };
+        let (u, vv, r, t1, t2) = (0.7, -0.1, 0.8, 0.5, 0.01);
+        let f = v.body_force(u, vv, r, t1, t2);
+        let rb = [f[0] / 1.0 + vv * r, f[1] / 1.0 - u * r, f[2] / 0.0087];
+        let m = v.model_rates(u, vv, r, t1, t2);
+        for j in 0..3 {
+            assert!((rb[j] - m[j]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn hull_of_points() {
+        let h = convex_hull_2d(vec![
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [1.0, 1.0],
+            [0.0, 1.0],
+            [0.5, 0.5],
+        ]);
+        assert_eq!(h.len(), 4);
+    }
+}
