@@ -92,18 +92,13 @@ fn dispatch(cli: Cli) -> Result<i32> {
                 }
             };
             let started = std::time::Instant::now();
-            let run = crate::sim::run_kinematic(&w, &mut progress)?;
+            let run = crate::sim::run(&w, &mut progress)?;
             let wall = started.elapsed().as_secs_f64();
             if let Some(pb) = &bar {
                 pb.finish_and_clear();
             }
-            let metrics = crate::metrics::evaluate(
-                &run.trajectory,
-                &w.metrics,
-                w.safety_radius,
-                w.sensing_radius,
-            );
-            let s = crate::report::summary(&w, &run.trajectory, metrics, run.stats);
+            let metrics = crate::metrics::evaluate(&run.trajectory, &w.metrics, w.safety_radius, w.sensing_radius);
+            let s = crate::report::summary(&w, &run, metrics);
             if let Some(dir) = &out {
                 crate::report::write_outputs(dir, &w, &run.trajectory, &s)?;
             }

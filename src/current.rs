@@ -116,12 +116,7 @@ impl Current {
                 ];
                 ([-k * dy, k * dx], [0.0; 2], g)
             }
-            Current::Gust {
-                base,
-                amp,
-                w,
-                phase,
-            } => {
+            Current::Gust { base, amp, w, phase } => {
                 let (s, c) = (w * t + phase).sin_cos();
                 (
                     [base[0] + amp[0] * s, base[1] + amp[1] * s],
@@ -143,9 +138,7 @@ impl Current {
                     lo[1] + (hi[1] - lo[1]) * j as f64 / 16.0,
                 ];
                 let v = match self {
-                    Current::Gust { base, amp, .. } => {
-                        [base[0].abs() + amp[0].abs(), base[1].abs() + amp[1].abs()]
-                    }
+                    Current::Gust { base, amp, .. } => [base[0].abs() + amp[0].abs(), base[1].abs() + amp[1].abs()],
                     _ => self.eval(p, 0.0).0,
                 };
                 m = m.max(v[0].hypot(v[1]));
@@ -192,10 +185,7 @@ impl Current {
                     return Err(bad("Vortex.core_radius", format!("{rc} must be > 0")));
                 }
                 Current::Vortex {
-                    c: [
-                        fin("Vortex.center.0", center.0)?,
-                        fin("Vortex.center.1", center.1)?,
-                    ],
+                    c: [fin("Vortex.center.0", center.0)?, fin("Vortex.center.1", center.1)?],
                     gamma: fin("Vortex.circulation", *circulation)?,
                     rc,
                 }
@@ -257,10 +247,7 @@ impl Grid {
                 header_seen = true;
                 let h: Vec<&str> = s.split(',').map(|c| c.trim()).collect();
                 if h != ["x", "y", "vx", "vy"] {
-                    return Err(perr(
-                        line,
-                        format!("header must be `x,y,vx,vy`, found `{s}`"),
-                    ));
+                    return Err(perr(line, format!("header must be `x,y,vx,vy`, found `{s}`")));
                 }
                 continue;
             }
@@ -277,12 +264,7 @@ impl Grid {
                     .parse::<f64>()
                     .ok()
                     .filter(|v| v.is_finite())
-                    .ok_or_else(|| {
-                        perr(
-                            line,
-                            format!("column {} (`{c}`) is not a finite number", j + 1),
-                        )
-                    })?;
+                    .ok_or_else(|| perr(line, format!("column {} (`{c}`) is not a finite number", j + 1)))?;
             }
             rows.push(r);
         }
@@ -314,10 +296,7 @@ impl Grid {
             v[j * xs.len() + i] = [r[2], r[3]];
         }
         if v.iter().any(|c| c[0].is_nan()) {
-            return Err(perr(
-                1,
-                "a grid point appears twice, so another is missing".into(),
-            ));
+            return Err(perr(1, "a grid point appears twice, so another is missing".into()));
         }
         Ok(Grid { xs, ys, v })
     }
@@ -337,10 +316,7 @@ impl Grid {
         let mut v = [0.0; 2];
         let mut g = [[0.0; 2]; 2];
         for c in 0..2 {
-            v[c] = (1.0 - s) * (1.0 - t) * v00[c]
-                + s * (1.0 - t) * v10[c]
-                + (1.0 - s) * t * v01[c]
-                + s * t * v11[c];
+            v[c] = (1.0 - s) * (1.0 - t) * v00[c] + s * (1.0 - t) * v10[c] + (1.0 - s) * t * v01[c] + s * t * v11[c];
             if inx {
                 g[c][0] = ((1.0 - t) * (v10[c] - v00[c]) + t * (v11[c] - v01[c])) / hx;
             }
@@ -383,11 +359,7 @@ mod tests {
 
     #[test]
     fn grid_bilinear_and_errors_with_lines() {
-        let g = Grid::parse(
-            "x,y,vx,vy\n0,0,0,0\n1,0,1,0\n0,1,0,2\n1,1,1,2\n",
-            Path::new("g.csv"),
-        )
-        .unwrap();
+        let g = Grid::parse("x,y,vx,vy\n0,0,0,0\n1,0,1,0\n0,1,0,2\n1,1,1,2\n", Path::new("g.csv")).unwrap();
         let (v, _, gr) = g.eval([0.25, 0.5]);
         assert!((v[0] - 0.25).abs() < 1e-12 && (v[1] - 1.0).abs() < 1e-12);
         assert!((gr[0][0] - 1.0).abs() < 1e-12 && (gr[1][1] - 2.0).abs() < 1e-12);
@@ -395,9 +367,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("g.csv:3:1") && e.contains("abc"), "{e}");
-        let e = Grid::parse("x,y,u\n", Path::new("g.csv"))
-            .unwrap_err()
-            .to_string();
+        let e = Grid::parse("x,y,u\n", Path::new("g.csv")).unwrap_err().to_string();
         assert!(e.contains("header"), "{e}");
     }
 }

@@ -8,16 +8,10 @@ use std::path::PathBuf;
 pub enum Error {
     /// A file could not be read.
     #[error("{}: cannot read: {source}", path.display())]
-    Read {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    Read { path: PathBuf, source: std::io::Error },
     /// An output could not be written.
     #[error("{}: cannot write: {source}", path.display())]
-    Write {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    Write { path: PathBuf, source: std::io::Error },
     /// The file is not well-formed RON, or does not match the schema.
     #[error("{}:{line}:{col}: {msg}", path.display())]
     Parse {
@@ -28,11 +22,7 @@ pub enum Error {
     },
     /// A field holds a value outside what is allowed.
     #[error("{}: {field}: {msg}", path.display())]
-    Invalid {
-        path: PathBuf,
-        field: String,
-        msg: String,
-    },
+    Invalid { path: PathBuf, field: String, msg: String },
     /// The simulation could not continue (step size underflow away from any
     /// safety-radius event, non-finite state).
     #[error("simulation failed at t = {t} s: {msg}")]
@@ -44,11 +34,7 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
     /// An `Invalid` error for `field` of the file at `path`.
-    pub fn invalid(
-        path: &std::path::Path,
-        field: impl Into<String>,
-        msg: impl Into<String>,
-    ) -> Self {
+    pub fn invalid(path: &std::path::Path, field: impl Into<String>, msg: impl Into<String>) -> Self {
         Error::Invalid {
             path: path.to_path_buf(),
             field: field.into(),

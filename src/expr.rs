@@ -29,11 +29,7 @@ impl Jet {
     }
     /// The independent variable ω itself.
     pub const fn variable(w: f64) -> Self {
-        Jet {
-            v: w,
-            d: 1.0,
-            dd: 0.0,
-        }
+        Jet { v: w, d: 1.0, dd: 0.0 }
     }
     /// Compose with a scalar function h given h(v), h'(v), h''(v).
     #[inline]
@@ -104,11 +100,7 @@ impl Jet {
             let n = p as i32;
             (x.powi(n), p * x.powi(n - 1), p * (p - 1.0) * x.powi(n - 2))
         } else {
-            (
-                x.powf(p),
-                p * x.powf(p - 1.0),
-                p * (p - 1.0) * x.powf(p - 2.0),
-            )
+            (x.powf(p), p * x.powf(p - 1.0), p * (p - 1.0) * x.powf(p - 2.0))
         };
         self.chain(h, h1, h2)
     }
@@ -352,10 +344,7 @@ struct Parser<'a> {
 
 impl Parser<'_> {
     fn err(&self, msg: String) -> ExprError {
-        ExprError {
-            col: self.i + 1,
-            msg,
-        }
+        ExprError { col: self.i + 1, msg }
     }
     fn skip_ws(&mut self) {
         while self.i < self.s.len() && self.s[self.i].is_ascii_whitespace() {
@@ -416,9 +405,7 @@ impl Parser<'_> {
     }
     fn atom(&mut self) -> Result<Node, ExprError> {
         match self.peek() {
-            None => {
-                Err(self.err("expression ends where a number, name or '(' was expected".into()))
-            }
+            None => Err(self.err("expression ends where a number, name or '(' was expected".into())),
             Some(b'(') => {
                 self.i += 1;
                 let e = self.expr()?;
@@ -430,9 +417,7 @@ impl Parser<'_> {
             }
             Some(c) if c.is_ascii_digit() || c == b'.' => {
                 let start = self.i;
-                while self.i < self.s.len()
-                    && (self.s[self.i].is_ascii_digit() || self.s[self.i] == b'.')
-                {
+                while self.i < self.s.len() && (self.s[self.i].is_ascii_digit() || self.s[self.i] == b'.') {
                     self.i += 1;
                 }
                 if self.i < self.s.len() && (self.s[self.i] == b'e' || self.s[self.i] == b'E') {
@@ -457,21 +442,18 @@ impl Parser<'_> {
             }
             Some(c) if c.is_ascii_alphabetic() || c == b'_' => {
                 let start = self.i;
-                while self.i < self.s.len()
-                    && (self.s[self.i].is_ascii_alphanumeric() || self.s[self.i] == b'_')
-                {
+                while self.i < self.s.len() && (self.s[self.i].is_ascii_alphanumeric() || self.s[self.i] == b'_') {
                     self.i += 1;
                 }
                 let name = std::str::from_utf8(&self.s[start..self.i]).unwrap_or("");
                 let col = start + 1;
                 if self.peek() == Some(b'(') {
                     let Some(f) = Func::from_name(name) else {
-                        let hint =
-                            if matches!(name, "abs" | "min" | "max" | "floor" | "ceil" | "sign") {
-                                " (paths must be C²; non-smooth functions are refused)"
-                            } else {
-                                ""
-                            };
+                        let hint = if matches!(name, "abs" | "min" | "max" | "floor" | "ceil" | "sign") {
+                            " (paths must be C²; non-smooth functions are refused)"
+                        } else {
+                            ""
+                        };
                         return Err(ExprError {
                             col,
                             msg: format!(
@@ -498,10 +480,7 @@ impl Parser<'_> {
                             known.extend(self.params.keys().cloned());
                             Err(ExprError {
                                 col,
-                                msg: format!(
-                                    "unknown name '{name}'; known names: {}",
-                                    known.join(", ")
-                                ),
+                                msg: format!("unknown name '{name}'; known names: {}", known.join(", ")),
                             })
                         }
                     },

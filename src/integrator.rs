@@ -202,14 +202,7 @@ impl Ode23s {
     }
 
     /// One attempt; Ok(scaled error norm) or Err when a stage leaves the domain.
-    fn try_step<S: StiffSystem>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        y: &[f64],
-        h: f64,
-        hd: f64,
-    ) -> Result<f64, Blocked> {
+    fn try_step<S: StiffSystem>(&mut self, sys: &mut S, t: f64, y: &[f64], h: f64, hd: f64) -> Result<f64, Blocked> {
         let n = y.len();
         for i in 0..n {
             self.tmp[i] = self.f0[i] + hd * self.tv[i];
@@ -233,8 +226,7 @@ impl Ode23s {
         sys.rhs(t + h, &self.ynew, &mut self.f2)?;
         for i in 0..n {
             self.tmp[i] =
-                self.f2[i] - E32 * (self.k2[i] - self.f1[i]) - 2.0 * (self.k1[i] - self.f0[i])
-                    + hd * self.tv[i];
+                self.f2[i] - E32 * (self.k2[i] - self.f1[i]) - 2.0 * (self.k1[i] - self.f0[i]) + hd * self.tv[i];
         }
         sys.solve(&self.tmp, &mut self.k3);
         self.stats.solves += 3;
@@ -244,11 +236,7 @@ impl Ode23s {
             let sc = self.atol + self.rtol * y[i].abs().max(self.ynew[i].abs());
             let r = e.abs() / sc;
             if !(r <= err) {
-                err = if r.is_nan() {
-                    f64::INFINITY
-                } else {
-                    r.max(err)
-                };
+                err = if r.is_nan() { f64::INFINITY } else { r.max(err) };
             }
         }
         Ok(err)
@@ -265,10 +253,7 @@ pub fn hermite(t0: f64, y0: f64, f0: f64, t1: f64, y1: f64, f1: f64, t: f64) -> 
     let s = (t - t0) / h;
     let s2 = s * s;
     let s3 = s2 * s;
-    (2.0 * s3 - 3.0 * s2 + 1.0) * y0
-        + (s3 - 2.0 * s2 + s) * h * f0
-        + (-2.0 * s3 + 3.0 * s2) * y1
-        + (s3 - s2) * h * f1
+    (2.0 * s3 - 3.0 * s2 + 1.0) * y0 + (s3 - 2.0 * s2 + s) * h * f0 + (-2.0 * s3 + 3.0 * s2) * y1 + (s3 - s2) * h * f1
 }
 
 #[cfg(test)]

@@ -151,6 +151,11 @@ pub struct Kinematic<'w> {
     bw: Vec<f64>,
     hd: f64,
     cg: [Vec<f64>; 5],
+    /// Positions are parameters (measured), not states: the onboard virtual-coordinate
+    /// dynamics of a guidance tick.
+    frozen: bool,
+    /// kⱼ in the x rows of J (0 when frozen).
+    kx: [f64; 3],
 }
 
 impl<'w> Kinematic<'w> {
@@ -189,10 +194,27 @@ impl<'w> Kinematic<'w> {
             bw: vec![0.0; n],
             hd: 0.0,
             cg: std::array::from_fn(|_| vec![0.0; n]),
+            frozen: false,
+            kx: world.gains(),
         };
         let y = sys.initial_state();
         sys.resort(&y);
         sys
+    }
+
+    /// The onboard guidance of a plant with its own dynamics: (ω, ω̂, ς̂) evolve,
+    /// positions are held at the last measurement ([`Kinematic::set_position`]).
+    pub fn guidance(world: &'w World) -> Self {
+        let mut s = Kinematic::new(world);
+        s.frozen = true;
+        s.kx = [0.0; 3];
+        s
+    }
+
+    /// Hold robot i's measured position in `y`.
+    pub fn set_position(&self, y: &mut [f64], i: usize, p: &[f64]) {
+        let l = self.layout;
+        y[l.x(i)..l.x(i) + l.dim].copy_from_slice(&p[..l.dim]);
     }
 
     /// Whether robots carry estimator states (ω̂, ς̂).
@@ -317,7 +339,7 @@ impl StiffSystem for Kinematic<'_> {
         let l = self.layout;
         let w = self.world;
         dy.fill(0.0);
-        if !w.disturbances.is_empty() {
+        if !w.disturbances.is_empty() && !self.frozen {
             self.fill_disturbances(t, false);
         }
         if let Controller::Dgvf { .. } = w.controller {
@@ -346,14 +368,14 @@ impl StiffSystem for Kinematic<'_> {
             }
             let p = w.path.eval(wi);
             let pf = path_following(&p, &y[l.x(i)..l.x(i) + l.dim], &self.k, self.s, l.dim);
-            for j in 0..l.dim {
-                dy[l.x(i) + j] = pf.u[j] + self.dist[i][j];
+            if !self.frozen {
+                for j in 0..l.dim {
+                    dy[l.x(i) + j] = pf.u[j] + self.dist[i][j];
+                }
             }
             let coord = match &w.controller {
                 Controller::Dgvf { c, .. } => -c * (wi - self.omega_hat(t, y, i)) + self.eta[i],
-                Controller::FixedOrdering {
-                    kc, spacing, graph, ..
-                } => {
+                Controller::FixedOrdering { kc, spacing, graph, .. } => {
                     let mut s = 0.0;
                     for &j in graph.neighbours(i) {
                         if self.alive[j] {
@@ -382,7 +404,7 @@ impl StiffSystem for Kinematic<'_> {
     fn dfdt(&mut self, t: f64, _y: &[f64], out: &mut [f64]) {
         let l = self.layout;
         out.fill(0.0);
-        let any = !self.world.disturbances.is_empty();
+        let any = !self.world.disturbances.is_empty() && !self.frozen;
         if any {
             self.fill_disturbances(t, true);
         }
@@ -424,8 +446,10 @@ impl StiffSystem for Kinematic<'_> {
             };
             for j in 0..l.dim {
                 let phi = y[l.x(i) + j] - p.f[j];
-                row.kfp[j] = self.k[j] * p.df[j];
-                row.a[j] = self.s * p.ddf[j] + self.k[j] * p.df[j];
+                if !self.frozen {
+                    row.kfp[j] = self.k[j] * p.df[j];
+                    row.a[j] = self.s * p.ddf[j] + self.k[j] * p.df[j];
+                }
                 row.jww += self.k[j] * (phi * p.ddf[j] - p.df[j] * p.df[j]);
             }
             self.jrows[i] = row;
@@ -441,8 +465,7 @@ impl StiffSystem for Kinematic<'_> {
                         if sigma >= big_r {
                             break;
                         }
-                        self.pairs
-                            .push((p, q, -guidance::alpha_slope(sigma, r, big_r)));
+                        self.pairs.push((p, q, -guidance::alpha_slope(sigma, r, big_r)));
                     }
                 }
             }
@@ -486,7 +509,7 @@ impl StiffSystem for Kinematic<'_> {
             let r = &self.jrows[i];
             let mut d = 1.0 - hd * r.jww;
             for j in 0..dim {
-                d -= hd * hd * r.kfp[j] * r.a[j] / (1.0 + hd * self.k[j]);
+                d -= hd * hd * r.kfp[j] * r.a[j] / (1.0 + hd * self.kx[j]);
             }
             *self.band.at(p, p) = d;
         }
@@ -514,18 +537,7 @@ impl StiffSystem for Kinematic<'_> {
             for &i in &self.order {
                 rhs[i] = b[l.hat(i)] + hd * b[l.sig(i)];
             }
-            cg_solve(
-                &self.order,
-                &self.alive,
-                graph,
-                leaders,
-                beta,
-                rhs,
-                z,
-                res,
-                dir,
-                aux,
-            );
+            cg_solve(&self.order, &self.alive, graph, leaders, beta, rhs, z, res, dir, aux);
             // ς̂ from its row; aux = (L+B) z
             apply_lb(&self.order, &self.alive, graph, leaders, z, aux);
             for &i in &self.order {
@@ -537,7 +549,7 @@ impl StiffSystem for Kinematic<'_> {
             let r = &self.jrows[i];
             let mut rho = b[l.w(i)];
             for j in 0..l.dim {
-                rho += hd * r.kfp[j] * b[l.x(i) + j] / (1.0 + hd * self.k[j]);
+                rho += hd * r.kfp[j] * b[l.x(i) + j] / (1.0 + hd * self.kx[j]);
             }
             if self.est.is_some() {
                 rho += hd * c * x[l.hat(i)];
@@ -551,7 +563,7 @@ impl StiffSystem for Kinematic<'_> {
             let r = &self.jrows[i];
             x[l.w(i)] = dw;
             for j in 0..l.dim {
-                x[l.x(i) + j] = (b[l.x(i) + j] + hd * r.a[j] * dw) / (1.0 + hd * self.k[j]);
+                x[l.x(i) + j] = (b[l.x(i) + j] + hd * r.a[j] * dw) / (1.0 + hd * self.kx[j]);
             }
         }
     }
@@ -578,14 +590,7 @@ impl StiffSystem for Kinematic<'_> {
 }
 
 /// aux = (L + B) z over alive robots.
-fn apply_lb(
-    order: &[usize],
-    alive: &[bool],
-    g: &Graph,
-    leaders: &[bool],
-    z: &[f64],
-    out: &mut [f64],
-) {
+fn apply_lb(order: &[usize], alive: &[bool], g: &Graph, leaders: &[bool], z: &[f64], out: &mut [f64]) {
     for &i in order {
         let mut s = if leaders[i] { z[i] } else { 0.0 };
         for &j in g.neighbours(i) {
@@ -674,11 +679,7 @@ mod tests {
         }
         let dense = |x: &[f64]| -> Vec<f64> {
             (0..4)
-                .map(|p| {
-                    4.0 * x[p]
-                        - if p > 0 { x[p - 1] } else { 0.0 }
-                        - if p < 3 { x[p + 1] } else { 0.0 }
-                })
+                .map(|p| 4.0 * x[p] - if p > 0 { x[p - 1] } else { 0.0 } - if p < 3 { x[p + 1] } else { 0.0 })
                 .collect()
         };
         assert!(b.factor());

@@ -37,7 +37,7 @@ pub use conditions::{assess, Assessment, Verdict};
 pub use error::{Error, Result};
 pub use metrics::{evaluate, Claims, Metrics};
 pub use path::{Path, PathPoint};
-pub use sim::{run_kinematic, Run};
+pub use sim::{run, run_kinematic, Run};
 pub use trajectory::{RobotSample, Trajectory};
 pub use world::{load as load_world, load_unchecked, parse_unchecked, World, WorldFile};
 

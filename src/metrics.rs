@@ -157,17 +157,10 @@ pub fn evaluate(traj: &Trajectory, spec: &MetricsSpec, r: f64, big_r: f64) -> Me
         ordering,
         final_gaps,
         final_omega_dot: alive_end.iter().map(|&i| end[i].omega_dot).collect(),
-        final_max_abs_phi: alive_end
-            .iter()
-            .map(|&i| end[i].max_abs_phi())
-            .fold(0.0, f64::max),
+        final_max_abs_phi: alive_end.iter().map(|&i| end[i].max_abs_phi()).fold(0.0, f64::max),
         window_max_abs_phi: wphi,
         window_omega_dot_spread: spread,
-        window_min_abs_omega_dot: if wmin_speed.is_finite() {
-            wmin_speed
-        } else {
-            0.0
-        },
+        window_min_abs_omega_dot: if wmin_speed.is_finite() { wmin_speed } else { 0.0 },
         window_min_gap: wmin_gap,
         window_max_gap: wmax_gap,
         min_virtual_gap: min_gap.is_finite().then_some(min_gap),

@@ -23,24 +23,10 @@ pub struct PathPoint {
 /// A desired path, ready to evaluate.
 #[derive(Clone, Debug)]
 pub enum Path {
-    Circle {
-        radius: f64,
-        center: [f64; 2],
-        period: f64,
-    },
-    Lemniscate {
-        scale: f64,
-        a: f64,
-    },
-    Lissajous3d {
-        ax: f64,
-        ay: f64,
-        az: f64,
-    },
-    Expression {
-        coords: Vec<Expr>,
-        period: Option<f64>,
-    },
+    Circle { radius: f64, center: [f64; 2], period: f64 },
+    Lemniscate { scale: f64, a: f64 },
+    Lissajous3d { ax: f64, ay: f64, az: f64 },
+    Expression { coords: Vec<Expr>, period: Option<f64> },
     Spline(PeriodicSpline),
 }
 
@@ -70,11 +56,7 @@ impl Path {
     #[inline]
     pub fn eval(&self, w: f64) -> PathPoint {
         match self {
-            Path::Circle {
-                radius,
-                center,
-                period,
-            } => {
+            Path::Circle { radius, center, period } => {
                 let k = 2.0 * PI / period;
                 let (s, c) = (k * w).sin_cos();
                 PathPoint {
@@ -218,9 +200,7 @@ impl PeriodicSpline {
     pub fn new(points: &[[f64; 3]], dim: usize, period: f64) -> Result<Self, String> {
         let m = points.len();
         if m < 3 {
-            return Err(format!(
-                "a closed waypoint path needs at least 3 points, got {m}"
-            ));
+            return Err(format!("a closed waypoint path needs at least 3 points, got {m}"));
         }
         let mut chord = Vec::with_capacity(m);
         for i in 0..m {
@@ -331,12 +311,7 @@ mod tests {
 
     #[test]
     fn spline_interpolates_and_is_c2_across_knots() {
-        let pts = [
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [-1.0, 0.0, 0.0],
-            [0.0, -1.0, 0.0],
-        ];
+        let pts = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]];
         let s = PeriodicSpline::new(&pts, 2, 2.0 * PI).unwrap();
         for (i, q) in pts.iter().enumerate() {
             let p = s.eval(s.knots[i]);

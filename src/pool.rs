@@ -185,16 +185,9 @@ impl PoolPhysics {
             let (tau1, tau2) = taus[i];
             // model state predicted to mid-step
             let d = ves.model_rates(s.u, s.v, s.r, tau1, tau2);
-            let (um, vm, rm) = (
-                s.u + 0.5 * dt * d[0],
-                s.v + 0.5 * dt * d[1],
-                s.r + 0.5 * dt * d[2],
-            );
+            let (um, vm, rm) = (s.u + 0.5 * dt * d[0], s.v + 0.5 * dt * d[1], s.r + 0.5 * dt * d[2]);
             let psim = s.psi + 0.5 * dt * s.r;
-            let pm = [
-                s.pos[0] + 0.5 * dt * s.vel[0],
-                s.pos[1] + 0.5 * dt * s.vel[1],
-            ];
+            let pm = [s.pos[0] + 0.5 * dt * s.vel[0], s.pos[1] + 0.5 * dt * s.vel[1]];
             let (vc, _) = self.current(pm, t + 0.5 * dt, s.vel);
             let wm = rot(psim, [um, vm]);
             let velm = [wm[0] + vc[0], wm[1] + vc[1]];

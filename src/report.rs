@@ -28,6 +28,17 @@ pub struct Summary {
     /// When the run stopped before t_end: {t, reason}.
     pub stopped: Option<Stopped>,
     pub solver: Stats,
+    pub plant: &'static str,
+    /// Pool runs: per vessel.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub vessels: Vec<VesselReport>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct VesselReport {
+    pub id: usize,
+    /// Fraction of physics steps with a motor command clipped by its limits.
+    pub saturated_fraction: f64,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -43,7 +54,8 @@ pub fn controller_name(w: &World) -> &'static str {
     }
 }
 
-pub fn summary(world: &World, traj: &Trajectory, metrics: Metrics, stats: Stats) -> Summary {
+pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summary {
+    let traj = &run.trajectory;
     Summary {
         world: world.file.name.clone(),
         seed: world.seed,
@@ -58,7 +70,20 @@ pub fn summary(world: &World, traj: &Trajectory, metrics: Metrics, stats: Stats)
             t: *t,
             reason: r.clone(),
         }),
-        solver: stats,
+        solver: run.stats,
+        plant: match world.plant {
+            crate::world::Plant::SingleIntegrator => "single-integrator",
+            crate::world::Plant::Pool(_) => "pool",
+        },
+        vessels: run
+            .saturated_fraction
+            .iter()
+            .enumerate()
+            .map(|(i, &f)| VesselReport {
+                id: i + 1,
+                saturated_fraction: f,
+            })
+            .collect(),
     }
 }
 
@@ -75,10 +100,7 @@ fn yes(b: bool) -> &'static str {
 }
 
 fn list_f(v: &[f64], prec: usize) -> String {
-    v.iter()
-        .map(|x| format!("{x:.prec$}"))
-        .collect::<Vec<_>>()
-        .join(" ")
+    v.iter().map(|x| format!("{x:.prec$}")).collect::<Vec<_>>().join(" ")
 }
 
 /// The readable report of a run.
@@ -128,8 +150,7 @@ pub fn text(world: &World, s: &Summary) -> String {
         o,
         "  4 no overlap        {}  min |ωᵢ−ωₖ| over the run = {} (r = {})",
         yes(m.claims.no_overlap),
-        m.min_virtual_gap
-            .map_or("n/a".into(), |g| format!("{g:.6}")),
+        m.min_virtual_gap.map_or("n/a".into(), |g| format!("{g:.6}")),
         s.safety_radius
     );
     for ov in m.overlaps.iter().take(10) {
@@ -151,19 +172,21 @@ pub fn text(world: &World, s: &Summary) -> String {
         o,
         "convergence time (max|φ| ≤ {} to the end): {}",
         ms.tol_phi,
-        m.convergence_time_s
-            .map_or("never".into(), |t| format!("{t:.2} s"))
+        m.convergence_time_s.map_or("never".into(), |t| format!("{t:.2} s"))
     );
     let ord: Vec<String> = m.ordering.iter().map(|i| i.to_string()).collect();
     let _ = writeln!(o, "ordering (ascending ω): {{{}}}", ord.join(","));
     let _ = writeln!(o, "final gaps: {}", list_f(&m.final_gaps, 4));
-    let _ = writeln!(
-        o,
-        "final ω̇ (robots {:?}): {}",
-        m.alive,
-        list_f(&m.final_omega_dot, 4)
-    );
+    let _ = writeln!(o, "final ω̇ (robots {:?}): {}", m.alive, list_f(&m.final_omega_dot, 4));
     let _ = writeln!(o, "final max|φ|: {:.3e} m", m.final_max_abs_phi);
+    for v in &s.vessels {
+        let _ = writeln!(
+            o,
+            "vessel {}: motors saturated {:.1} % of the time",
+            v.id,
+            100.0 * v.saturated_fraction
+        );
+    }
     let _ = writeln!(
         o,
         "solver: {} steps ({} rejected), {} f-evals, {} Jacobians",
@@ -215,11 +238,7 @@ pub fn check_text(world: &World, a: &Assessment) -> String {
         f.max_abs_df, f.max_abs_ddf
     );
     if let Some(e) = &f.estimator {
-        let _ = writeln!(
-            o,
-            "  estimator eigenvalues of L+B: {}",
-            list_f(&e.eigenvalues, 4)
-        );
+        let _ = writeln!(o, "  estimator eigenvalues of L+B: {}", list_f(&e.eigenvalues, 4));
         let _ = writeln!(
             o,
             "  estimator slowest decay rate: {:.4} 1/s (time constant {:.3} s)",
@@ -244,7 +263,12 @@ pub fn trajectory_csv(traj: &Trajectory) -> String {
     for a in &axes[..d] {
         let _ = write!(o, ",phi_{a}");
     }
-    o.push_str(",omega_dot\n");
+    o.push_str(",omega_dot");
+    let pool = !traj.vessels.is_empty();
+    if pool {
+        o.push_str(",heading,surge,sway,yaw_rate,tau1,tau2,thrust_left,thrust_right");
+    }
+    o.push('\n');
     for k in 0..traj.len() {
         let t = traj.times[k];
         for (i, s) in traj.at(k).iter().enumerate() {
@@ -256,7 +280,16 @@ pub fn trajectory_csv(traj: &Trajectory) -> String {
             for j in 0..d {
                 let _ = write!(o, ",{}", s.phi[j]);
             }
-            let _ = writeln!(o, ",{}", s.omega_dot);
+            let _ = write!(o, ",{}", s.omega_dot);
+            if pool {
+                let v = &traj.vessels[k * traj.robots + i];
+                let _ = write!(
+                    o,
+                    ",{},{},{},{},{},{},{},{}",
+                    v.heading, v.surge, v.sway, v.yaw_rate, v.tau1, v.tau2, v.thrust_left, v.thrust_right
+                );
+            }
+            o.push('\n');
         }
     }
     o

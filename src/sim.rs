@@ -3,23 +3,34 @@
 use crate::error::{Error, Result};
 use crate::integrator::{hermite, Ode23s, Stats, StiffSystem, Stop};
 use crate::kinematic::{Kinematic, Layout};
+use crate::pool::PoolPhysics;
+use crate::trajectory::VesselSample;
 use crate::trajectory::{Overlap, RobotSample, Trajectory};
-use crate::world::{Controller, World};
+use crate::world::{Controller, Plant, Pool, World};
+use rand::{Rng, SeedableRng};
 
 /// A finished run.
 #[derive(Clone, Debug)]
 pub struct Run {
     pub trajectory: Trajectory,
     pub stats: Stats,
+    /// Pool runs: per vessel, the fraction of physics steps (while alive) with a motor
+    /// command clipped by its thrust limits.
+    pub saturated_fraction: Vec<f64>,
+}
+
+/// Run a world on its plant.
+pub fn run(world: &World, progress: &mut dyn FnMut(f64)) -> Result<Run> {
+    match &world.plant {
+        Plant::SingleIntegrator => run_kinematic(world, progress),
+        Plant::Pool(p) => run_pool(world, p, progress),
+    }
 }
 
 /// Sample times k/rate for k = 0… up to t_end, with t_end itself always included.
 pub fn sample_times(t_end: f64, rate: f64) -> Vec<f64> {
     let k_max = (t_end * rate + 1e-9).floor() as usize;
-    let mut v: Vec<f64> = (0..=k_max)
-        .map(|k| k as f64 / rate)
-        .filter(|&t| t <= t_end)
-        .collect();
+    let mut v: Vec<f64> = (0..=k_max).map(|k| k as f64 / rate).filter(|&t| t <= t_end).collect();
     if v.last().is_none_or(|&t| t_end - t > 1e-9 * t_end.max(1.0)) {
         v.push(t_end);
     }
@@ -186,24 +197,15 @@ pub fn run_kinematic(world: &World, progress: &mut dyn FnMut(f64)) -> Result<Run
         let t_stop = events
             .peek()
             .map_or(world.time.t_end, |e| e.0.clamp(t, world.time.t_end));
-        let res = ode.advance(
-            &mut sys,
-            &mut t,
-            &mut y,
-            t_stop,
-            |t0, y0, f0, t1, y1, f1| {
-                rec.step(t0, y0, f0, t1, y1, f1);
-                progress(t1);
-                Ok(())
-            },
-        );
+        let res = ode.advance(&mut sys, &mut t, &mut y, t_stop, |t0, y0, f0, t1, y1, f1| {
+            rec.step(t0, y0, f0, t1, y1, f1);
+            progress(t1);
+            Ok(())
+        });
         match res {
             Ok(()) => {}
             Err(Stop::SafetyRadius { t: ts, blocked }) => {
-                let (a, b) = (
-                    blocked.pair.0.min(blocked.pair.1),
-                    blocked.pair.0.max(blocked.pair.1),
-                );
+                let (a, b) = (blocked.pair.0.min(blocked.pair.1), blocked.pair.0.max(blocked.pair.1));
                 rec.traj.overlaps.push(Overlap {
                     t: ts,
                     pair: (a + 1, b + 1),
@@ -241,5 +243,252 @@ pub fn run_kinematic(world: &World, progress: &mut dyn FnMut(f64)) -> Result<Run
     Ok(Run {
         trajectory: rec.traj,
         stats: ode.stats,
+        saturated_fraction: vec![],
     })
+}
+
+fn gaussian(rng: &mut rand_chacha::ChaCha8Rng) -> f64 {
+    // Box–Muller
+    let u1: f64 = rng.random::<f64>().max(1e-300);
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// Pool vessels on rapier2d: DGVF guidance at the guidance rate from motion capture
+/// (noise, latency), references held between ticks, trackers and motors at the physics rate.
+pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Result<Run> {
+    let n = world.len();
+    let dt = pool.physics_dt;
+    let starts: Vec<_> = (0..n)
+        .map(|i| {
+            (
+                pool.vessel.clone(),
+                [world.positions[i][0], world.positions[i][1], pool.headings[i]],
+            )
+        })
+        .collect();
+    let mut phys = PoolPhysics::new(pool.size, pool.center, dt, pool.currents.clone(), starts);
+    let mut guide = Kinematic::guidance(world);
+    let l = guide.layout;
+    let len = guide.len();
+    let mut y = guide.initial_state();
+    let mut f = vec![0.0; len];
+    let h_max = world.time.max_step.unwrap_or(f64::INFINITY);
+    let mut ode = Ode23s::new(len, world.time.rtol, world.time.atol, h_max);
+    let times = sample_times(world.time.t_end, world.time.sample_rate_hz);
+    let mut traj = Trajectory::new(n, world.dim);
+    traj.times.reserve(times.len());
+    traj.samples.reserve(times.len() * n);
+    traj.vessels.reserve(times.len() * n);
+    let mut rec = Recorder {
+        world,
+        l,
+        has_est: guide.has_estimator_states(),
+        baseline: matches!(world.controller, Controller::FixedOrdering { .. }),
+        times,
+        next: 0,
+        traj,
+        buf: vec![0.0; len],
+        wdot: vec![0.0; n],
+        gap_since: f64::INFINITY,
+        inside: Vec::new(),
+        now_inside: Vec::new(),
+        order: Vec::with_capacity(n),
+        alive: Vec::with_capacity(n),
+    };
+    rec.segment(&guide.alive, &guide.order);
+
+    let total = (world.time.t_end / dt).round() as usize;
+    let lag = (pool.mocap.latency_s / dt).round() as usize;
+    let mut history: std::collections::VecDeque<Vec<[f64; 3]>> = std::collections::VecDeque::with_capacity(lag + 2);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(world.seed ^ 0x6d6f_6361_7000_0001);
+    let mut vd = vec![[0.0; 2]; n];
+    let mut r_ff = vec![0.0; n];
+    let mut t_tick = 0.0;
+    let mut y_tick = y.clone();
+    let tick = pool.guidance_every as f64 * dt;
+    let mut y_rec = y.clone();
+    let mut motors = vec![crate::tracker::Motors::default(); n];
+    let mut taus = vec![(0.0, 0.0); n];
+    let mut sat = vec![0u64; n];
+    let mut alive_steps = vec![0u64; n];
+    let mut events = world.breakdowns.iter().peekable();
+    for step in 0..=total {
+        let t = step as f64 * dt;
+        // motion-capture history: reuse the oldest buffer
+        let mut poses = if history.len() > lag {
+            history.pop_front().unwrap_or_default()
+        } else {
+            vec![[0.0; 3]; n]
+        };
+        for (i, p) in poses.iter_mut().enumerate() {
+            let s = phys.state(i);
+            *p = [s.pos[0], s.pos[1], s.psi];
+        }
+        history.push_back(poses);
+        while let Some(&&(te, ref ids)) = events.peek() {
+            if te > t + 0.5 * dt {
+                break;
+            }
+            guide.break_down(ids, &y);
+            ode.restart();
+            rec.segment(&guide.alive, &guide.order);
+            events.next();
+        }
+        if step % pool.guidance_every == 0 && step < total {
+            // motion capture: the pose `lag` steps ago, plus noise
+            let m = &pool.mocap;
+            for i in 0..n {
+                if !guide.alive[i] {
+                    continue;
+                }
+                let meas = history[0][i];
+                let p = [
+                    meas[0] + m.position_noise_m * gaussian(&mut rng),
+                    meas[1] + m.position_noise_m * gaussian(&mut rng),
+                ];
+                guide.set_position(&mut y, i, &p);
+            }
+            guide.rhs(t, &y, &mut f).map_err(|b| Error::Simulation {
+                t,
+                msg: format!(
+                    "robots {} and {} at or inside the safety radius",
+                    b.pair.0 + 1,
+                    b.pair.1 + 1
+                ),
+            })?;
+            for i in 0..n {
+                rec.wdot[i] = f[l.w(i)];
+                if guide.alive[i] {
+                    let p = world.path.eval(y[l.w(i)]);
+                    let pf =
+                        crate::guidance::path_following(&p, &y[l.x(i)..l.x(i) + 2], &world.gains(), world.direction, 2);
+                    // body-frame references εʳ, vʳ from the measured heading, held by the
+                    // onboard tracker relative to its own heading at the tick
+                    let psi_meas = history[0][i][2] + pool.mocap.heading_noise_rad * gaussian(&mut rng);
+                    let psi_now = phys.state(i).psi;
+                    let (s, c) = (psi_meas - psi_now).sin_cos();
+                    vd[i] = [c * pf.u[0] + s * pf.u[1], -s * pf.u[0] + c * pf.u[1]];
+                    // turn rate of V_d = s f' − Kφ along the motion: V̇_d = s f'' ω̇ − K(ẋ − f' ω̇),
+                    // ẋ the hull's velocity over ground (onboard navigation)
+                    let k = world.gains();
+                    let wd = f[l.w(i)];
+                    let xd = phys.state(i).vel;
+                    let vdot = [
+                        world.direction * p.ddf[0] * wd - k[0] * (xd[0] - p.df[0] * wd),
+                        world.direction * p.ddf[1] * wd - k[1] * (xd[1] - p.df[1] * wd),
+                    ];
+                    let n2 = pf.u[0] * pf.u[0] + pf.u[1] * pf.u[1];
+                    r_ff[i] = if n2 > 1e-12 {
+                        (pf.u[0] * vdot[1] - pf.u[1] * vdot[0]) / n2
+                    } else {
+                        0.0
+                    };
+                }
+            }
+            ode.restart();
+            t_tick = t;
+            y_tick.copy_from_slice(&y);
+            let t_next = (t + pool.guidance_every as f64 * dt).min(world.time.t_end);
+            let mut tg = t;
+            let res = ode.advance(&mut guide, &mut tg, &mut y, t_next, |_, _, _, t1, y1, _| {
+                rec.monitor(t1, y1);
+                Ok(())
+            });
+            match res {
+                Ok(()) => {}
+                Err(Stop::SafetyRadius { t: ts, blocked }) => {
+                    let (a, b) = (blocked.pair.0.min(blocked.pair.1), blocked.pair.0.max(blocked.pair.1));
+                    rec.traj.overlaps.push(Overlap {
+                        t: ts,
+                        pair: (a + 1, b + 1),
+                        gap: blocked.gap,
+                    });
+                    rec.traj.stopped = Some((
+                        ts,
+                        format!(
+                            "robots {} and {} reach the safety radius (Claim 4 violated); α is singular there, so the run stops",
+                            a + 1,
+                            b + 1
+                        ),
+                    ));
+                    record_pool(&mut rec, &phys, &motors, &y, t);
+                    break;
+                }
+                Err(Stop::Failure { t: ts, msg }) => return Err(Error::Simulation { t: ts, msg }),
+            }
+            progress(t);
+        }
+        if rec.next < rec.times.len() && t >= rec.times[rec.next] - 0.5 * dt {
+            // the virtual state between ticks, interpolated from the tick's integration
+            let a = ((t - t_tick) / tick).clamp(0.0, 1.0);
+            for q in 0..len {
+                y_rec[q] = (1.0 - a) * y_tick[q] + a * y[q];
+            }
+            record_pool(&mut rec, &phys, &motors, &y_rec, t);
+            rec.next += 1;
+        }
+        if step == total {
+            break;
+        }
+        // trackers and motors at the physics rate
+        for i in 0..n {
+            let ves = phys.vessel(i);
+            let cmd = if guide.alive[i] {
+                let s = phys.state(i);
+                // the held reference keeps turning at the feedforward rate
+                let (sn, cs) = (r_ff[i] * (t - t_tick)).sin_cos();
+                let v = [cs * vd[i][0] - sn * vd[i][1], sn * vd[i][0] + cs * vd[i][1]];
+                let (t1, t2) = crate::tracker::track(ves, v, r_ff[i], s.psi, s.u, s.v, s.r);
+                let (cmd, clipped) = crate::tracker::Motors::allocate(ves, t1, t2);
+                alive_steps[i] += 1;
+                sat[i] += u64::from(clipped);
+                cmd
+            } else {
+                [0.0, 0.0]
+            };
+            motors[i].step(ves, cmd, dt);
+            taus[i] = motors[i].wrench(ves);
+        }
+        phys.step(&taus);
+    }
+    let saturated_fraction = (0..n)
+        .map(|i| {
+            if alive_steps[i] > 0 {
+                sat[i] as f64 / alive_steps[i] as f64
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    Ok(Run {
+        trajectory: rec.traj,
+        stats: ode.stats,
+        saturated_fraction,
+    })
+}
+
+/// One pool sample: true positions with the virtual coordinates, and the vessel states.
+fn record_pool(rec: &mut Recorder, phys: &PoolPhysics, motors: &[crate::tracker::Motors], y: &[f64], t: f64) {
+    let l = rec.l;
+    let mut buf = std::mem::take(&mut rec.buf);
+    buf.copy_from_slice(y);
+    for (i, m) in motors.iter().enumerate() {
+        let s = phys.state(i);
+        buf[l.x(i)] = s.pos[0];
+        buf[l.x(i) + 1] = s.pos[1];
+        let (tau1, tau2) = m.wrench(phys.vessel(i));
+        rec.traj.vessels.push(VesselSample {
+            heading: s.psi,
+            surge: s.u,
+            sway: s.v,
+            yaw_rate: s.r,
+            tau1,
+            tau2,
+            thrust_left: m.thrust[0],
+            thrust_right: m.thrust[1],
+        });
+    }
+    rec.sample(t, &buf);
+    rec.buf = buf;
 }

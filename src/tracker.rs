@@ -3,7 +3,10 @@
 //! Sway is not actuated, so the tracker steers the heading toward the desired world
 //! velocity V_d (from guidance) and regulates surge:
 //! ψ_d = atan2(V_d), speed_d = min(|V_d|, u_max) (direction kept),
-//! u_d = speed_d · max(cos(ψ_d − ψ), 0), r_d = sat(k_ψ (ψ_d − ψ), r_max),
+//! u_d = speed_d · max(cos(ψ_d − ψ), 0), r_d = sat(k_ψ (ψ_d − ψ) + ψ̇_d, r_max)
+//! (ψ̇_d is the turn rate of V_d given by guidance as a feedforward). The sideslip of a
+//! turn (v̇ = l₆v + l₇ur) is left to the guidance's −Kφ term: compensating it in the
+//! heading loop feeds v back into r and made the loop oscillate.
 //! and cancels the identified model by feedback linearisation:
 //! τ₁ = (−λ_u (u − u_d) − l₁u − l₂vr)/l₃, τ₂ = (−λ_r (r − r_d) − l₄r)/l₅,
 //! so that, without saturation or motor lag, u − u_d and r − r_d decay as e^{−λt}.
@@ -23,9 +26,9 @@ pub fn wrap(a: f64) -> f64 {
     x
 }
 
-/// (τ₁, τ₂) that track V_d given heading ψ and water-relative (u, v, r).
+/// (τ₁, τ₂) that track V_d (turning at `r_ff` rad/s) given heading ψ and water-relative (u, v, r).
 #[inline]
-pub fn track(vessel: &Vessel, vd: [f64; 2], psi: f64, u: f64, v: f64, r: f64) -> (f64, f64) {
+pub fn track(vessel: &Vessel, vd: [f64; 2], r_ff: f64, psi: f64, u: f64, v: f64, r: f64) -> (f64, f64) {
     let g = &vessel.file.tracker;
     let l = vessel.model();
     let speed = vd[0].hypot(vd[1]);
@@ -34,7 +37,7 @@ pub fn track(vessel: &Vessel, vd: [f64; 2], psi: f64, u: f64, v: f64, r: f64) ->
         let s = speed.min(g.max_surge);
         (
             s * e.cos().max(0.0),
-            (g.heading_gain * e).clamp(-g.max_yaw_rate, g.max_yaw_rate),
+            (g.heading_gain * e + r_ff).clamp(-g.max_yaw_rate, g.max_yaw_rate),
         )
     } else {
         (0.0, 0.0)
@@ -70,11 +73,7 @@ impl Motors {
     /// Advance the motors by dt toward `cmd` (exact first-order lag).
     pub fn step(&mut self, vessel: &Vessel, cmd: [f64; 2], dt: f64) {
         let tau = vessel.file.thrusters.time_constant;
-        let a = if tau > 0.0 {
-            1.0 - (-dt / tau).exp()
-        } else {
-            1.0
-        };
+        let a = if tau > 0.0 { 1.0 - (-dt / tau).exp() } else { 1.0 };
         for k in 0..2 {
             self.thrust[k] += a * (cmd[k] - self.thrust[k]);
         }
@@ -83,9 +82,6 @@ impl Motors {
     /// (τ₁, τ₂) of the actual thrusts.
     pub fn wrench(&self, vessel: &Vessel) -> (f64, f64) {
         let b = vessel.file.thrusters.lateral_offset;
-        (
-            self.thrust[0] + self.thrust[1],
-            (self.thrust[1] - self.thrust[0]) * b,
-        )
+        (self.thrust[0] + self.thrust[1], (self.thrust[1] - self.thrust[0]) * b)
     }
 }

@@ -22,6 +22,23 @@ impl RobotSample {
     }
 }
 
+/// A pool vessel at one sample time (water-relative surge and sway).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct VesselSample {
+    /// ψ (rad)
+    pub heading: f64,
+    /// u, v relative to the water (m/s), r (rad/s)
+    pub surge: f64,
+    pub sway: f64,
+    pub yaw_rate: f64,
+    /// τ₁ (N), τ₂ (N·m) of the actual thrusts
+    pub tau1: f64,
+    pub tau2: f64,
+    /// T_L, T_R (N)
+    pub thrust_left: f64,
+    pub thrust_right: f64,
+}
+
 /// A pair whose |ωᵢ − ωₖ| reached r or below (Claim 4 violated), as found by the
 /// integrator's step monitor.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -47,6 +64,8 @@ pub struct Trajectory {
     pub overlaps: Vec<Overlap>,
     /// Set when the run stopped before t_end (time, reason).
     pub stopped: Option<(f64, String)>,
+    /// Pool runs: vessel states aligned with `samples` (empty otherwise).
+    pub vessels: Vec<VesselSample>,
 }
 
 impl Trajectory {

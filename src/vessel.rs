@@ -17,11 +17,7 @@ use std::path::{Path, PathBuf};
 #[serde(deny_unknown_fields)]
 pub enum Hull {
     /// A box (m), x forward.
-    Box {
-        length: f64,
-        width: f64,
-        height: f64,
-    },
+    Box { length: f64, width: f64, height: f64 },
     /// A convex hull of body-frame points (m): x forward, y to port, z up.
     Points(Vec<[f64; 3]>),
 }
@@ -137,12 +133,31 @@ impl Vessel {
         ]
     }
 
-    /// Radius of the circle around the body origin that contains the hull (m).
-    pub fn bounding_radius(&self) -> f64 {
+    /// Axis-aligned extent of the outline in the body frame (min, max) (m).
+    pub fn extent(&self) -> ([f64; 2], [f64; 2]) {
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        for p in &self.outline {
+            for j in 0..2 {
+                lo[j] = lo[j].min(p[j]);
+                hi[j] = hi[j].max(p[j]);
+            }
+        }
+        (lo, hi)
+    }
+
+    /// The outline placed at pose (x, y, ψ).
+    pub fn outline_at(&self, pose: [f64; 3]) -> Vec<[f64; 2]> {
+        let (s, c) = pose[2].sin_cos();
         self.outline
             .iter()
-            .map(|p| p[0].hypot(p[1]))
-            .fold(0.0, f64::max)
+            .map(|p| [pose[0] + c * p[0] - s * p[1], pose[1] + s * p[0] + c * p[1]])
+            .collect()
+    }
+
+    /// Radius of the circle around the body origin that contains the hull (m).
+    pub fn bounding_radius(&self) -> f64 {
+        self.outline.iter().map(|p| p[0].hypot(p[1])).fold(0.0, f64::max)
     }
 
     /// Load `path` and apply `overrides`; errors name `path` (or `world` for overrides).
@@ -151,15 +166,12 @@ impl Vessel {
             path: path.to_path_buf(),
             source,
         })?;
-        let mut file: VesselFile =
-            crate::world::ron_options()
-                .from_str(&text)
-                .map_err(|e| Error::Parse {
-                    path: path.to_path_buf(),
-                    line: e.position.line,
-                    col: e.position.col,
-                    msg: e.code.to_string(),
-                })?;
+        let mut file: VesselFile = crate::world::ron_options().from_str(&text).map_err(|e| Error::Parse {
+            path: path.to_path_buf(),
+            line: e.position.line,
+            col: e.position.col,
+            msg: e.code.to_string(),
+        })?;
         validate(&file, path, "")?;
         if let Some(o) = overrides {
             if let Some(h) = &o.hull {
@@ -253,11 +265,7 @@ fn validate(f: &VesselFile, path: &Path, prefix: &str) -> Result<()> {
     positive("tracker.max_surge", g.max_surge)?;
     positive("tracker.max_yaw_rate", g.max_yaw_rate)?;
     match &f.hull {
-        Hull::Box {
-            length,
-            width,
-            height,
-        } => {
+        Hull::Box { length, width, height } => {
             positive("hull.Box.length", *length)?;
             positive("hull.Box.width", *width)?;
             positive("hull.Box.height", *height)?;
@@ -276,20 +284,13 @@ fn validate(f: &VesselFile, path: &Path, prefix: &str) -> Result<()> {
 /// The hull's plan-view outline (convex, counter-clockwise) and height.
 fn outline(h: &Hull) -> std::result::Result<(Vec<[f64; 2]>, f64), String> {
     match h {
-        Hull::Box {
-            length,
-            width,
-            height,
-        } => {
+        Hull::Box { length, width, height } => {
             let (a, b) = (0.5 * length, 0.5 * width);
             Ok((vec![[a, -b], [a, b], [-a, b], [-a, -b]], *height))
         }
         Hull::Points(p) => {
             if p.len() < 4 {
-                return Err(format!(
-                    "a hull of points needs at least 4 points, got {}",
-                    p.len()
-                ));
+                return Err(format!("a hull of points needs at least 4 points, got {}", p.len()));
             }
             let zmin = p.iter().map(|q| q[2]).fold(f64::INFINITY, f64::min);
             let zmax = p.iter().map(|q| q[2]).fold(f64::NEG_INFINITY, f64::max);
@@ -302,6 +303,27 @@ fn outline(h: &Hull) -> std::result::Result<(Vec<[f64; 2]>, f64), String> {
     }
 }
 
+/// Whether two convex polygons overlap or touch (separating-axis test).
+pub fn convex_overlap(a: &[[f64; 2]], b: &[[f64; 2]]) -> bool {
+    for (p, q) in [(a, b), (b, a)] {
+        for k in 0..p.len() {
+            let (e0, e1) = (p[k], p[(k + 1) % p.len()]);
+            let n = [e1[1] - e0[1], e0[0] - e1[0]];
+            let proj = |s: &[[f64; 2]]| {
+                s.iter()
+                    .map(|v| v[0] * n[0] + v[1] * n[1])
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)))
+            };
+            let (a0, a1) = proj(p);
+            let (b0, b1) = proj(q);
+            if a1 < b0 || b1 < a0 {
+                return false;
+            }
+        }
+    }
+    true
+}
+
 /// Andrew's monotone chain; counter-clockwise, no repeated points.
 fn convex_hull_2d(mut p: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
@@ -309,9 +331,7 @@ fn convex_hull_2d(mut p: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     if p.len() < 3 {
         return p;
     }
-    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
-        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-    };
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
     let mut h: Vec<[f64; 2]> = Vec::with_capacity(2 * p.len());
     for pass in 0..2 {
         let start = h.len();
@@ -386,13 +406,7 @@ mod tests {
 
     #[test]
     fn hull_of_points() {
-        let h = convex_hull_2d(vec![
-            [0.0, 0.0],
-            [1.0, 0.0],
-            [1.0, 1.0],
-            [0.0, 1.0],
-            [0.5, 0.5],
-        ]);
+        let h = convex_hull_2d(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]]);
         assert_eq!(h.len(), 4);
     }
 }

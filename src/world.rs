@@ -40,6 +40,65 @@ pub struct WorldFile {
     pub time: TimeSpec,
     #[serde(default)]
     pub metrics: MetricsSpec,
+    /// What the robots are: single integrators (default) or pool vessels on rapier2d.
+    #[serde(default)]
+    pub plant: PlantSpec,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub enum PlantSpec {
+    /// ẋᵢ = uᵢ + dᵢ (eq. kinetic_F).
+    #[default]
+    SingleIntegrator,
+    /// USV hulls in a pool (SPEC §3).
+    Pool(PoolSpec),
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, rename = "Pool")]
+pub struct PoolSpec {
+    /// Vessel file, relative to the world file.
+    pub vessel: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vessel_overrides: Option<crate::vessel::VesselOverrides>,
+    /// Pool size (m), walls at ±size/2 around `center`.
+    #[serde(default = "d_pool_size")]
+    pub size: (f64, f64),
+    #[serde(default)]
+    pub center: (f64, f64),
+    /// Physics rate (Hz).
+    #[serde(default = "d_physics_hz")]
+    pub physics_hz: f64,
+    /// Guidance rate (Hz), a divisor of physics_hz; references held between ticks.
+    #[serde(default = "d_guidance_hz")]
+    pub guidance_hz: f64,
+    #[serde(default)]
+    pub mocap: MocapSpec,
+    #[serde(default)]
+    pub currents: Vec<crate::current::CurrentSpec>,
+}
+
+fn d_pool_size() -> (f64, f64) {
+    (4.0, 4.0)
+}
+fn d_physics_hz() -> f64 {
+    200.0
+}
+fn d_guidance_hz() -> f64 {
+    10.0
+}
+
+/// Motion-capture measurements fed to guidance: Gaussian noise (seeded) and latency.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields, rename = "Mocap")]
+pub struct MocapSpec {
+    #[serde(default)]
+    pub position_noise_m: f64,
+    #[serde(default)]
+    pub heading_noise_rad: f64,
+    #[serde(default)]
+    pub latency_s: f64,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -127,6 +186,9 @@ pub enum RobotsSpec {
 pub struct RobotStart {
     pub position: Vec<f64>,
     pub omega: f64,
+    /// Initial heading ψ (rad) of a pool vessel; default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -367,6 +429,26 @@ impl Disturbance {
     }
 }
 
+/// A pool plant, validated.
+#[derive(Clone, Debug)]
+pub struct Pool {
+    pub vessel: crate::vessel::Vessel,
+    pub size: [f64; 2],
+    pub center: [f64; 2],
+    pub physics_dt: f64,
+    /// Physics steps per guidance tick.
+    pub guidance_every: usize,
+    pub mocap: MocapSpec,
+    pub currents: Vec<crate::current::Current>,
+    pub headings: Vec<f64>,
+}
+
+#[derive(Clone, Debug)]
+pub enum Plant {
+    SingleIntegrator,
+    Pool(Box<Pool>),
+}
+
 /// A world ready to simulate: validated, with the robots' start resolved.
 #[derive(Clone, Debug)]
 pub struct World {
@@ -391,6 +473,7 @@ pub struct World {
     pub time: TimeSpec,
     pub metrics: MetricsSpec,
     pub seed: u64,
+    pub plant: Plant,
 }
 
 impl World {
@@ -437,14 +520,14 @@ pub fn load(path: &FsPath, seed: Option<u64>) -> Result<World> {
 
 /// RON options shared by every file the crate reads: `Some(..)` may be omitted.
 pub fn ron_options() -> ron::Options {
-    ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+    ron::Options::default().with_default_extension(
+        ron::extensions::Extensions::IMPLICIT_SOME | ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES,
+    )
 }
 
 /// Serialise the resolved world file.
 pub fn to_ron(file: &WorldFile) -> String {
-    let cfg = ron::ser::PrettyConfig::new()
-        .depth_limit(4)
-        .struct_names(true);
+    let cfg = ron::ser::PrettyConfig::new().depth_limit(4).struct_names(true);
     ron_options()
         .to_string_pretty(file, cfg)
         .unwrap_or_else(|e| format!("// cannot serialise: {e}\n"))
@@ -496,10 +579,7 @@ impl Validator<'_> {
     }
     fn robot_id(&self, field: &str, id: usize, n: usize) -> Result<usize> {
         if id == 0 || id > n {
-            return Err(self.err(
-                field,
-                format!("robot id {id} is out of range; ids run from 1 to {n}"),
-            ));
+            return Err(self.err(field, format!("robot id {id} is out of range; ids run from 1 to {n}")));
         }
         Ok(id - 1)
     }
@@ -514,10 +594,7 @@ impl Validator<'_> {
                     let f = format!("{field}.Edges[{k}]");
                     let (a, b) = (self.robot_id(&f, a, n)?, self.robot_id(&f, b, n)?);
                     if a == b {
-                        return Err(self.err(
-                            f,
-                            format!("self-loop on robot {}; an edge joins two robots", a + 1),
-                        ));
+                        return Err(self.err(f, format!("self-loop on robot {}; an edge joins two robots", a + 1)));
                     }
                     edges.push((a, b));
                 }
@@ -528,11 +605,7 @@ impl Validator<'_> {
 
     fn path(&self, spec: &PathSpec) -> Result<Path> {
         Ok(match spec {
-            PathSpec::Circle {
-                radius,
-                center,
-                period,
-            } => {
+            PathSpec::Circle { radius, center, period } => {
                 let period = match period {
                     Some(t) => self.positive("path.Circle.period", *t)?,
                     None => 2.0 * std::f64::consts::PI,
@@ -583,9 +656,8 @@ impl Validator<'_> {
                 let mut coords = Vec::new();
                 for (name, src) in [("x", Some(x)), ("y", Some(y)), ("z", z.as_ref())] {
                     if let Some(src) = src {
-                        let e = Expr::parse(src, params).map_err(|e| {
-                            self.err(format!("path.Expression.{name}"), format!("\"{src}\": {e}"))
-                        })?;
+                        let e = Expr::parse(src, params)
+                            .map_err(|e| self.err(format!("path.Expression.{name}"), format!("\"{src}\": {e}")))?;
                         coords.push(e);
                     }
                 }
@@ -600,10 +672,7 @@ impl Validator<'_> {
                     let w = span * k as f64 / 256.0;
                     let a = p.eval(w);
                     if !(a.f.iter().chain(&a.df).chain(&a.ddf)).all(|v| v.is_finite()) {
-                        return Err(self.err(
-                            "path.Expression",
-                            format!("f, f' or f'' is not finite at w = {w}"),
-                        ));
+                        return Err(self.err("path.Expression", format!("f, f' or f'' is not finite at w = {w}")));
                     }
                     if let Some(t) = period {
                         let b = p.eval(w + t);
@@ -622,18 +691,12 @@ impl Validator<'_> {
                 if points.len() < 3 {
                     return Err(self.err(
                         "path.Waypoints.points",
-                        format!(
-                            "a closed waypoint path needs at least 3 points, got {}",
-                            points.len()
-                        ),
+                        format!("a closed waypoint path needs at least 3 points, got {}", points.len()),
                     ));
                 }
                 let dim = points[0].len();
                 if dim != 2 && dim != 3 {
-                    return Err(self.err(
-                        "path.Waypoints.points",
-                        "each waypoint needs 2 or 3 coordinates",
-                    ));
+                    return Err(self.err("path.Waypoints.points", "each waypoint needs 2 or 3 coordinates"));
                 }
                 let mut pts = Vec::with_capacity(points.len());
                 for (k, p) in points.iter().enumerate() {
@@ -643,10 +706,7 @@ impl Validator<'_> {
                     Some(t) => self.positive("path.Waypoints.period", *t)?,
                     None => 2.0 * std::f64::consts::PI,
                 };
-                Path::Spline(
-                    PeriodicSpline::new(&pts, dim, period)
-                        .map_err(|m| self.err("path.Waypoints.points", m))?,
-                )
+                Path::Spline(PeriodicSpline::new(&pts, dim, period).map_err(|m| self.err("path.Waypoints.points", m))?)
             }
         })
     }
@@ -686,22 +746,20 @@ impl Validator<'_> {
         }
 
         // robots
-        let (positions, omegas) = match &file.robots {
+        let (positions, omegas, mut headings) = match &file.robots {
             RobotsSpec::Explicit(list) => {
                 if list.is_empty() {
                     return Err(self.err("robots.Explicit", "needs at least one robot"));
                 }
                 let mut p = Vec::with_capacity(list.len());
                 let mut w = Vec::with_capacity(list.len());
+                let mut h = Vec::with_capacity(list.len());
                 for (i, r) in list.iter().enumerate() {
-                    p.push(self.vector(
-                        &format!("robots.Explicit[{i}].position"),
-                        &r.position,
-                        dim,
-                    )?);
+                    p.push(self.vector(&format!("robots.Explicit[{i}].position"), &r.position, dim)?);
                     w.push(self.finite(&format!("robots.Explicit[{i}].omega"), r.omega)?);
+                    h.push(self.finite(&format!("robots.Explicit[{i}].heading"), r.heading.unwrap_or(0.0))?);
                 }
-                (p, w)
+                (p, w, h)
             }
             RobotsSpec::Random {
                 count,
@@ -753,6 +811,7 @@ impl Validator<'_> {
                 .map(|i| RobotStart {
                     position: positions[i][..dim].to_vec(),
                     omega: omegas[i],
+                    heading: matches!(file.plant, PlantSpec::Pool(_)).then_some(headings[i]),
                 })
                 .collect(),
         );
@@ -762,9 +821,7 @@ impl Validator<'_> {
                 k,
                 c: self.positive("controller.Dgvf.c", *c)?,
             },
-            ControllerSpec::FixedOrdering {
-                kc, spacing, graph, ..
-            } => Controller::FixedOrdering {
+            ControllerSpec::FixedOrdering { kc, spacing, graph, .. } => Controller::FixedOrdering {
                 k,
                 kc: self.positive("controller.FixedOrdering.kc", *kc)?,
                 spacing: self.finite("controller.FixedOrdering.spacing", *spacing)?,
@@ -786,8 +843,7 @@ impl Validator<'_> {
                 let g = self.graph("estimator.Distributed.graph", graph, n)?;
                 let mut b = vec![false; n];
                 for (k, id) in leaders.iter().enumerate() {
-                    b[self.robot_id(&format!("estimator.Distributed.leaders[{k}]"), *id, n)?] =
-                        true;
+                    b[self.robot_id(&format!("estimator.Distributed.leaders[{k}]"), *id, n)?] = true;
                 }
                 Estimator::Distributed {
                     gamma1: self.positive("estimator.Distributed.gamma1", *gamma1)?,
@@ -798,8 +854,7 @@ impl Validator<'_> {
                         Some(v) => self.finite("estimator.Distributed.omega_hat0", *v)?,
                         None => omega_star0,
                     },
-                    varsigma_hat0: self
-                        .finite("estimator.Distributed.varsigma_hat0", *varsigma_hat0)?,
+                    varsigma_hat0: self.finite("estimator.Distributed.varsigma_hat0", *varsigma_hat0)?,
                 }
             }
         };
@@ -823,8 +878,7 @@ impl Validator<'_> {
                 RobotSelection::All => robots.iter_mut().for_each(|r| *r = true),
                 RobotSelection::Only(ids) => {
                     for (m, id) in ids.iter().enumerate() {
-                        robots[self.robot_id(&format!("{}[{m}]", f("robots.Only")), *id, n)?] =
-                            true;
+                        robots[self.robot_id(&format!("{}[{m}]", f("robots.Only")), *id, n)?] = true;
                     }
                 }
             }
@@ -867,10 +921,7 @@ impl Validator<'_> {
             if time.t_end / h > 1e9 {
                 return Err(self.err(
                     "time.max_step",
-                    format!(
-                        "{h} s would take more than 10⁹ steps over t_end = {} s",
-                        time.t_end
-                    ),
+                    format!("{h} s would take more than 10⁹ steps over t_end = {} s", time.t_end),
                 ));
             }
         }
@@ -909,6 +960,24 @@ impl Validator<'_> {
         }
         breakdowns.sort_by(|a, b| a.0.total_cmp(&b.0));
 
+        let plant = match &file.plant {
+            PlantSpec::SingleIntegrator => Plant::SingleIntegrator,
+            PlantSpec::Pool(p) => {
+                if !file.disturbances.is_empty() {
+                    return Err(self.err(
+                        "disturbances",
+                        "disturbances dᵢ act on single integrators; in a pool, water moves the hulls: use plant.Pool.currents",
+                    ));
+                }
+                Plant::Pool(Box::new(self.pool(
+                    p,
+                    dim,
+                    &positions,
+                    std::mem::take(&mut headings),
+                )?))
+            }
+        };
+
         Ok(World {
             source: self.path.to_path_buf(),
             path,
@@ -926,7 +995,116 @@ impl Validator<'_> {
             time: file.time.clone(),
             metrics: file.metrics.clone(),
             seed,
+            plant,
             file,
+        })
+    }
+
+    fn pool(&self, p: &PoolSpec, dim: usize, positions: &[[f64; 3]], headings: Vec<f64>) -> Result<Pool> {
+        if dim != 2 {
+            return Err(self.err(
+                "plant.Pool",
+                format!("the pool is planar; the path is {dim}-dimensional"),
+            ));
+        }
+        let dir = self.path.parent().unwrap_or(FsPath::new("."));
+        let vessel = crate::vessel::Vessel::load(&dir.join(&p.vessel), p.vessel_overrides.as_ref(), self.path)?;
+        let size = [
+            self.positive("plant.Pool.size.0", p.size.0)?,
+            self.positive("plant.Pool.size.1", p.size.1)?,
+        ];
+        let center = [
+            self.finite("plant.Pool.center.0", p.center.0)?,
+            self.finite("plant.Pool.center.1", p.center.1)?,
+        ];
+        let physics_hz = self.positive("plant.Pool.physics_hz", p.physics_hz)?;
+        let guidance_hz = self.positive("plant.Pool.guidance_hz", p.guidance_hz)?;
+        if physics_hz < guidance_hz {
+            return Err(self.err(
+                "plant.Pool.physics_hz",
+                format!("the physics step 1/{physics_hz} s is longer than the guidance period 1/{guidance_hz} s; physics must run at least as fast as guidance"),
+            ));
+        }
+        let ratio = physics_hz / guidance_hz;
+        if (ratio - ratio.round()).abs() > 1e-9 * ratio {
+            return Err(self.err(
+                "plant.Pool.guidance_hz",
+                format!("{guidance_hz} Hz does not divide physics_hz = {physics_hz} Hz; the guidance period must be a whole number of physics steps"),
+            ));
+        }
+        let m = &p.mocap;
+        for (f, v) in [
+            ("position_noise_m", m.position_noise_m),
+            ("heading_noise_rad", m.heading_noise_rad),
+            ("latency_s", m.latency_s),
+        ] {
+            self.non_negative(&format!("plant.Pool.mocap.{f}"), v)?;
+        }
+        if m.latency_s > 10.0 {
+            return Err(self.err(
+                "plant.Pool.mocap.latency_s",
+                format!("{} s: at most 10 s is allowed", m.latency_s),
+            ));
+        }
+        let mut currents = Vec::new();
+        for (k, c) in p.currents.iter().enumerate() {
+            currents.push(crate::current::Current::from_spec(
+                c,
+                self.path,
+                &format!("plant.Pool.currents[{k}]"),
+            )?);
+        }
+        // Geometry at the start: hull inside the pool, clear of the walls and of each other.
+        let (lo, hi) = vessel.extent();
+        if hi[0] - lo[0] >= size[0].min(size[1]) || hi[1] - lo[1] >= size[0].min(size[1]) {
+            return Err(self.err(
+                "plant.Pool.size",
+                format!(
+                    "the hull ({:.3} × {:.3} m) does not fit in the {} × {} m pool",
+                    hi[0] - lo[0],
+                    hi[1] - lo[1],
+                    size[0],
+                    size[1]
+                ),
+            ));
+        }
+        let outlines: Vec<Vec<[f64; 2]>> = (0..positions.len())
+            .map(|i| vessel.outline_at([positions[i][0], positions[i][1], headings[i]]))
+            .collect();
+        let (x0, x1) = (center[0] - 0.5 * size[0], center[0] + 0.5 * size[0]);
+        let (y0, y1) = (center[1] - 0.5 * size[1], center[1] + 0.5 * size[1]);
+        for (i, o) in outlines.iter().enumerate() {
+            if o.iter().any(|q| q[0] <= x0 || q[0] >= x1 || q[1] <= y0 || q[1] >= y1) {
+                return Err(self.err(
+                    format!("robots[{i}].position"),
+                    format!(
+                        "vessel {} at ({:.3}, {:.3}) touches or crosses a wall of the pool [{x0}, {x1}] × [{y0}, {y1}]",
+                        i + 1,
+                        positions[i][0],
+                        positions[i][1]
+                    ),
+                ));
+            }
+        }
+        for i in 0..outlines.len() {
+            for j in i + 1..outlines.len() {
+                if crate::vessel::convex_overlap(&outlines[i], &outlines[j]) {
+                    return Err(self.err(
+                        format!("robots[{j}].position"),
+                        format!("vessels {} and {} start overlapping each other", i + 1, j + 1),
+                    ));
+                }
+            }
+        }
+        Ok(Pool {
+            vessel,
+            size,
+            center,
+            physics_dt: 1.0 / physics_hz,
+            guidance_every: ratio.round() as usize,
+            mocap: m.clone(),
+            currents,
+            headings,
         })
     }
 }
@@ -944,7 +1122,7 @@ fn random_start(
     wlo: f64,
     whi: f64,
     gap: f64,
-) -> (Vec<[f64; 3]>, Vec<f64>) {
+) -> (Vec<[f64; 3]>, Vec<f64>, Vec<f64>) {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let free = whi - wlo - gap * (n as f64 - 1.0);
     let mut w: Vec<f64> = (0..n).map(|_| wlo + free * rng.random::<f64>()).collect();
@@ -965,5 +1143,8 @@ fn random_start(
             p
         })
         .collect();
-    (pos, w)
+    let heading = (0..n)
+        .map(|_| std::f64::consts::PI * (2.0 * rng.random::<f64>() - 1.0))
+        .collect();
+    (pos, w, heading)
 }
