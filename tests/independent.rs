@@ -23,7 +23,8 @@ fn world_text(estimator: &str, robots: &str, extra: &str) -> String {
     )
 }
 
-const ROBOTS: &str = "(position: [1.5, -1.2], omega: 0.3), (position: [-1.4, 1.0], omega: 2.6), (position: [0.2, 1.7], omega: 1.4)";
+const ROBOTS: &str =
+    "(position: [1.5, -1.2], omega: 0.3), (position: [-1.4, 1.0], omega: 2.6), (position: [0.2, 1.7], omega: 1.4)";
 
 /// SPEC §2 for n = 2 (s = +1) on the circle, state per robot (x, y, ω, ω̂, ς̂),
 /// ring graph on 3 robots (= complete), robot 1 hears ω*, plus a constant disturbance.
@@ -32,13 +33,7 @@ fn reference_rhs(t: f64, y: &[f64], d: [f64; 2], dy: &mut [f64]) {
     let n = y.len() / 5;
     let ws = t; // ω*(t) = 0 + s t
     for i in 0..n {
-        let (x, yy, w, wh, sh) = (
-            y[5 * i],
-            y[5 * i + 1],
-            y[5 * i + 2],
-            y[5 * i + 3],
-            y[5 * i + 4],
-        );
+        let (x, yy, w, wh, sh) = (y[5 * i], y[5 * i + 1], y[5 * i + 2], y[5 * i + 3], y[5 * i + 4]);
         let f = [RHO * w.cos(), RHO * w.sin()];
         let fp = [-RHO * w.sin(), RHO * w.cos()];
         let phi = [x - f[0], yy - f[1]];
@@ -67,13 +62,8 @@ fn reference_rhs(t: f64, y: &[f64], d: [f64; 2], dy: &mut [f64]) {
 fn rk4(y0: &[f64], t_end: f64, dt: f64, d: [f64; 2], samples: &[f64]) -> Vec<Vec<f64>> {
     let n = y0.len();
     let mut y = y0.to_vec();
-    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-    );
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut out = Vec::new();
     let mut next = 0;
     let steps = (t_end / dt).round() as usize;
@@ -155,9 +145,14 @@ fn estimator_error_decays_at_the_rate_of_its_slowest_eigenvalue() {
     } else {
         0.5 * (g1 * lam - disc.sqrt())
     };
-    let robots = "(position: [0.8, 0.0], omega: 0.0), (position: [-0.8, 0.0], omega: 3.0), (position: [0.0, 0.8], omega: 1.5)";
-    let text = world_text("Distributed(gamma1: 20.0, gamma2: 4.0, graph: Chain, leaders: [1], omega_hat0: 1.0, varsigma_hat0: 0.0)", robots, "")
-        .replace("sample_rate_hz: 10.0", "sample_rate_hz: 200.0");
+    let robots =
+        "(position: [0.8, 0.0], omega: 0.0), (position: [-0.8, 0.0], omega: 3.0), (position: [0.0, 0.8], omega: 1.5)";
+    let text = world_text(
+        "Distributed(gamma1: 20.0, gamma2: 4.0, graph: Chain, leaders: [1], omega_hat0: 1.0, varsigma_hat0: 0.0)",
+        robots,
+        "",
+    )
+    .replace("sample_rate_hz: 10.0", "sample_rate_hz: 200.0");
     let w = parse_unchecked(&text, Path::new("x.ron"), None).unwrap();
     let run = run_kinematic(&w, &mut |_| {}).unwrap();
     let tr = &run.trajectory;
@@ -182,31 +177,19 @@ fn estimator_error_decays_at_the_rate_of_its_slowest_eigenvalue() {
 
 #[test]
 fn on_the_path_the_field_reduces_to_s_times_f_prime() {
-    for (path, dim, s) in [
-        ("Circle(radius: 0.8)", 2usize, 1.0),
-        ("Lissajous3d()", 3, -1.0),
-    ] {
+    for (path, dim, s) in [("Circle(radius: 0.8)", 2usize, 1.0), ("Lissajous3d()", 3, -1.0)] {
         let robots: String = (0..4)
             .map(|i| {
                 let w = 0.3 + 2.0 * i as f64;
                 let p = if dim == 2 {
                     format!("[{}, {}]", 0.8 * w.cos(), 0.8 * w.sin())
                 } else {
-                    format!(
-                        "[{}, {}, {}]",
-                        16.0 * (0.5 * w).cos(),
-                        -6.0 * w.sin(),
-                        2.0 * w.cos()
-                    )
+                    format!("[{}, {}, {}]", 16.0 * (0.5 * w).cos(), -6.0 * w.sin(), 2.0 * w.cos())
                 };
                 format!("(position: {p}, omega: {w}),")
             })
             .collect();
-        let k = if dim == 2 {
-            "[1.0, 2.0]"
-        } else {
-            "[1.0, 2.0, 3.0]"
-        };
+        let k = if dim == 2 { "[1.0, 2.0]" } else { "[1.0, 2.0, 3.0]" };
         let text = format!(
             "World(name: \"x\", path: {path}, robots: Explicit([{robots}]), controller: Dgvf(k: {k}, c: 2.0, sensing_radius: 1.0, safety_radius: 0.7), time: (t_end: 10.0))"
         );
@@ -224,10 +207,7 @@ fn on_the_path_the_field_reduces_to_s_times_f_prime() {
                 vec![-8.0 * (0.5 * wi).sin(), -6.0 * wi.cos(), -2.0 * wi.sin()]
             };
             for j in 0..dim {
-                assert!(
-                    (dy[l.x(i) + j] - s * fp[j]).abs() < 1e-12,
-                    "robot {i} axis {j}"
-                );
+                assert!((dy[l.x(i) + j] - s * fp[j]).abs() < 1e-12, "robot {i} axis {j}");
             }
         }
     }
@@ -265,18 +245,14 @@ fn expression_paths_have_the_hand_derived_derivatives() {
 fn a_squeezed_platoon_never_steps_through_r() {
     // c = 2000 pulls every ω onto ω̂ from both sides: gaps settle ~1e-4 above r, where α is
     // extremely stiff. The run must end with finite states and every gap above r.
-    let robots = "(position: [0.8, 0.0], omega: -2.5), (position: [-0.8, 0.0], omega: 2.5), (position: [0.0, 0.8], omega: 0.0)";
+    let robots =
+        "(position: [0.8, 0.0], omega: -2.5), (position: [-0.8, 0.0], omega: 2.5), (position: [0.0, 0.8], omega: 0.0)";
     let text = world_text("Exact", robots, "")
         .replace("c: 2.0", "c: 2000.0")
         .replace("rtol: 1e-8, atol: 1e-10", "rtol: 1e-5, atol: 1e-6");
     let w = parse_unchecked(&text, Path::new("x.ron"), None).unwrap();
     let run = run_kinematic(&w, &mut |_| {}).unwrap();
-    let m = evaluate(
-        &run.trajectory,
-        &w.metrics,
-        w.safety_radius,
-        w.sensing_radius,
-    );
+    let m = evaluate(&run.trajectory, &w.metrics, w.safety_radius, w.sensing_radius);
     assert!(run
         .trajectory
         .samples

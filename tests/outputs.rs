@@ -5,10 +5,7 @@ use std::path::Path;
 use std::process::Command;
 
 fn platoon(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_platoon"))
-        .args(args)
-        .output()
-        .unwrap()
+    Command::new(env!("CARGO_BIN_EXE_platoon")).args(args).output().unwrap()
 }
 
 fn read(dir: &Path, name: &str) -> Vec<u8> {
@@ -17,20 +14,10 @@ fn read(dir: &Path, name: &str) -> Vec<u8> {
 
 #[test]
 fn json_summary_has_the_documented_keys() {
-    let out = platoon(&[
-        "run",
-        "worlds/lissajous3d-breakdown.ron",
-        "--json",
-        "--quiet",
-    ]);
+    let out = platoon(&["run", "worlds/lissajous3d-breakdown.ron", "--json", "--quiet"]);
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for k in [
-        "path_convergence",
-        "common_speed",
-        "gaps_in_band",
-        "no_overlap",
-    ] {
+    for k in ["path_convergence", "common_speed", "gaps_in_band", "no_overlap"] {
         assert!(v["claims"][k].is_boolean(), "claims.{k}");
     }
     for k in [
@@ -66,11 +53,7 @@ fn same_world_and_seed_give_byte_identical_files_and_world_ron_repeats_the_run()
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
     for f in ["trajectory.csv", "summary.json", "world.ron"] {
-        assert_eq!(
-            read(a.path(), f),
-            read(b.path(), f),
-            "{f} differs between runs"
-        );
+        assert_eq!(read(a.path(), f), read(b.path(), f), "{f} differs between runs");
     }
     // the resolved world (explicit start, seed 7) repeats the run exactly
     let resolved = a.path().join("world.ron");
@@ -82,10 +65,7 @@ fn same_world_and_seed_give_byte_identical_files_and_world_ron_repeats_the_run()
         c.path().to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(
-        read(a.path(), "trajectory.csv"),
-        read(c.path(), "trajectory.csv")
-    );
+    assert_eq!(read(a.path(), "trajectory.csv"), read(c.path(), "trajectory.csv"));
     // another seed is another start
     let d = tempfile::tempdir().unwrap();
     platoon(&[
@@ -97,10 +77,7 @@ fn same_world_and_seed_give_byte_identical_files_and_world_ron_repeats_the_run()
         "--out",
         d.path().to_str().unwrap(),
     ]);
-    assert_ne!(
-        read(a.path(), "trajectory.csv"),
-        read(d.path(), "trajectory.csv")
-    );
+    assert_ne!(read(a.path(), "trajectory.csv"), read(d.path(), "trajectory.csv"));
 }
 
 #[test]

@@ -13,12 +13,7 @@ fn run(name: &str) -> (World, Trajectory, Metrics) {
 /// Adjacent gaps of the alive robots at every sample from `t0` on lie in (lo, hi).
 fn gaps_in_band_from(traj: &Trajectory, t0: f64, lo: f64, hi: f64) -> bool {
     (0..traj.len()).filter(|&k| traj.times[k] >= t0).all(|k| {
-        let mut w: Vec<f64> = traj
-            .at(k)
-            .iter()
-            .filter(|s| s.alive)
-            .map(|s| s.omega)
-            .collect();
+        let mut w: Vec<f64> = traj.at(k).iter().filter(|s| s.alive).map(|s| s.omega).collect();
         w.sort_by(f64::total_cmp);
         w.windows(2).all(|p| p[1] - p[0] > lo && p[1] - p[0] < hi)
     })
@@ -52,17 +47,11 @@ fn lissajous_two_starts_two_orderings() {
     for m in [&a, &b] {
         assert!(m.platoon, "{m:?}");
         // φ → 0 after about 17 s
-        assert!(
-            m.convergence_time_s.unwrap() <= 20.0,
-            "{:?}",
-            m.convergence_time_s
-        );
+        assert!(m.convergence_time_s.unwrap() <= 20.0, "{:?}", m.convergence_time_s);
         assert!(m.final_max_abs_phi < 0.05);
         // |ω̇| → 1, here with s = (−1)³ = −1 (SPEC §5)
         assert!(
-            m.final_omega_dot
-                .iter()
-                .all(|v| (v - wa.direction).abs() < 0.01),
+            m.final_omega_dot.iter().all(|v| (v - wa.direction).abs() < 0.01),
             "{:?}",
             m.final_omega_dot
         );
@@ -106,10 +95,7 @@ fn constant_disturbances_small_keeps_medium_offsets_large_breaks() {
     assert!(medium.claims.gaps_in_band && medium.claims.no_overlap);
     assert!(!medium.claims.path_convergence);
     // the offset is of the order of |d|/k (here 1/0.6 m per axis)
-    assert!(
-        medium.window_max_abs_phi > 0.5
-            && medium.window_max_abs_phi < 3.0 * 1.0 / w.gains()[0] * 3f64.sqrt()
-    );
+    assert!(medium.window_max_abs_phi > 0.5 && medium.window_max_abs_phi < 3.0 * 1.0 / w.gains()[0] * 3f64.sqrt());
     let (_, _, large) = run("lissajous3d-disturbance-3");
     assert!(!large.claims.path_convergence || !large.claims.common_speed);
     assert!(!large.platoon);

@@ -7,12 +7,7 @@ use platoon::vessel::Vessel;
 use std::path::Path;
 
 fn vessel() -> Vessel {
-    Vessel::load(
-        Path::new("vessels/huster-0.3.ron"),
-        None,
-        Path::new("w.ron"),
-    )
-    .unwrap()
+    Vessel::load(Path::new("vessels/huster-0.3.ron"), None, Path::new("w.ron")).unwrap()
 }
 
 /// Prescribed τ₁(t), τ₂(t): steps and sinusoids.
@@ -56,9 +51,7 @@ fn reference(v: &Vessel, t_end: f64, vc: [f64; 2], s0: [f64; 6]) -> Vec<(f64, [f
     let n = (t_end / dt).round() as usize;
     for k in 0..n {
         let t = k as f64 * dt;
-        let add = |a: &[f64; 6], b: &[f64; 6], h: f64| {
-            std::array::from_fn::<f64, 6, _>(|i| a[i] + h * b[i])
-        };
+        let add = |a: &[f64; 6], b: &[f64; 6], h: f64| std::array::from_fn::<f64, 6, _>(|i| a[i] + h * b[i]);
         let k1 = model_rhs(v, t, &s, vc);
         let k2 = model_rhs(v, t + 0.5 * dt, &add(&s, &k1, 0.5 * dt), vc);
         let k3 = model_rhs(v, t + 0.5 * dt, &add(&s, &k2, 0.5 * dt), vc);
@@ -82,13 +75,7 @@ fn simulate(
     drive: bool,
 ) -> Vec<(f64, [f64; 6])> {
     let dt = 1.0 / hz;
-    let mut p = PoolPhysics::new(
-        [40.0, 40.0],
-        [0.0, 0.0],
-        dt,
-        currents,
-        vec![(v.clone(), start)],
-    );
+    let mut p = PoolPhysics::new([40.0, 40.0], [0.0, 0.0], dt, currents, vec![(v.clone(), start)]);
     let mut out = Vec::new();
     let steps = (t_end * hz).round() as usize;
     let every = (0.1 * hz).round() as usize;
@@ -100,10 +87,7 @@ fn simulate(
         psi_unwrapped += d;
         last = s.psi;
         if k % every == 0 {
-            out.push((
-                k as f64 * dt,
-                [s.pos[0], s.pos[1], psi_unwrapped, s.u, s.v, s.r],
-            ));
+            out.push((k as f64 * dt, [s.pos[0], s.pos[1], psi_unwrapped, s.u, s.v, s.r]));
         }
         let t = k as f64 * dt;
         let tq = if drive { tau(t) } else { (0.0, 0.0) };
@@ -129,10 +113,7 @@ fn hull_follows_the_identified_model_within_a_centimetre() {
     let sim = simulate(&v, 200.0, 20.0, vec![], [-10.0, -5.0, 0.3], true);
     let (dp, dpsi) = worst(&sim, &reference);
     println!("200 Hz: max position error {dp:.3e} m, heading {dpsi:.3e} rad");
-    assert!(
-        dp < 0.01 && dpsi < 0.01,
-        "position {dp} m, heading {dpsi} rad"
-    );
+    assert!(dp < 0.01 && dpsi < 0.01, "position {dp} m, heading {dpsi} rad");
 }
 
 #[test]
@@ -143,28 +124,11 @@ fn hull_follows_the_model_in_a_uniform_current_and_drifts_with_the_water() {
     let (s, c) = 0.3f64.sin_cos();
     let (u0, v0) = (-(c * vc[0] + s * vc[1]), -(-s * vc[0] + c * vc[1]));
     let reference = reference(&v, 20.0, vc, [-10.0, -5.0, 0.3, u0, v0, 0.0]);
-    let sim = simulate(
-        &v,
-        200.0,
-        20.0,
-        vec![Current::Uniform(vc)],
-        [-10.0, -5.0, 0.3],
-        true,
-    );
+    let sim = simulate(&v, 200.0, 20.0, vec![Current::Uniform(vc)], [-10.0, -5.0, 0.3], true);
     let (dp, dpsi) = worst(&sim, &reference);
-    assert!(
-        dp < 0.01 && dpsi < 0.01,
-        "position {dp} m, heading {dpsi} rad"
-    );
+    assert!(dp < 0.01 && dpsi < 0.01, "position {dp} m, heading {dpsi} rad");
     // no thrust: the hull ends up moving with the water
-    let sim = simulate(
-        &v,
-        200.0,
-        20.0,
-        vec![Current::Uniform(vc)],
-        [0.0, 0.0, 1.0],
-        false,
-    );
+    let sim = simulate(&v, 200.0, 20.0, vec![Current::Uniform(vc)], [0.0, 0.0, 1.0], false);
     let (t0, a) = sim[sim.len() - 11];
     let (t1, b) = sim[sim.len() - 1];
     let vel = [(b[0] - a[0]) / (t1 - t0), (b[1] - a[1]) / (t1 - t0)];

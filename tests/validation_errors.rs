@@ -51,15 +51,9 @@ fn base_line(needle: &str) -> usize {
 
 fn assert_has(msg: &str, parts: &[&str]) {
     for p in parts {
-        assert!(
-            msg.contains(p),
-            "the message does not contain {p:?}:\n  {msg}"
-        );
+        assert!(msg.contains(p), "the message does not contain {p:?}:\n  {msg}");
     }
-    assert!(
-        !msg.contains("panicked"),
-        "the message looks like a panic:\n  {msg}"
-    );
+    assert!(!msg.contains("panicked"), "the message looks like a panic:\n  {msg}");
 }
 
 /// `from` → `to` must fail validation as an `Invalid` error for `field`, with a message
@@ -94,9 +88,7 @@ fn parse_fails(from: &str, to: &str, line: usize, also: &[&str]) -> String {
         .unwrap_or_else(|| panic!("expected an error, the world was accepted:\n{text}"));
     let msg = err.to_string();
     match &err {
-        Error::Parse {
-            path, line: l, col, ..
-        } => {
+        Error::Parse { path, line: l, col, .. } => {
             assert_eq!(path, Path::new(BAD), "{msg}");
             assert_eq!(*l, line, "wrong line in: {msg}");
             assert!(*col >= 1, "column must be 1-based: {msg}");
@@ -136,19 +128,14 @@ fn condition_fails(from: &str, to: &str, name: &str, field: &str, also: &[&str])
     let msg = err.to_string();
     assert_eq!(msg, req, "load_world and require() disagree");
     match &err {
-        Error::Invalid {
-            path: p, field: f, ..
-        } => {
+        Error::Invalid { path: p, field: f, .. } => {
             assert_eq!(p, &path);
             assert_eq!(f, field);
         }
         other => panic!("expected Error::Invalid, got {other:?}"),
     }
     assert!(
-        msg.starts_with(&format!(
-            "{}: {field}: condition {name} fails: ",
-            path.display()
-        )),
+        msg.starts_with(&format!("{}: {field}: condition {name} fails: ", path.display())),
         "the message must name the file, the field and the condition:\n  {msg}"
     );
     assert_has(&msg, also);
@@ -248,12 +235,7 @@ fn gain_c_zero() {
 
 #[test]
 fn gain_c_negative() {
-    invalid(
-        "c: 2.0",
-        "c: -2.0",
-        "controller.Dgvf.c",
-        &["-2 must be > 0"],
-    );
+    invalid("c: 2.0", "c: -2.0", "controller.Dgvf.c", &["-2 must be > 0"]);
 }
 
 #[test]
@@ -368,11 +350,7 @@ fn c3_component_without_leader_is_listed() {
         "graph: Edges([(1, 2)]), leaders: [1]",
         "C3",
         "estimator.Distributed.leaders",
-        &[
-            "robots {3}",
-            "no robot hears ω*",
-            "add one of them to leaders",
-        ],
+        &["robots {3}", "no robot hears ω*", "add one of them to leaders"],
     );
 }
 
@@ -401,8 +379,7 @@ fn c3_no_leader_at_all() {
 
 // -------------------------------------------------------------- expression paths
 
-const EXPR_CIRCLE: &str =
-    r#"Expression(x: "0.8 * cos(w)", y: "0.8 * sin(w)", period: 6.283185307179586)"#;
+const EXPR_CIRCLE: &str = r#"Expression(x: "0.8 * cos(w)", y: "0.8 * sin(w)", period: 6.283185307179586)"#;
 
 #[test]
 fn expression_circle_is_valid() {
@@ -469,11 +446,7 @@ fn expression_unknown_function() {
         "Circle(radius: 0.8)",
         &EXPR_CIRCLE.replace("0.8 * cos(w)", "0.8 * cosine(w)"),
         "path.Expression.x",
-        &[
-            "at column 7",
-            "unknown function 'cosine'",
-            "allowed: sin cos",
-        ],
+        &["at column 7", "unknown function 'cosine'", "allowed: sin cos"],
     );
 }
 
@@ -674,12 +647,7 @@ fn nan_in_omega() {
 
 #[test]
 fn inf_in_gain_c() {
-    invalid(
-        "c: 2.0",
-        "c: inf",
-        "controller.Dgvf.c",
-        &["inf is not a finite number"],
-    );
+    invalid("c: 2.0", "c: inf", "controller.Dgvf.c", &["inf is not a finite number"]);
 }
 
 #[test]
@@ -873,10 +841,7 @@ fn missing_file_names_the_path() {
     let err = load_world(&path, None).expect_err("a missing file must be an error");
     let msg = err.to_string();
     assert!(matches!(err, Error::Read { .. }), "{err:?}");
-    assert!(
-        msg.starts_with(&format!("{}: cannot read: ", path.display())),
-        "{msg}"
-    );
+    assert!(msg.starts_with(&format!("{}: cannot read: ", path.display())), "{msg}");
     let err = load_unchecked(&path, None).expect_err("a missing file must be an error");
     assert!(err.to_string().contains("no-such-world.ron"), "{err}");
 }
@@ -1028,7 +993,8 @@ fn explicit_robots_empty() {
     );
 }
 
-const RANDOM: &str = "robots: Random(count: 3, box_min: [-1.8, -1.8], box_max: [1.8, 1.8], omega_min: 0.0, omega_max: 4.0)";
+const RANDOM: &str =
+    "robots: Random(count: 3, box_min: [-1.8, -1.8], box_max: [1.8, 1.8], omega_min: 0.0, omega_max: 4.0)";
 
 fn explicit_block() -> String {
     let start = BASE.find("robots: Explicit(").expect("test bug");
@@ -1114,12 +1080,7 @@ fn t_end_zero() {
 
 #[test]
 fn rtol_zero() {
-    invalid(
-        "t_end: 60.0",
-        "t_end: 60.0, rtol: 0.0",
-        "time.rtol",
-        &["must be > 0"],
-    );
+    invalid("t_end: 60.0", "t_end: 60.0, rtol: 0.0", "time.rtol", &["must be > 0"]);
 }
 
 #[test]
@@ -1146,8 +1107,8 @@ fn sample_rate_zero() {
 fn sample_count_beyond_memory() {
     // 60 s at 1 GHz asks for 6·10¹⁰ samples (trajectory times alone: 480 GB).
     let text = mutate("t_end: 60.0", "t_end: 60.0, sample_rate_hz: 1e9");
-    let err = parse_unchecked(&text, Path::new(BAD), None)
-        .expect_err("a world asking for 6e10 samples must be rejected");
+    let err =
+        parse_unchecked(&text, Path::new(BAD), None).expect_err("a world asking for 6e10 samples must be rejected");
     let msg = err.to_string();
     match &err {
         Error::Invalid { field, .. } => assert!(field.starts_with("time."), "{msg}"),
@@ -1269,10 +1230,7 @@ fn cli_run_failed_condition_exits_2() {
     let (_dir, path) = temp_world(&mutate("graph: Ring", "graph: Edges([(2, 3)])"));
     let out = platoon(&["run", path.to_str().expect("utf-8 path"), "--quiet"]);
     assert_eq!(out.status.code(), Some(2), "{out:?}");
-    assert_one_line_error(
-        &out,
-        &[BAD, "estimator.Distributed.leaders", "C3", "robots {2, 3}"],
-    );
+    assert_one_line_error(&out, &[BAD, "estimator.Distributed.leaders", "C3", "robots {2, 3}"]);
 }
 
 #[test]
