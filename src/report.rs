@@ -250,6 +250,17 @@ pub fn check_text(world: &World, a: &Assessment) -> String {
     o
 }
 
+/// Shortest round-trip text of a number (exponent form for tiny and huge values).
+fn num(o: &mut String, x: f64) {
+    if x.is_finite() {
+        let mut b = ryu::Buffer::new();
+        let s = b.format_finite(x);
+        o.push_str(s.strip_suffix(".0").unwrap_or(s));
+    } else {
+        let _ = write!(o, "{x}");
+    }
+}
+
 /// The trajectory as CSV: one row per sample and robot.
 pub fn trajectory_csv(traj: &Trajectory) -> String {
     let d = traj.dim;
@@ -272,22 +283,35 @@ pub fn trajectory_csv(traj: &Trajectory) -> String {
     for k in 0..traj.len() {
         let t = traj.times[k];
         for (i, s) in traj.at(k).iter().enumerate() {
-            let _ = write!(o, "{t},{},{}", i + 1, u8::from(s.alive));
+            num(&mut o, t);
+            let _ = write!(o, ",{},{}", i + 1, u8::from(s.alive));
+            let put = |o: &mut String, x: f64| {
+                o.push(',');
+                num(o, x);
+            };
             for j in 0..d {
-                let _ = write!(o, ",{}", s.x[j]);
+                put(&mut o, s.x[j]);
             }
-            let _ = write!(o, ",{},{}", s.omega, s.omega_hat);
+            put(&mut o, s.omega);
+            put(&mut o, s.omega_hat);
             for j in 0..d {
-                let _ = write!(o, ",{}", s.phi[j]);
+                put(&mut o, s.phi[j]);
             }
-            let _ = write!(o, ",{}", s.omega_dot);
+            put(&mut o, s.omega_dot);
             if pool {
                 let v = &traj.vessels[k * traj.robots + i];
-                let _ = write!(
-                    o,
-                    ",{},{},{},{},{},{},{},{}",
-                    v.heading, v.surge, v.sway, v.yaw_rate, v.tau1, v.tau2, v.thrust_left, v.thrust_right
-                );
+                for x in [
+                    v.heading,
+                    v.surge,
+                    v.sway,
+                    v.yaw_rate,
+                    v.tau1,
+                    v.tau2,
+                    v.thrust_left,
+                    v.thrust_right,
+                ] {
+                    put(&mut o, x);
+                }
             }
             o.push('\n');
         }
