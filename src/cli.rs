@@ -1,5 +1,6 @@
 //! The `platoon` command line (clap). Exit status: 0 success (whatever the claims
-//! say), 1 `check` found the world invalid, 2 an error (message on stderr).
+//! say), 1 `check` found the world invalid, 2 an error (message on stderr),
+//! 3 `run --fail-on-contact` and a hull touched another hull or a wall.
 
 use crate::error::Result;
 use clap::{Parser, Subcommand};
@@ -32,6 +33,9 @@ pub enum Command {
         /// No progress bar
         #[arg(long, short)]
         quiet: bool,
+        /// Exit with status 3 when any hull touches another hull or a wall
+        #[arg(long)]
+        fail_on_contact: bool,
     },
     /// Validate a world: conditions C1–C5 and what the world implies (exit 1 if invalid).
     Check {
@@ -66,6 +70,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
             json,
             seed,
             quiet,
+            fail_on_contact,
         } => {
             let w = crate::world::load(&world, seed)?;
             let show = !quiet && std::io::stderr().is_terminal();
@@ -111,7 +116,11 @@ fn dispatch(cli: Cli) -> Result<i32> {
                     println!("outputs in {}", dir.display());
                 }
             }
-            Ok(0)
+            let touched = s
+                .safety
+                .as_ref()
+                .is_some_and(|sf| sf.hull_contacts + sf.wall_contacts + sf.rapier_contact_events > 0);
+            Ok(if fail_on_contact && touched { 3 } else { 0 })
         }
         Command::Check { world, seed, json } => {
             let w = match crate::world::load_unchecked(&world, seed) {

@@ -35,6 +35,24 @@ pub struct Facts {
     pub max_abs_ddf: f64,
     pub estimator: Option<EstimatorModes>,
     pub disturbance_bound: f64,
+    /// Self-intersections of the path.
+    pub crossings: Vec<crate::safety::Crossing>,
+    /// What r guarantees for the hull (worlds with hulls).
+    pub hull_guarantee: Option<HullGuarantee>,
+    /// Things a user should know that are not failures.
+    pub warnings: Vec<String>,
+}
+
+/// The smallest distance between two hulls placed tangent to the path with ω-spacing
+/// in [r, span], over the whole path.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct HullGuarantee {
+    pub clearance_m: f64,
+    pub at_omega: f64,
+    pub spacing: f64,
+    pub span: f64,
+    /// False when hulls r apart (or farther, up to the span) can touch.
+    pub guarantees_separation: bool,
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -241,6 +259,39 @@ pub fn assess(w: &World) -> Assessment {
         },
     });
 
+    let crossings = crate::safety::crossings(&w.path, 1e-6 * (1.0 + m1));
+    let mut warnings = Vec::new();
+    for c in &crossings {
+        if span >= c.span {
+            warnings.push(format!(
+                "the path crosses itself at ({:.3}, {:.3}, {:.3}) (ω = {:.4} and {:.4}); the platoon span N·R = {span:.3} ≥ {:.4}, the ω between the two passes, so two robots can be at the crossing at once",
+                c.position[0], c.position[1], c.position[2], c.omega.0, c.omega.1, c.span
+            ));
+        }
+    }
+    let hull_guarantee = w.safety.as_ref().map(|sf| {
+        let max_span = match w.path.period() {
+            Some(t) => (t - r).min((n as f64 - 1.0) * big_r).max(r),
+            None => ((n as f64 - 1.0) * big_r).max(r),
+        };
+        let (c, at, d) = crate::safety::guaranteed_clearance(&w.path, w.dim, &sf.hull, r, max_span);
+        HullGuarantee {
+            clearance_m: c,
+            at_omega: at,
+            spacing: d,
+            span: max_span,
+            guarantees_separation: c > 0.0,
+        }
+    });
+    if let Some(g) = &hull_guarantee {
+        if !g.guarantees_separation {
+            warnings.push(format!(
+                "r = {r} guarantees no hull separation on this path: hulls tangent to the path at ω = {:.4} and ω + {:.4} touch",
+                g.at_omega, g.spacing
+            ));
+        }
+    }
+
     Assessment {
         verdicts,
         facts: Facts {
@@ -254,6 +305,9 @@ pub fn assess(w: &World) -> Assessment {
             max_abs_ddf: m2,
             estimator: modes,
             disturbance_bound: bound,
+            crossings,
+            hull_guarantee,
+            warnings,
         },
         source: w.source.clone(),
     }

@@ -27,6 +27,7 @@ pub mod metrics;
 pub mod path;
 pub mod pool;
 pub mod report;
+pub mod safety;
 pub mod sim;
 pub mod tracker;
 pub mod trajectory;

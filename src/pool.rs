@@ -37,6 +37,44 @@ pub struct PoolPhysics {
     currents: Vec<Current>,
     pub dt: f64,
     pub t: f64,
+    /// Contact starts reported by Rapier's narrow phase so far.
+    pub contact_starts: u64,
+    events: ContactCounter,
+}
+
+/// Collects collision starts and stops (Rapier calls it from the step).
+#[derive(Default)]
+struct ContactCounter {
+    started: std::sync::atomic::AtomicU64,
+    events: std::sync::Mutex<Vec<(bool, ColliderHandle, ColliderHandle)>>,
+}
+
+/// A contact change reported by Rapier: vessel a with vessel b, or with wall `k`
+/// (0: x = x0, 1: x = x1, 2: y = y0, 3: y = y1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Touch {
+    Hull { started: bool, a: usize, b: usize },
+    Wall { started: bool, a: usize, wall: usize },
+}
+
+impl EventHandler for ContactCounter {
+    fn handle_collision_event(
+        &self,
+        _b: &RigidBodySet,
+        _c: &ColliderSet,
+        event: CollisionEvent,
+        _p: Option<&ContactPair>,
+    ) {
+        if event.started() {
+            self.started.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
+        let (h1, h2) = (event.collider1(), event.collider2());
+        if let Ok(mut v) = self.events.lock() {
+            v.push((event.started(), h1, h2));
+        }
+    }
+    fn handle_contact_force_event(&self, _dt: Real, _b: &RigidBodySet, _c: &ColliderSet, _p: &ContactPair, _f: Real) {}
+    fn handle_soft_body_tear_event(&self, _s: &SoftBodySet, _e: &SoftBodyTearEvent) {}
 }
 
 #[inline]
@@ -128,6 +166,8 @@ impl PoolPhysics {
             currents,
             dt,
             t: 0.0,
+            contact_starts: 0,
+            events: ContactCounter::default(),
         }
     }
 
@@ -202,8 +242,32 @@ impl PoolPhysics {
             rb.add_force(Vector::new(fw[0] as f32, fw[1] as f32), true);
             rb.add_torque(f[2] as f32, true);
         }
-        self.world.step();
+        self.world.step_with_events(&(), &self.events);
+        self.contact_starts = self.events.started.load(std::sync::atomic::Ordering::Relaxed);
         self.t += dt;
+    }
+
+    /// Contact changes of the last step, in Rapier's order.
+    pub fn drain_touches(&mut self, out: &mut Vec<Touch>) {
+        out.clear();
+        let Ok(mut ev) = self.events.events.lock() else { return };
+        // walls were inserted as y = y1, y = y0, x = x1, x = x0
+        const WALL_OF: [usize; 4] = [3, 2, 1, 0];
+        let hull = |h: ColliderHandle| self.hull_colliders.iter().position(|&c| c == h);
+        let wall = |h: ColliderHandle| self.wall_colliders.iter().position(|&c| c == h).map(|k| WALL_OF[k]);
+        for (started, h1, h2) in ev.drain(..) {
+            match (hull(h1), hull(h2), wall(h1), wall(h2)) {
+                (Some(a), Some(b), _, _) => out.push(Touch::Hull {
+                    started,
+                    a: a.min(b),
+                    b: a.max(b),
+                }),
+                (Some(a), None, _, Some(k)) | (None, Some(a), Some(k), _) => {
+                    out.push(Touch::Wall { started, a, wall: k })
+                }
+                _ => {}
+            }
+        }
     }
 
     /// The Rapier world (for contact queries).

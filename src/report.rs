@@ -29,6 +29,9 @@ pub struct Summary {
     pub stopped: Option<Stopped>,
     pub solver: Stats,
     pub plant: &'static str,
+    /// Hull clearance (worlds with hulls).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub safety: Option<crate::safety::SafetyReport>,
     /// Pool runs: per vessel.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub vessels: Vec<VesselReport>,
@@ -75,6 +78,7 @@ pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summar
             crate::world::Plant::SingleIntegrator => "single-integrator",
             crate::world::Plant::Pool(_) => "pool",
         },
+        safety: run.safety.clone(),
         vessels: run
             .saturated_fraction
             .iter()
@@ -179,6 +183,51 @@ pub fn text(world: &World, s: &Summary) -> String {
     let _ = writeln!(o, "final gaps: {}", list_f(&m.final_gaps, 4));
     let _ = writeln!(o, "final ω̇ (robots {:?}): {}", m.alive, list_f(&m.final_omega_dot, 4));
     let _ = writeln!(o, "final max|φ|: {:.3e} m", m.final_max_abs_phi);
+    if let Some(sf) = &s.safety {
+        let f = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.4} m"));
+        let _ = writeln!(
+            o,
+            "hull clearance ({}, {} ticks): min hull–hull {}{}, min hull–wall {}",
+            sf.hull,
+            sf.ticks,
+            f(sf.min_hull_clearance_m),
+            match (sf.min_hull_clearance_pair, sf.min_hull_clearance_t) {
+                (Some(p), Some(t)) => format!(" (robots {} and {} at t = {t:.2} s)", p.0, p.1),
+                _ => String::new(),
+            },
+            f(sf.min_wall_clearance_m)
+        );
+        let _ = writeln!(
+            o,
+            "contacts: {} hull–hull, {} hull–wall{}; virtually safe but closer than {} m: {} moments",
+            sf.hull_contacts,
+            sf.wall_contacts,
+            if sf.rapier_contact_events > 0 || matches!(world.plant, crate::world::Plant::Pool(_)) {
+                format!(" ({} Rapier contact starts)", sf.rapier_contact_events)
+            } else {
+                String::new()
+            },
+            sf.margin_m,
+            sf.virtual_safe_physically_unsafe
+        );
+        for c in sf.contacts.iter().take(10) {
+            let who = if c.kind == "wall" {
+                format!("vessel {} and a wall", c.a)
+            } else {
+                format!("robots {} and {}", c.a, c.b)
+            };
+            let _ = writeln!(
+                o,
+                "    contact: {who} from t = {:.2} s to {}, deepest clearance {:.4} m",
+                c.start,
+                c.end.map_or("the end".to_string(), |e| format!("{e:.2} s")),
+                c.min_clearance_m
+            );
+        }
+        if sf.contacts.len() > 10 {
+            let _ = writeln!(o, "    … {} contacts in all (contacts.csv)", sf.contacts.len());
+        }
+    }
     for v in &s.vessels {
         let _ = writeln!(
             o,
@@ -245,6 +294,23 @@ pub fn check_text(world: &World, a: &Assessment) -> String {
             e.slowest_rate,
             1.0 / e.slowest_rate
         );
+    }
+    for c in &f.crossings {
+        let _ = writeln!(
+            o,
+            "  self-intersection at ({:.4}, {:.4}, {:.4}): ω = {:.4} and {:.4} (span {:.4})",
+            c.position[0], c.position[1], c.position[2], c.omega.0, c.omega.1, c.span
+        );
+    }
+    if let Some(g) = &f.hull_guarantee {
+        let _ = writeln!(
+            o,
+            "  hull clearance guaranteed by r: {:.4} m (worst: hulls tangent at ω = {:.4} and ω + {:.4}; spacings r to {:.4} checked)",
+            g.clearance_m, g.at_omega, g.spacing, g.span
+        );
+    }
+    for wmsg in &f.warnings {
+        let _ = writeln!(o, "warning: {wmsg}");
     }
     let _ = writeln!(o, "valid: {}", if a.ok() { "yes" } else { "no" });
     o
@@ -319,6 +385,28 @@ pub fn trajectory_csv(traj: &Trajectory) -> String {
     o
 }
 
+/// Each contact: kind, pair, start, end, deepest clearance, positions at the start.
+pub fn contacts_csv(sf: &crate::safety::SafetyReport) -> String {
+    let mut o = String::from("kind,a,b,start,end,min_clearance_m,x_a,y_a,z_a,x_b,y_b,z_b\n");
+    for c in &sf.contacts {
+        let _ = write!(o, "{},{},{},", c.kind, c.a, c.b);
+        num(&mut o, c.start);
+        o.push(',');
+        if let Some(e) = c.end {
+            num(&mut o, e);
+        }
+        for x in std::iter::once(c.min_clearance_m)
+            .chain(c.position_a)
+            .chain(c.position_b)
+        {
+            o.push(',');
+            num(&mut o, x);
+        }
+        o.push('\n');
+    }
+    o
+}
+
 /// Write `contents` to `path` through a temporary file in the same directory.
 pub fn write_atomic(path: &Path, contents: &str) -> Result<()> {
     let dir = path
@@ -349,6 +437,9 @@ pub fn write_outputs(dir: &Path, world: &World, traj: &Trajectory, s: &Summary) 
     })?;
     write_atomic(&dir.join("trajectory.csv"), &trajectory_csv(traj))?;
     write_atomic(&dir.join("world.ron"), &crate::world::to_ron(&world.file))?;
+    if let Some(sf) = &s.safety {
+        write_atomic(&dir.join("contacts.csv"), &contacts_csv(sf))?;
+    }
     write_atomic(&dir.join("summary.json"), &(to_json(s) + "\n"))?;
     Ok(())
 }

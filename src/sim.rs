@@ -4,6 +4,7 @@ use crate::error::{Error, Result};
 use crate::integrator::{hermite, Ode23s, Stats, StiffSystem, Stop};
 use crate::kinematic::{Kinematic, Layout};
 use crate::pool::PoolPhysics;
+use crate::safety::{HullPose, SafetyMonitor, Walls};
 use crate::trajectory::VesselSample;
 use crate::trajectory::{Overlap, RobotSample, Trajectory};
 use crate::world::{Controller, Plant, Pool, World};
@@ -17,6 +18,8 @@ pub struct Run {
     /// Pool runs: per vessel, the fraction of physics steps (while alive) with a motor
     /// command clipped by its thrust limits.
     pub saturated_fraction: Vec<f64>,
+    /// Hull clearance, when the world has hulls.
+    pub safety: Option<crate::safety::SafetyReport>,
 }
 
 /// Run a world on its plant.
@@ -53,6 +56,10 @@ struct Recorder<'a> {
     now_inside: Vec<(usize, usize)>,
     order: Vec<usize>,
     alive: Vec<bool>,
+    safety: Option<SafetyMonitor>,
+    xdot: Vec<[f64; 3]>,
+    poses: Vec<HullPose>,
+    omegas: Vec<f64>,
 }
 
 impl Recorder<'_> {
@@ -113,8 +120,47 @@ impl Recorder<'_> {
             }
             let buf = std::mem::take(&mut self.buf);
             self.sample(ts, &buf);
+            if self.safety.is_some() {
+                for i in 0..self.traj.robots {
+                    for j in 0..l.dim {
+                        let q = l.x(i) + j;
+                        self.xdot[i][j] = if h > 0.0 {
+                            ((6.0 * s * s - 6.0 * s) * (y0[q] - y1[q])) / h
+                                + (3.0 * s * s - 4.0 * s + 1.0) * f0[q]
+                                + (3.0 * s * s - 2.0 * s) * f1[q]
+                        } else {
+                            f1[q]
+                        };
+                    }
+                }
+                self.safety_tick(ts, &buf);
+            }
             self.buf = buf;
             self.next += 1;
+        }
+    }
+
+    /// Single integrators: hulls along their velocity (kept when at rest).
+    fn safety_tick(&mut self, t: f64, y: &[f64]) {
+        let l = self.l;
+        for i in 0..self.traj.robots {
+            let mut p = [0.0; 3];
+            p[..l.dim].copy_from_slice(&y[l.x(i)..l.x(i) + l.dim]);
+            let prev = self.poses.get(i).map(|q| q.q);
+            let pose = HullPose::along(p, self.xdot[i], prev);
+            if i < self.poses.len() {
+                self.poses[i] = pose;
+            } else {
+                self.poses.push(pose);
+            }
+            if i < self.omegas.len() {
+                self.omegas[i] = y[l.w(i)];
+            } else {
+                self.omegas.push(y[l.w(i)]);
+            }
+        }
+        if let Some(m) = &mut self.safety {
+            m.tick(t, &self.poses, &self.omegas);
         }
     }
 
@@ -175,6 +221,25 @@ pub fn run_kinematic(world: &World, progress: &mut dyn FnMut(f64)) -> Result<Run
         now_inside: Vec::new(),
         order: Vec::with_capacity(n),
         alive: Vec::with_capacity(n),
+        safety: world.safety.as_ref().map(|sf| {
+            let walls = match &world.plant {
+                Plant::Pool(p) => Some(Walls {
+                    lo: [p.center[0] - 0.5 * p.size[0], p.center[1] - 0.5 * p.size[1]],
+                    hi: [p.center[0] + 0.5 * p.size[0], p.center[1] + 0.5 * p.size[1]],
+                }),
+                Plant::SingleIntegrator => None,
+            };
+            SafetyMonitor::new(
+                sf.hull.clone(),
+                walls,
+                world.safety_radius,
+                sf.margin,
+                sf.report_distance,
+            )
+        }),
+        xdot: vec![[0.0; 3]; n],
+        poses: Vec::with_capacity(n),
+        omegas: Vec::with_capacity(n),
     };
     rec.segment(&sys.alive, &sys.order);
 
@@ -240,10 +305,12 @@ pub fn run_kinematic(world: &World, progress: &mut dyn FnMut(f64)) -> Result<Run
         }
         rec.segment(&sys.alive, &sys.order);
     }
+    let safety = rec.safety.take().map(|m| m.finish());
     Ok(Run {
         trajectory: rec.traj,
         stats: ode.stats,
         saturated_fraction: vec![],
+        safety,
     })
 }
 
@@ -295,6 +362,25 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
         now_inside: Vec::new(),
         order: Vec::with_capacity(n),
         alive: Vec::with_capacity(n),
+        safety: world.safety.as_ref().map(|sf| {
+            let walls = match &world.plant {
+                Plant::Pool(p) => Some(Walls {
+                    lo: [p.center[0] - 0.5 * p.size[0], p.center[1] - 0.5 * p.size[1]],
+                    hi: [p.center[0] + 0.5 * p.size[0], p.center[1] + 0.5 * p.size[1]],
+                }),
+                Plant::SingleIntegrator => None,
+            };
+            SafetyMonitor::new(
+                sf.hull.clone(),
+                walls,
+                world.safety_radius,
+                sf.margin,
+                sf.report_distance,
+            )
+        }),
+        xdot: vec![[0.0; 3]; n],
+        poses: Vec::with_capacity(n),
+        omegas: Vec::with_capacity(n),
     };
     rec.segment(&guide.alive, &guide.order);
 
@@ -313,6 +399,7 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
     let mut sat = vec![0u64; n];
     let mut alive_steps = vec![0u64; n];
     let mut events = world.breakdowns.iter().peekable();
+    let mut touches = Vec::new();
     for step in 0..=total {
         let t = step as f64 * dt;
         // motion-capture history: reuse the oldest buffer
@@ -417,6 +504,16 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
                 }
                 Err(Stop::Failure { t: ts, msg }) => return Err(Error::Simulation { t: ts, msg }),
             }
+            if let Some(m) = &mut rec.safety {
+                rec.poses.clear();
+                rec.omegas.clear();
+                for i in 0..n {
+                    let s = phys.state(i);
+                    rec.poses.push(HullPose::planar(s.pos[0], s.pos[1], s.psi));
+                    rec.omegas.push(y_tick[l.w(i)]);
+                }
+                m.tick(t, &rec.poses, &rec.omegas);
+            }
             progress(t);
         }
         if rec.next < rec.times.len() && t >= rec.times[rec.next] - 0.5 * dt {
@@ -451,6 +548,32 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
             taus[i] = motors[i].wrench(ves);
         }
         phys.step(&taus);
+        if let Some(m) = &mut rec.safety {
+            phys.drain_touches(&mut touches);
+            let te = t + dt;
+            for tc in &touches {
+                let (key, started, a, b) = match *tc {
+                    crate::pool::Touch::Hull { started, a, b } => ((a, b), started, a, Some(b)),
+                    crate::pool::Touch::Wall { started, a, wall } => {
+                        ((a, crate::safety::WALL + wall), started, a, None)
+                    }
+                };
+                let pa = phys.state(a).pos;
+                let pb = b.map_or([0.0; 2], |b| phys.state(b).pos);
+                m.touch(
+                    te,
+                    key,
+                    crate::safety::Source::Rapier,
+                    started,
+                    0.0,
+                    [pa[0], pa[1], 0.0],
+                    [pb[0], pb[1], 0.0],
+                );
+                if let (true, Some(b)) = (started, b) {
+                    m.check_virtual(te, a, b, (y[l.w(a)] - y[l.w(b)]).abs(), 0.0);
+                }
+            }
+        }
     }
     let saturated_fraction = (0..n)
         .map(|i| {
@@ -461,10 +584,15 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
             }
         })
         .collect();
+    let safety = rec.safety.take().map(|mut m| {
+        m.set_rapier_contacts(phys.contact_starts);
+        m.finish()
+    });
     Ok(Run {
         trajectory: rec.traj,
         stats: ode.stats,
         saturated_fraction,
+        safety,
     })
 }
 

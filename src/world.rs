@@ -43,6 +43,9 @@ pub struct WorldFile {
     /// What the robots are: single integrators (default) or pool vessels on rapier2d.
     #[serde(default)]
     pub plant: PlantSpec,
+    /// Hull clearance checks (pool worlds: on by default with the vessel's hull).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety: Option<crate::safety::SafetySpec>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
@@ -443,6 +446,14 @@ pub struct Pool {
     pub headings: Vec<f64>,
 }
 
+/// Hull clearance settings, validated.
+#[derive(Clone, Debug)]
+pub struct Safety {
+    pub hull: crate::safety::HullShape,
+    pub margin: f64,
+    pub report_distance: f64,
+}
+
 #[derive(Clone, Debug)]
 pub enum Plant {
     SingleIntegrator,
@@ -474,6 +485,7 @@ pub struct World {
     pub metrics: MetricsSpec,
     pub seed: u64,
     pub plant: Plant,
+    pub safety: Option<Safety>,
 }
 
 impl World {
@@ -978,6 +990,7 @@ impl Validator<'_> {
             }
         };
 
+        let safety = self.safety(&file, &plant)?;
         Ok(World {
             source: self.path.to_path_buf(),
             path,
@@ -996,8 +1009,45 @@ impl Validator<'_> {
             metrics: file.metrics.clone(),
             seed,
             plant,
+            safety,
             file,
         })
+    }
+
+    fn safety(&self, file: &WorldFile, plant: &Plant) -> Result<Option<Safety>> {
+        use crate::safety::{HullShape, HullSource, SafetySpec};
+        let spec = match (&file.safety, plant) {
+            (None, Plant::SingleIntegrator) => return Ok(None),
+            (None, Plant::Pool(_)) => SafetySpec::default(),
+            (Some(s), _) => s.clone(),
+        };
+        let margin = self.finite("safety.margin", spec.margin)?;
+        let report_distance = self.non_negative("safety.report_distance", spec.report_distance)?;
+        let hull = match (&spec.hull, plant) {
+            (Some(HullSource::Shape(h)), _) => h.clone(),
+            (Some(HullSource::Vessel(f)), _) => {
+                let dir = self.path.parent().unwrap_or(FsPath::new("."));
+                crate::vessel::Vessel::load(&dir.join(f), None, self.path)?.file.hull
+            }
+            (None, Plant::Pool(p)) => p.vessel.file.hull.clone(),
+            (None, Plant::SingleIntegrator) => {
+                return Err(self.err(
+                    "safety.hull",
+                    "single-integrator robots need a hull: Shape(Box(..)) or Vessel(\"file\")",
+                ))
+            }
+        };
+        if let crate::vessel::Hull::Box { length, width, height } = &hull {
+            for (f, v) in [("length", length), ("width", width), ("height", height)] {
+                self.positive(&format!("safety.hull.Box.{f}"), *v)?;
+            }
+        }
+        let hull = HullShape::new(&hull).map_err(|m| self.err("safety.hull", m))?;
+        Ok(Some(Safety {
+            hull,
+            margin,
+            report_distance,
+        }))
     }
 
     fn pool(&self, p: &PoolSpec, dim: usize, positions: &[[f64; 3]], headings: Vec<f64>) -> Result<Pool> {

@@ -1,0 +1,370 @@
+//! The low-level tracker of a pool vessel (SPEC §3, src/tracker.rs): feedback
+//! linearisation makes the surge-speed and yaw-rate errors decay at the designed rates,
+//! the twin-thruster allocation reproduces the wrench inside the limits and keeps yaw
+//! first beyond them, and `wrap` maps angles into (−π, π].
+//!
+//! The step responses run on the real rapier2d hull (`PoolPhysics`) at 1000 Hz with the
+//! motor lag removed, so the only differences from the closed form are the zero-order
+//! hold of one physics step and Rapier's f32 state.
+
+use platoon::pool::PoolPhysics;
+use platoon::tracker::{track, wrap, Motors};
+use platoon::vessel::Vessel;
+use std::f64::consts::PI;
+use std::path::Path;
+
+fn huster() -> Vessel {
+    Vessel::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("vessels/huster-0.3.ron"),
+        None,
+        Path::new("tracker-test.ron"),
+    )
+    .expect("vessels/huster-0.3.ron loads")
+}
+
+/// HUSTER-0.3 with motors that follow their command without lag.
+fn lagless() -> Vessel {
+    let mut v = huster();
+    v.file.thrusters.time_constant = 0.0;
+    v
+}
+
+const HZ: f64 = 1000.0;
+
+/// One sample of a closed-loop run.
+#[derive(Clone, Copy, Debug)]
+struct Sample {
+    t: f64,
+    psi: f64,
+    u: f64,
+    v: f64,
+    r: f64,
+}
+
+/// Run one vessel from rest at heading 0 in a 40 × 40 m pool for `t_end` s; each physics
+/// step asks `reference(psi)` for (V_d, r_ff), tracks it, allocates (asserting no clipping)
+/// and applies the motors' wrench. Returns the samples after every step (and at t = 0).
+fn closed_loop(v: &Vessel, t_end: f64, reference: impl Fn(f64, f64) -> ([f64; 2], f64)) -> Vec<Sample> {
+    let dt = 1.0 / HZ;
+    let mut pool = PoolPhysics::new([40.0, 40.0], [0.0, 0.0], dt, vec![], vec![(v.clone(), [0.0, 0.0, 0.0])]);
+    let mut motors = Motors::default();
+    let steps = (t_end * HZ).round() as usize;
+    let mut out = Vec::with_capacity(steps + 1);
+    for k in 0..=steps {
+        let s = pool.state(0);
+        let t = k as f64 * dt;
+        out.push(Sample {
+            t,
+            psi: s.psi,
+            u: s.u,
+            v: s.v,
+            r: s.r,
+        });
+        if k == steps {
+            break;
+        }
+        let (vd, r_ff) = reference(t, s.psi);
+        let (tau1, tau2) = track(v, vd, r_ff, s.psi, s.u, s.v, s.r);
+        let (cmd, saturated) = Motors::allocate(v, tau1, tau2);
+        assert!(
+            !saturated,
+            "the step must stay within the thrust limits: t = {t}, τ = ({tau1}, {tau2}), cmd = {cmd:?}"
+        );
+        motors.step(v, cmd, dt);
+        assert_eq!(motors.thrust, cmd, "without lag the motors give their command");
+        pool.step(&[motors.wrench(v)]);
+    }
+    out
+}
+
+/// Least-squares slope of ln|e(t)| over the samples with t in [t0, t1].
+fn log_slope(samples: &[Sample], t0: f64, t1: f64, e: impl Fn(&Sample) -> f64) -> f64 {
+    let pts: Vec<(f64, f64)> = samples
+        .iter()
+        .filter(|s| s.t >= t0 - 1e-9 && s.t <= t1 + 1e-9)
+        .map(|s| (s.t, e(s).abs().ln()))
+        .collect();
+    assert!(pts.len() > 100, "test bug: too few samples in [{t0}, {t1}]");
+    let n = pts.len() as f64;
+    let (mt, my) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / n,
+        pts.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mt) * (p.1 - my)).sum();
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mt) * (p.0 - mt)).sum();
+    sxy / sxx
+}
+
+// ------------------------------------------------------------ surge step
+
+#[test]
+fn reachable_surge_step_decays_at_the_designed_surge_rate() {
+    let v = lagless();
+    let lambda = v.file.tracker.surge_rate;
+    let ud = 0.4;
+    assert!(ud < v.file.tracker.max_surge, "test bug: the step must be reachable");
+    let run = closed_loop(&v, 2.0, |_, _| ([ud, 0.0], 0.0));
+
+    // log-slope of |u − u_d| between 0.2 s and 1.5 s
+    let slope = log_slope(&run, 0.2, 1.5, |s| s.u - ud);
+    let rel = (-slope - lambda).abs() / lambda;
+    println!(
+        "surge: measured decay rate {:.4} 1/s, designed {lambda} 1/s ({:.3} %)",
+        -slope,
+        100.0 * rel
+    );
+    assert!(rel < 0.05, "decay rate {} 1/s, designed {lambda} 1/s", -slope);
+
+    // the closed form u(t) = u_d (1 − e^{−λt})
+    let mut worst = 0.0_f64;
+    for s in &run {
+        let exact = ud * (1.0 - (-lambda * s.t).exp());
+        worst = worst.max((s.u - exact).abs());
+    }
+    println!("surge: max |u − u_d(1 − e^(−λt))| = {worst:.3e} m/s");
+    assert!(worst < 2e-3, "u departs from the closed form by {worst} m/s");
+
+    // a straight run: no turn, no sideslip
+    for s in &run {
+        assert!(s.r.abs() < 1e-4 && s.v.abs() < 1e-4 && s.psi.abs() < 1e-4, "{s:?}");
+    }
+    let last = run.last().unwrap();
+    assert!((last.u - ud).abs() < ud * 0.01, "after 2 s u = {}", last.u);
+}
+
+// ------------------------------------------------------------ yaw-rate step
+
+#[test]
+fn yaw_rate_step_decays_at_the_designed_yaw_rate_rate() {
+    let v = lagless();
+    let g = v.file.tracker;
+    let lambda = g.yaw_rate_rate;
+    // The reference velocity stays e0 to port of the current heading, so the desired
+    // rate r_d = k_ψ e0 is constant: a small turn well below max_yaw_rate.
+    let (speed, e0) = (0.3, 0.1);
+    let rd = g.heading_gain * e0;
+    assert!(rd < 0.5 * g.max_yaw_rate, "test bug: r_d must not saturate");
+    let run = closed_loop(&v, 1.5, |_, psi| {
+        let th = psi + e0;
+        ([speed * th.cos(), speed * th.sin()], 0.0)
+    });
+
+    let slope = log_slope(&run, 0.05, 0.6, |s| s.r - rd);
+    let rel = (-slope - lambda).abs() / lambda;
+    println!(
+        "yaw rate: measured decay rate {:.4} 1/s, designed {lambda} 1/s ({:.3} %)",
+        -slope,
+        100.0 * rel
+    );
+    assert!(rel < 0.05, "decay rate {} 1/s, designed {lambda} 1/s", -slope);
+
+    // closed forms: r(t) = r_d (1 − e^{−λt}), ψ(t) = r_d (t − (1 − e^{−λt})/λ)
+    let (mut wr, mut wpsi) = (0.0_f64, 0.0_f64);
+    for s in &run {
+        let e = (-lambda * s.t).exp();
+        wr = wr.max((s.r - rd * (1.0 - e)).abs());
+        wpsi = wpsi.max((s.psi - rd * (s.t - (1.0 - e) / lambda)).abs());
+    }
+    println!("yaw rate: max |r − r_d(1 − e^(−λt))| = {wr:.3e} rad/s, heading {wpsi:.3e} rad");
+    assert!(wr < 0.01 * rd, "r departs from the closed form by {wr} rad/s");
+    assert!(wpsi < 1e-3, "ψ departs from the closed form by {wpsi} rad");
+}
+
+#[test]
+fn yaw_rate_with_a_rotating_reference_follows_the_feedback_linearised_model() {
+    // Integrate ṙ = l₄r + l₅τ₂ here (exactly, τ₂ held over each 1 ms step) with τ₂ from
+    // `track`, for a reference velocity whose direction rotates at r_ff (fed forward).
+    // At every step the law must give ṙ = −λ_r (r − r_d), r_d = k_ψ (ψ_d − ψ) + r_ff.
+    let v = lagless();
+    let g = v.file.tracker;
+    let l = *v.model();
+    let r_ff = 0.4;
+    let (dt, mut psi, mut r) = (1e-3, 0.0_f64, 0.0_f64);
+    for k in 0..3000 {
+        let t = k as f64 * dt;
+        let th = r_ff * t;
+        let vd = [0.3 * th.cos(), 0.3 * th.sin()];
+        let (_, tau2) = track(&v, vd, r_ff, psi, 0.2, 0.0, r);
+        let rd = (g.heading_gain * wrap(th - psi) + r_ff).clamp(-g.max_yaw_rate, g.max_yaw_rate);
+        let rdot = l.l4 * r + l.l5 * tau2;
+        assert!(
+            (rdot + g.yaw_rate_rate * (r - rd)).abs() < 1e-9 * (1.0 + rdot.abs()),
+            "t = {t}: ṙ = {rdot}, −λ(r − r_d) = {}",
+            -g.yaw_rate_rate * (r - rd)
+        );
+        // exact step of ṙ = l₄ r + l₅ τ₂ with τ₂ held
+        let a = (l.l4 * dt).exp();
+        let r_next = a * r + (a - 1.0) / l.l4 * l.l5 * tau2;
+        psi += (r_next - r) / l.l4 - l.l5 * tau2 / l.l4 * dt; // ∫ r dt over the step
+        r = r_next;
+    }
+    // after 3 s the vessel turns with the reference and has caught up with its direction
+    assert!((r - r_ff).abs() < 1e-3, "r = {r}, r_ff = {r_ff}");
+    assert!(wrap(r_ff * 3.0 - psi).abs() < 1e-2, "ψ = {psi}, ψ_d = {}", r_ff * 3.0);
+}
+
+#[test]
+fn feedback_linearisation_cancels_the_model() {
+    // For any state and reference, the commanded wrench makes the identified model give
+    // u̇ = −λ_u (u − u_d) and ṙ = −λ_r (r − r_d) with u_d, r_d as documented in tracker.rs.
+    let v = huster();
+    let g = v.file.tracker;
+    let mut checked = 0;
+    for &(vx, vy) in &[(0.4, 0.0), (0.3, 0.2), (-0.5, 0.1), (2.0, 1.0), (0.0, -0.7), (0.0, 0.0)] {
+        for &psi in &[0.0, 0.7, -2.5, 3.1] {
+            for &(u, vv, r) in &[(0.0, 0.0, 0.0), (0.3, -0.05, 0.4), (-0.1, 0.1, -1.2)] {
+                for &r_ff in &[0.0, 0.5, -4.0] {
+                    let (tau1, tau2) = track(&v, [vx, vy], r_ff, psi, u, vv, r);
+                    let speed = f64::hypot(vx, vy);
+                    let (ud, rd) = if speed > 1e-9 {
+                        let e = wrap(vy.atan2(vx) - psi);
+                        (
+                            speed.min(g.max_surge) * e.cos().max(0.0),
+                            (g.heading_gain * e + r_ff).clamp(-g.max_yaw_rate, g.max_yaw_rate),
+                        )
+                    } else {
+                        (0.0, 0.0)
+                    };
+                    assert!(ud >= 0.0 && ud <= g.max_surge && rd.abs() <= g.max_yaw_rate);
+                    let d = v.model_rates(u, vv, r, tau1, tau2);
+                    assert!((d[0] + g.surge_rate * (u - ud)).abs() < 1e-12, "u̇ = {}", d[0]);
+                    assert!((d[2] + g.yaw_rate_rate * (r - rd)).abs() < 1e-10, "ṙ = {}", d[2]);
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(checked, 6 * 4 * 3 * 3);
+}
+
+// ------------------------------------------------------------ thrust allocation
+
+#[test]
+fn allocation_inside_the_limits_reproduces_the_wrench_exactly() {
+    let v = lagless();
+    let t = v.file.thrusters;
+    let b = t.lateral_offset;
+    let n = 12;
+    for i in 0..=n {
+        for j in 0..=n {
+            // motor thrusts on a grid strictly inside [min, max]
+            let f = |k: usize| t.min_thrust + (t.max_thrust - t.min_thrust) * (0.02 + 0.96 * k as f64 / n as f64);
+            let (tl, tr) = (f(i), f(j));
+            let (tau1, tau2) = (tl + tr, (tr - tl) * b);
+            let (cmd, saturated) = Motors::allocate(&v, tau1, tau2);
+            assert!(!saturated, "({tau1}, {tau2}) is inside the limits: {cmd:?}");
+            assert!(
+                (cmd[0] - tl).abs() < 1e-12 && (cmd[1] - tr).abs() < 1e-12,
+                "{cmd:?} vs {tl}, {tr}"
+            );
+            assert!((cmd[0] + cmd[1] - tau1).abs() < 1e-12);
+            assert!(((cmd[1] - cmd[0]) * b - tau2).abs() < 1e-14);
+            // and the motors (no lag) give that wrench back
+            let mut m = Motors::default();
+            m.step(&v, cmd, 1e-3);
+            let (w1, w2) = m.wrench(&v);
+            assert!((w1 - tau1).abs() < 1e-12 && (w2 - tau2).abs() < 1e-14, "({w1}, {w2})");
+        }
+    }
+    // exactly on a limit is not clipping (cases whose arithmetic is exact in f64)
+    for (tl, tr) in [
+        (t.max_thrust, t.max_thrust),
+        (t.min_thrust, t.min_thrust),
+        (0.0, t.max_thrust),
+        (t.max_thrust, 0.0),
+    ] {
+        let (tau1, tau2) = (tl + tr, (tr - tl) * b);
+        let (cmd, saturated) = Motors::allocate(&v, tau1, tau2);
+        assert!(!saturated, "({tl}, {tr}) is on the limits, not beyond: {cmd:?}");
+        assert!((cmd[0] - tl).abs() < 1e-12 && (cmd[1] - tr).abs() < 1e-12, "{cmd:?}");
+    }
+}
+
+#[test]
+fn allocation_beyond_the_limits_keeps_yaw_first() {
+    let v = lagless();
+    let t = v.file.thrusters;
+    let b = t.lateral_offset;
+    let within = |c: [f64; 2]| {
+        c.iter()
+            .all(|&x| x >= t.min_thrust - 1e-12 && x <= t.max_thrust + 1e-12)
+    };
+    // too much surge (either way) with a yaw moment the motors can give: τ₂ kept, τ₁ reduced
+    for &tau2 in &[0.0, 0.01, -0.02, 0.03] {
+        for &tau1 in &[5.0, 2.5, -3.0, -1.01] {
+            let (cmd, saturated) = Motors::allocate(&v, tau1, tau2);
+            assert!(saturated, "({tau1}, {tau2}) is beyond the limits: {cmd:?}");
+            assert!(
+                within(cmd),
+                "({tau1}, {tau2}) → {cmd:?} outside [{}, {}]",
+                t.min_thrust,
+                t.max_thrust
+            );
+            assert!(
+                ((cmd[1] - cmd[0]) * b - tau2).abs() < 1e-14,
+                "τ₂ = {tau2} not kept: {cmd:?}"
+            );
+            let got = cmd[0] + cmd[1];
+            assert!(got.abs() < tau1.abs() && got * tau1 >= 0.0, "τ₁ {tau1} → {got}");
+            // reduced only as far as the limits force: one motor sits on a limit
+            let on_limit = cmd
+                .iter()
+                .any(|&x| (x - t.max_thrust).abs() < 1e-12 || (x - t.min_thrust).abs() < 1e-12);
+            assert!(on_limit, "{cmd:?}");
+        }
+    }
+    // a yaw moment beyond what the motors can give: clipped to full differential thrust
+    let max_tau2 = (t.max_thrust - t.min_thrust) * b;
+    for &tau2 in &[1.5 * max_tau2, -3.0 * max_tau2] {
+        let (cmd, saturated) = Motors::allocate(&v, 0.3, tau2);
+        assert!(saturated && within(cmd), "{cmd:?}");
+        let got = (cmd[1] - cmd[0]) * b;
+        assert!((got - max_tau2 * tau2.signum()).abs() < 1e-14, "τ₂ {tau2} → {got}");
+    }
+}
+
+#[test]
+fn motor_lag_is_an_exact_first_order_response() {
+    let v = huster();
+    let tau = v.file.thrusters.time_constant;
+    assert!(tau > 0.0);
+    let mut m = Motors::default();
+    let cmd = [0.8, -0.3];
+    let dt = 1e-3;
+    for _ in 0..100 {
+        m.step(&v, cmd, dt);
+    }
+    let a = 1.0 - (-0.1 / tau).exp();
+    for (got, c) in m.thrust.iter().zip(cmd) {
+        assert!((got - a * c).abs() < 1e-12, "{:?}", m.thrust);
+    }
+}
+
+// ------------------------------------------------------------ wrap
+
+#[test]
+fn wrap_maps_angles_into_minus_pi_pi() {
+    assert_eq!(wrap(0.0), 0.0);
+    assert_eq!(wrap(PI), PI);
+    assert_eq!(wrap(-PI), PI);
+    assert!((wrap(2.0 * PI)).abs() < 1e-15);
+    assert!((wrap(-PI / 2.0) + PI / 2.0).abs() < 1e-15);
+    assert!((wrap(1.5 * PI) + 0.5 * PI).abs() < 1e-15);
+    assert!((wrap(-1.5 * PI) - 0.5 * PI).abs() < 1e-15);
+    assert!((wrap(PI + 1e-9) + PI - 1e-9).abs() < 1e-12);
+    assert!((wrap(-PI + 1e-9) + PI - 1e-9).abs() < 1e-12);
+    assert!((wrap(7.0 * PI) - PI).abs() < 1e-12 || (wrap(7.0 * PI) + PI).abs() < 1e-12);
+    for k in -2000..=2000 {
+        let a = k as f64 * 0.01731 - 3.0 * k as f64 * 1e-3;
+        for x in [a, 1e3 * a, -1e-300, 1e-300] {
+            let w = wrap(x);
+            assert!(w > -PI && w <= PI, "wrap({x}) = {w}");
+            // same angle: differs by a whole number of turns
+            let turns = (x - w) / (2.0 * PI);
+            assert!(
+                (turns - turns.round()).abs() < 1e-9 * (1.0 + x.abs()),
+                "wrap({x}) = {w}"
+            );
+        }
+    }
+}
