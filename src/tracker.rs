@@ -66,7 +66,9 @@ impl Motors {
         let half = 0.5 * diff.abs();
         let want_common = 0.5 * tau1;
         let common = want_common.clamp(lo + half, hi - half);
-        let sat = diff != want_diff || common != want_common;
+        // clipped beyond rounding: a command exactly on a limit is not saturation
+        let tol = 1e-9 * (hi - lo);
+        let sat = (diff - want_diff).abs() > tol || (common - want_common).abs() > tol;
         ([common - 0.5 * diff, common + 0.5 * diff], sat)
     }
 

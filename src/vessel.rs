@@ -194,7 +194,14 @@ impl Vessel {
             }
             validate(&file, world, "plant.Pool.vessel_overrides.")?;
         }
-        let (outline, height) = outline(&file.hull).map_err(|m| Error::invalid(path, "hull", m))?;
+        let hull_overridden = overrides.is_some_and(|o| o.hull.is_some());
+        let (outline, height) = outline(&file.hull).map_err(|m| {
+            if hull_overridden {
+                Error::invalid(world, "plant.Pool.vessel_overrides.hull", m)
+            } else {
+                Error::invalid(path, "hull", m)
+            }
+        })?;
         Ok(Vessel {
             source: path.to_path_buf(),
             file,

@@ -1126,7 +1126,7 @@ impl Validator<'_> {
         for (i, o) in outlines.iter().enumerate() {
             if o.iter().any(|q| q[0] <= x0 || q[0] >= x1 || q[1] <= y0 || q[1] >= y1) {
                 return Err(self.err(
-                    format!("robots[{i}].position"),
+                    format!("robots.Explicit[{i}].position"),
                     format!(
                         "vessel {} at ({:.3}, {:.3}) touches or crosses a wall of the pool [{x0}, {x1}] × [{y0}, {y1}]",
                         i + 1,
@@ -1140,7 +1140,7 @@ impl Validator<'_> {
             for j in i + 1..outlines.len() {
                 if crate::vessel::convex_overlap(&outlines[i], &outlines[j]) {
                     return Err(self.err(
-                        format!("robots[{j}].position"),
+                        format!("robots.Explicit[{j}].position"),
                         format!("vessels {} and {} start overlapping each other", i + 1, j + 1),
                     ));
                 }

@@ -538,7 +538,7 @@ fn vessels_start_overlapping_each_other() {
     assert_invalid(
         &load_err(&c),
         &c.world,
-        "robots[1].position",
+        "robots.Explicit[1].position",
         &["vessels 1 and 2 start overlapping each other"],
     );
 }
@@ -553,7 +553,7 @@ fn vessel_starts_over_a_wall() {
     assert_invalid(
         &load_err(&c),
         &c.world,
-        "robots[2].position",
+        "robots.Explicit[2].position",
         &["vessel 3", "touches or crosses a wall", "[-2, 2] × [-2, 2]"],
     );
 }
@@ -564,7 +564,7 @@ fn vessel_starts_outside_the_pool() {
     assert_invalid(
         &load_err(&c),
         &c.world,
-        "robots[0].position",
+        "robots.Explicit[0].position",
         &["vessel 1", "touches or crosses a wall"],
     );
 }
