@@ -7,10 +7,14 @@ use std::time::Duration;
 
 fn pool(c: &mut Criterion) {
     let mut g = c.benchmark_group("pool");
-    g.sample_size(10).measurement_time(Duration::from_secs(8)).warm_up_time(Duration::from_secs(1));
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(8))
+        .warm_up_time(Duration::from_secs(1));
     for name in ["pool-circle", "basin-100"] {
         let w = platoon::load_world(Path::new(&format!("worlds/{name}.ron")), None).unwrap();
-        g.bench_function(format!("{name}_60s"), |b| b.iter(|| platoon::run(&w, &mut |_| {}).unwrap()));
+        g.bench_function(format!("{name}_60s"), |b| {
+            b.iter(|| platoon::run(&w, &mut |_| {}).unwrap())
+        });
     }
     g.finish();
 }

@@ -14,7 +14,11 @@ fn layout(n: usize) -> (f64, Vec<[f64; 3]>) {
     let poses = (0..n)
         .map(|k| {
             let (i, j) = (k % side, k / side);
-            [-0.5 * size + 1.5 + i as f64, -0.5 * size + 1.5 + j as f64 + 0.1 * (i % 3) as f64, 0.3 * k as f64]
+            [
+                -0.5 * size + 1.5 + i as f64,
+                -0.5 * size + 1.5 + j as f64 + 0.1 * (i % 3) as f64,
+                0.3 * k as f64,
+            ]
         })
         .collect();
     (size, poses)
@@ -24,10 +28,15 @@ fn safety(c: &mut Criterion) {
     let vessel = Vessel::load(Path::new("vessels/huster-0.3.ron"), None, Path::new("w.ron")).unwrap();
     let hull = HullShape::new(&vessel.file.hull).unwrap();
     let mut g = c.benchmark_group("safety");
-    g.sample_size(20).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_millis(500));
+    g.sample_size(20)
+        .measurement_time(Duration::from_secs(4))
+        .warm_up_time(Duration::from_millis(500));
     for n in [10usize, 1000] {
         let (size, start) = layout(n);
-        let walls = Walls { lo: [-0.5 * size; 2], hi: [0.5 * size; 2] };
+        let walls = Walls {
+            lo: [-0.5 * size; 2],
+            hi: [0.5 * size; 2],
+        };
         let mut mon = SafetyMonitor::new(hull.clone(), Some(walls), 0.7, 0.0, 0.5);
         let omegas: Vec<f64> = (0..n).map(|k| k as f64).collect();
         let mut poses: Vec<HullPose> = start.iter().map(|p| HullPose::planar(p[0], p[1], p[2])).collect();
@@ -45,7 +54,9 @@ fn safety(c: &mut Criterion) {
         let vs: Vec<_> = start.iter().map(|p| (vessel.clone(), *p)).collect();
         let mut phys = PoolPhysics::new([size, size], [0.0, 0.0], 1.0 / 200.0, vec![], vs);
         let taus = vec![(0.5, 0.005); n];
-        g.bench_with_input(BenchmarkId::new("physics_step", n), &n, |b, _| b.iter(|| phys.step(&taus)));
+        g.bench_with_input(BenchmarkId::new("physics_step", n), &n, |b, _| {
+            b.iter(|| phys.step(&taus))
+        });
     }
     g.finish();
 }

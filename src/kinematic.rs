@@ -197,8 +197,11 @@ impl<'w> Kinematic<'w> {
             frozen: false,
             kx: world.gains(),
         };
+        // Full sort once (the start may be in any order); `resort` keeps it O(N) after.
         let y = sys.initial_state();
-        sys.resort(&y);
+        let l = sys.layout;
+        sys.order
+            .sort_unstable_by(|&a, &b| y[l.w(a)].total_cmp(&y[l.w(b)]).then(a.cmp(&b)));
         sys
     }
 

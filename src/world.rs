@@ -172,7 +172,8 @@ pub enum RobotsSpec {
     /// One entry per robot, ids 1, 2, … in this order.
     Explicit(Vec<RobotStart>),
     /// `count` robots, positions uniform in the box, ω uniform in [omega_min, omega_max]
-    /// with every pair at least `min_gap` apart (default 1.1 r), so C1 holds.
+    /// with every pair at least `min_gap` apart (default 1.1 r), so C1 holds. With
+    /// `near_path: true` the box is an offset from each robot's own path point f(ωᵢ).
     Random {
         count: usize,
         box_min: Vec<f64>,
@@ -181,6 +182,8 @@ pub enum RobotsSpec {
         omega_max: f64,
         #[serde(default, skip_serializing_if = "Option::is_none")]
         min_gap: Option<f64>,
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        near_path: bool,
     },
 }
 
@@ -780,6 +783,7 @@ impl Validator<'_> {
                 omega_min,
                 omega_max,
                 min_gap,
+                near_path,
             } => {
                 if *count == 0 {
                     return Err(self.err("robots.Random.count", "must be ≥ 1"));
@@ -813,7 +817,16 @@ impl Validator<'_> {
                         format!("[{wlo}, {whi}] cannot hold {count} robots {gap} apart (C1 needs a span ≥ {need})"),
                     ));
                 }
-                random_start(seed, *count, dim, lo, hi, wlo, whi, gap)
+                let (mut p, w, h) = random_start(seed, *count, dim, lo, hi, wlo, whi, gap);
+                if *near_path {
+                    for (q, wi) in p.iter_mut().zip(&w) {
+                        let f = path.eval(*wi).f;
+                        for j in 0..dim {
+                            q[j] += f[j];
+                        }
+                    }
+                }
+                (p, w, h)
             }
         };
         let n = omegas.len();
