@@ -50,6 +50,12 @@ pub enum Command {
     },
 }
 
+/// Print to stdout; a closed pipe (`| head`) is not an error worth a panic.
+fn say(s: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(s.as_bytes());
+}
+
 /// Parse arguments, run, and return the process exit code.
 pub fn main() -> i32 {
     let cli = Cli::parse();
@@ -108,12 +114,12 @@ fn dispatch(cli: Cli) -> Result<i32> {
                 crate::report::write_outputs(dir, &w, &run.trajectory, &s)?;
             }
             if json {
-                println!("{}", crate::report::to_json(&s));
+                say(&(crate::report::to_json(&s) + "\n"));
             } else {
-                print!("{}", crate::report::text(&w, &s));
-                println!("wall time: {:.3} s", wall);
+                say(&crate::report::text(&w, &s));
+                say(&format!("wall time: {wall:.3} s\n"));
                 if let Some(dir) = &out {
-                    println!("outputs in {}", dir.display());
+                    say(&format!("outputs in {}\n", dir.display()));
                 }
             }
             let touched = s
@@ -132,9 +138,9 @@ fn dispatch(cli: Cli) -> Result<i32> {
             };
             let a = crate::conditions::assess(&w);
             if json {
-                println!("{}", serde_json::to_string_pretty(&a).unwrap_or_default());
+                say(&(serde_json::to_string_pretty(&a).unwrap_or_default() + "\n"));
             } else {
-                print!("{}", crate::report::check_text(&w, &a));
+                say(&crate::report::check_text(&w, &a));
             }
             Ok(if a.ok() { 0 } else { 1 })
         }

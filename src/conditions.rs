@@ -269,6 +269,29 @@ pub fn assess(w: &World) -> Assessment {
             ));
         }
     }
+    // C3 again after each breakdown: the survivors' graph must still reach ω*.
+    if let Estimator::Distributed { graph, leaders, .. } = &w.estimator {
+        let mut alive = vec![true; n];
+        for (t, ids) in &w.breakdowns {
+            ids.iter().for_each(|&i| alive[i] = false);
+            for comp in graph.components(&alive) {
+                if !comp.iter().any(|&i| leaders[i]) {
+                    let ids: Vec<String> = comp.iter().map(|i| (i + 1).to_string()).collect();
+                    warnings.push(format!(
+                        "after the breakdown at t = {t} s robots {{{}}} no longer hear ω* through the estimator graph: their ω̂ drifts (C3 fails from then on)",
+                        ids.join(", ")
+                    ));
+                }
+            }
+        }
+    }
+    if let (crate::world::Controller::FixedOrdering { .. }, Estimator::Distributed { .. }) =
+        (&w.controller, &w.estimator)
+    {
+        warnings.push(
+            "the fixed-ordering baseline does not use the estimator of ω*; estimator settings are ignored".into(),
+        );
+    }
     let hull_guarantee = w.safety.as_ref().map(|sf| {
         let max_span = match w.path.period() {
             Some(t) => (t - r).min((n as f64 - 1.0) * big_r).max(r),

@@ -96,9 +96,16 @@ impl Jet {
         if p == 0.0 {
             return Jet::constant(1.0);
         }
+        if p == 1.0 {
+            return self;
+        }
         let (h, h1, h2) = if p.fract() == 0.0 && p.abs() < 64.0 {
             let n = p as i32;
-            (x.powi(n), p * x.powi(n - 1), p * (p - 1.0) * x.powi(n - 2))
+            (
+                x.powi(n),
+                p * x.powi(n - 1),
+                if n == 2 { 2.0 } else { p * (p - 1.0) * x.powi(n - 2) },
+            )
         } else {
             (x.powf(p), p * x.powf(p - 1.0), p * (p - 1.0) * x.powf(p - 2.0))
         };
@@ -266,6 +273,7 @@ impl Expr {
             s: src.as_bytes(),
             i: 0,
             params,
+            depth: 0,
         };
         let root = p.expr()?;
         p.skip_ws();
@@ -340,7 +348,11 @@ struct Parser<'a> {
     s: &'a [u8],
     i: usize,
     params: &'a BTreeMap<String, f64>,
+    depth: usize,
 }
+
+/// Deepest nesting accepted (parser, folding and evaluation recurse).
+const MAX_DEPTH: usize = 200;
 
 impl Parser<'_> {
     fn err(&self, msg: String) -> ExprError {
@@ -382,6 +394,15 @@ impl Parser<'_> {
         Ok(a)
     }
     fn unary(&mut self) -> Result<Node, ExprError> {
+        self.depth += 1;
+        if self.depth > MAX_DEPTH {
+            return Err(self.err(format!("nested deeper than {MAX_DEPTH} levels")));
+        }
+        let r = self.unary_inner();
+        self.depth -= 1;
+        r
+    }
+    fn unary_inner(&mut self) -> Result<Node, ExprError> {
         match self.peek() {
             Some(b'-') => {
                 self.i += 1;

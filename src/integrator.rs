@@ -135,6 +135,11 @@ impl Ode23s {
         }
         while *t < t_stop {
             let remaining = t_stop - *t;
+            if remaining <= 1e-12 * t.abs().max(1.0) {
+                // closer than any step can resolve (two events a rounding error apart)
+                *t = t_stop;
+                break;
+            }
             let proposed = self.h.min(self.h_max);
             let mut h = proposed;
             if h >= remaining || remaining - h < 1e-9 * remaining.max(1.0) {
@@ -254,6 +259,17 @@ pub fn hermite(t0: f64, y0: f64, f0: f64, t1: f64, y1: f64, f1: f64, t: f64) -> 
     let s2 = s * s;
     let s3 = s2 * s;
     (2.0 * s3 - 3.0 * s2 + 1.0) * y0 + (s3 - 2.0 * s2 + s) * h * f0 + (-2.0 * s3 + 3.0 * s2) * y1 + (s3 - s2) * h * f1
+}
+
+/// Time derivative of the same cubic Hermite interpolant at t.
+#[inline]
+pub fn hermite_dot(t0: f64, y0: f64, f0: f64, t1: f64, y1: f64, f1: f64, t: f64) -> f64 {
+    let h = t1 - t0;
+    if h <= 0.0 {
+        return f1;
+    }
+    let s = (t - t0) / h;
+    (6.0 * s * s - 6.0 * s) * (y0 - y1) / h + (3.0 * s * s - 4.0 * s + 1.0) * f0 + (3.0 * s * s - 2.0 * s) * f1
 }
 
 #[cfg(test)]

@@ -294,15 +294,6 @@ impl<'w> Kinematic<'w> {
         self.resort(y);
     }
 
-    /// Smallest gap between ω-consecutive alive robots, and that pair.
-    pub fn min_gap(&self, y: &[f64]) -> Option<(f64, (usize, usize))> {
-        let l = self.layout;
-        self.order
-            .windows(2)
-            .map(|p| (y[l.w(p[1])] - y[l.w(p[0])], (p[0], p[1])))
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-    }
-
     fn fill_disturbances(&mut self, t: f64, with_rate: bool) {
         for v in self.dist.iter_mut() {
             *v = [0.0; 3];
@@ -325,11 +316,6 @@ impl<'w> Kinematic<'w> {
                 }
             }
         }
-    }
-
-    /// The disturbance acting on robot i at the last `rhs` time.
-    pub fn disturbance(&self, i: usize) -> [f64; 3] {
-        self.dist[i]
     }
 }
 

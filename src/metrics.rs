@@ -91,9 +91,15 @@ pub fn evaluate(traj: &Trajectory, spec: &MetricsSpec, r: f64, big_r: f64) -> Me
         for &i in &alive_end {
             let r = &s[i];
             wphi = wphi.max(r.max_abs_phi());
-            lo = lo.min(r.omega_dot);
-            hi = hi.max(r.omega_dot);
-            wmin_speed = wmin_speed.min(r.omega_dot.abs());
+            // a non-finite ω̇ fails claim 2
+            let wd = if r.omega_dot.is_finite() {
+                r.omega_dot
+            } else {
+                f64::INFINITY
+            };
+            lo = lo.min(wd);
+            hi = hi.max(if r.omega_dot.is_finite() { wd } else { f64::INFINITY });
+            wmin_speed = wmin_speed.min(if r.omega_dot.is_finite() { wd.abs() } else { 0.0 });
         }
         if !alive_end.is_empty() {
             spread = spread.max(hi - lo);

@@ -253,7 +253,14 @@ impl PoolPhysics {
         let Ok(mut ev) = self.events.events.lock() else { return };
         // walls were inserted as y = y1, y = y0, x = x1, x = x0
         const WALL_OF: [usize; 4] = [3, 2, 1, 0];
-        let hull = |h: ColliderHandle| self.hull_colliders.iter().position(|&c| c == h);
+        // hull colliders carry their vessel index in user_data; walls are few
+        let colliders = &self.world.colliders;
+        let hull = |h: ColliderHandle| {
+            colliders
+                .get(h)
+                .filter(|_| !self.wall_colliders.contains(&h))
+                .map(|c| c.user_data as usize)
+        };
         let wall = |h: ColliderHandle| self.wall_colliders.iter().position(|&c| c == h).map(|k| WALL_OF[k]);
         for (started, h1, h2) in ev.drain(..) {
             match (hull(h1), hull(h2), wall(h1), wall(h2)) {
@@ -268,10 +275,5 @@ impl PoolPhysics {
                 _ => {}
             }
         }
-    }
-
-    /// The Rapier world (for contact queries).
-    pub fn rapier(&self) -> &PhysicsWorld {
-        &self.world
     }
 }

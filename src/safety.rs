@@ -14,7 +14,7 @@ use crate::path::Path;
 use crate::vessel::Hull;
 use parry3d::math::{Pose, Vec3};
 use parry3d::query;
-use parry3d::shape::{ConvexPolyhedron, Cuboid, HalfSpace, Shape};
+use parry3d::shape::{ConvexPolyhedron, Cuboid, Shape};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -225,6 +225,7 @@ pub struct SafetyMonitor {
     /// touching, Rapier says touching). A contact ends when neither does.
     open: BTreeMap<(usize, usize), (usize, bool, bool)>,
     seen: Vec<(usize, usize)>,
+    stale: Vec<(usize, usize)>,
     out: SafetyReport,
 }
 
@@ -256,6 +257,7 @@ impl SafetyMonitor {
             pairs: BTreeMap::new(),
             open: BTreeMap::new(),
             seen: Vec::new(),
+            stale: Vec::new(),
             out: SafetyReport {
                 hull: describe,
                 margin_m: margin,
@@ -309,15 +311,19 @@ impl SafetyMonitor {
             self.walls_tick(t, poses, w);
         }
         // parry contacts not seen touching this tick have ended
-        let stale: Vec<(usize, usize)> = self
-            .open
-            .iter()
-            .filter(|(k, v)| v.1 && !self.seen.contains(k))
-            .map(|(k, _)| *k)
-            .collect();
-        for k in stale {
+        self.seen.sort_unstable();
+        let mut stale = std::mem::take(&mut self.stale);
+        stale.clear();
+        stale.extend(
+            self.open
+                .iter()
+                .filter(|(k, v)| v.1 && self.seen.binary_search(k).is_err())
+                .map(|(k, _)| *k),
+        );
+        for &k in &stale {
             self.touch(t, k, Source::Parry, false, 0.0, [0.0; 3], [0.0; 3]);
         }
+        self.stale = stale;
     }
 
     /// Record a moment at which a pair with |Δω| = `dw` has clearance `c`.
@@ -425,56 +431,36 @@ impl SafetyMonitor {
     }
 
     fn walls_tick(&mut self, t: f64, poses: &[HullPose], w: Walls) {
-        // normals pointing from each wall into the water, and the wall's coordinate
-        let planes: [([f32; 3], f64, usize); WALLS] = [
-            ([1.0, 0.0, 0.0], w.lo[0], 0),
-            ([-1.0, 0.0, 0.0], w.hi[0], 0),
-            ([0.0, 1.0, 0.0], w.lo[1], 1),
-            ([0.0, -1.0, 0.0], w.hi[1], 1),
+        // Each wall is a plane n·x = d with n pointing into the water. The clearance of a
+        // convex hull is exact and cheap: n·s − d with s its support point along −n.
+        let planes: [([f64; 3], f64); WALLS] = [
+            ([1.0, 0.0, 0.0], w.lo[0]),
+            ([-1.0, 0.0, 0.0], -w.hi[0]),
+            ([0.0, 1.0, 0.0], w.lo[1]),
+            ([0.0, -1.0, 0.0], -w.hi[1]),
         ];
+        let shape = self.hull.shape.clone();
+        let Some(sm) = shape.as_support_map() else { return };
         for (i, pose) in poses.iter().enumerate() {
-            for (k, (nrm, off, axis)) in planes.iter().enumerate() {
-                // coarse reject: centre farther from the wall than the hull radius + report
-                let gap = (pose.p[*axis] - off).abs();
-                let key = (i, WALL + k);
-                if gap > self.hull.radius + self.report {
-                    continue;
-                }
-                // the wall is the solid half-space beyond the boundary; parry's HalfSpace is
-                // {x : n·x ≤ 0} with n its outward normal, here pointing into the water
-                let wall = HalfSpace::new(Vec3::new(nrm[0], nrm[1], nrm[2]));
-                let mut at = [0.0; 3];
-                at[*axis] = *off;
-                let wall_pose = HullPose {
-                    p: at,
-                    q: parry3d::math::Rotation::IDENTITY,
-                }
-                .local(pose.p);
-                let c = query::distance(&pose.local(pose.p), &*self.hull.shape, &wall_pose, &wall)
-                    .map(|d| d.distance as f64)
-                    .unwrap_or(f64::NAN);
+            let local = pose.local(pose.p);
+            for (k, (n, d)) in planes.iter().enumerate() {
+                let dir = Vec3::new(-n[0] as f32, -n[1] as f32, -n[2] as f32);
+                let sp = sm.support_point(&local, dir);
+                let s = [
+                    pose.p[0] + sp.x as f64,
+                    pose.p[1] + sp.y as f64,
+                    pose.p[2] + sp.z as f64,
+                ];
+                let c = n[0] * s[0] + n[1] * s[1] + n[2] * s[2] - d;
                 if self.out.min_wall_clearance_m.is_none_or(|m| c < m) {
                     self.out.min_wall_clearance_m = Some(c);
                 }
                 if c <= 0.0 {
+                    let key = (i, WALL + k);
                     self.seen.push(key);
-                    self.touch(t, key, Source::Parry, true, c, pose.p, at);
+                    self.touch(t, key, Source::Parry, true, c, pose.p, s);
                 }
             }
-        }
-        if self.out.min_wall_clearance_m.is_none() {
-            // every hull stayed farther than the coarse bound: report that bound
-            let m = poses
-                .iter()
-                .map(|p| {
-                    (p.p[0] - w.lo[0])
-                        .min(w.hi[0] - p.p[0])
-                        .min(p.p[1] - w.lo[1])
-                        .min(w.hi[1] - p.p[1])
-                        - self.hull.radius
-                })
-                .fold(f64::INFINITY, f64::min);
-            self.out.min_wall_clearance_m = Some(m);
         }
     }
 

@@ -1,7 +1,7 @@
 //! Running a world: integrate between events, apply breakdowns, record samples.
 
 use crate::error::{Error, Result};
-use crate::integrator::{hermite, Ode23s, Stats, StiffSystem, Stop};
+use crate::integrator::{hermite, hermite_dot, Ode23s, Stats, StiffSystem, Stop};
 use crate::kinematic::{Kinematic, Layout};
 use crate::pool::PoolPhysics;
 use crate::safety::{HullPose, SafetyMonitor, Walls};
@@ -62,7 +62,65 @@ struct Recorder<'a> {
     omegas: Vec<f64>,
 }
 
-impl Recorder<'_> {
+impl<'a> Recorder<'a> {
+    fn new(world: &'a World, l: Layout, has_est: bool, times: Vec<f64>, traj: Trajectory) -> Self {
+        let n = world.len();
+        Recorder {
+            world,
+            l,
+            has_est,
+            baseline: matches!(world.controller, Controller::FixedOrdering { .. }),
+            times,
+            next: 0,
+            buf: vec![0.0; n * l.stride],
+            wdot: vec![0.0; n],
+            gap_since: f64::INFINITY,
+            inside: Vec::new(),
+            now_inside: Vec::new(),
+            order: Vec::with_capacity(n),
+            alive: Vec::with_capacity(n),
+            safety: world.safety.as_ref().map(|sf| {
+                let walls = match &world.plant {
+                    Plant::Pool(p) => Some(Walls {
+                        lo: [p.center[0] - 0.5 * p.size[0], p.center[1] - 0.5 * p.size[1]],
+                        hi: [p.center[0] + 0.5 * p.size[0], p.center[1] + 0.5 * p.size[1]],
+                    }),
+                    Plant::SingleIntegrator => None,
+                };
+                SafetyMonitor::new(
+                    sf.hull.clone(),
+                    walls,
+                    world.safety_radius,
+                    sf.margin,
+                    sf.report_distance,
+                )
+            }),
+            xdot: vec![[0.0; 3]; n],
+            poses: Vec::with_capacity(n),
+            omegas: Vec::with_capacity(n),
+            traj,
+        }
+    }
+
+    /// The integrator found no step that keeps a pair above r: record Claim 4 and stop.
+    fn stop_at_safety_radius(&mut self, ts: f64, blocked: crate::integrator::Blocked) {
+        let (a, b) = (blocked.pair.0.min(blocked.pair.1), blocked.pair.0.max(blocked.pair.1));
+        self.traj.overlaps.push(Overlap {
+            t: ts,
+            pair: (a + 1, b + 1),
+            gap: blocked.gap,
+        });
+        self.traj.stopped = Some((
+            ts,
+            format!(
+                "robots {} and {} reach the safety radius r = {} (Claim 4 violated); α is singular there, so the run stops",
+                a + 1,
+                b + 1,
+                self.world.safety_radius
+            ),
+        ));
+    }
+
     fn segment(&mut self, alive: &[bool], order: &[usize]) {
         self.alive.clear();
         self.alive.extend_from_slice(alive);
@@ -100,23 +158,15 @@ impl Recorder<'_> {
     fn step(&mut self, t0: f64, y0: &[f64], f0: &[f64], t1: f64, y1: &[f64], f1: &[f64]) {
         self.monitor(t1, y1);
         let l = self.l;
-        let h = t1 - t0;
         while self.next < self.times.len() && self.times[self.next] <= t1 + 1e-12 {
             let ts = self.times[self.next].min(t1);
-            let s = if h > 0.0 { (ts - t0) / h } else { 1.0 };
             for q in 0..y1.len() {
                 self.buf[q] = hermite(t0, y0[q], f0[q], t1, y1[q], f1[q], ts);
             }
             // ω̇ from the derivative of the same cubic
             for i in 0..self.traj.robots {
                 let q = l.w(i);
-                self.wdot[i] = if h > 0.0 {
-                    ((6.0 * s * s - 6.0 * s) * (y0[q] - y1[q])) / h
-                        + (3.0 * s * s - 4.0 * s + 1.0) * f0[q]
-                        + (3.0 * s * s - 2.0 * s) * f1[q]
-                } else {
-                    f1[q]
-                };
+                self.wdot[i] = hermite_dot(t0, y0[q], f0[q], t1, y1[q], f1[q], ts);
             }
             let buf = std::mem::take(&mut self.buf);
             self.sample(ts, &buf);
@@ -124,13 +174,7 @@ impl Recorder<'_> {
                 for i in 0..self.traj.robots {
                     for j in 0..l.dim {
                         let q = l.x(i) + j;
-                        self.xdot[i][j] = if h > 0.0 {
-                            ((6.0 * s * s - 6.0 * s) * (y0[q] - y1[q])) / h
-                                + (3.0 * s * s - 4.0 * s + 1.0) * f0[q]
-                                + (3.0 * s * s - 2.0 * s) * f1[q]
-                        } else {
-                            f1[q]
-                        };
+                        self.xdot[i][j] = hermite_dot(t0, y0[q], f0[q], t1, y1[q], f1[q], ts);
                     }
                 }
                 self.safety_tick(ts, &buf);
@@ -206,41 +250,7 @@ pub fn run_kinematic(world: &World, progress: &mut dyn FnMut(f64)) -> Result<Run
     let mut traj = Trajectory::new(n, world.dim);
     traj.times.reserve(times.len());
     traj.samples.reserve(times.len() * n);
-    let mut rec = Recorder {
-        world,
-        l: sys.layout,
-        has_est: sys.has_estimator_states(),
-        baseline: matches!(world.controller, Controller::FixedOrdering { .. }),
-        times,
-        next: 0,
-        traj,
-        buf: vec![0.0; len],
-        wdot: vec![0.0; n],
-        gap_since: f64::INFINITY,
-        inside: Vec::new(),
-        now_inside: Vec::new(),
-        order: Vec::with_capacity(n),
-        alive: Vec::with_capacity(n),
-        safety: world.safety.as_ref().map(|sf| {
-            let walls = match &world.plant {
-                Plant::Pool(p) => Some(Walls {
-                    lo: [p.center[0] - 0.5 * p.size[0], p.center[1] - 0.5 * p.size[1]],
-                    hi: [p.center[0] + 0.5 * p.size[0], p.center[1] + 0.5 * p.size[1]],
-                }),
-                Plant::SingleIntegrator => None,
-            };
-            SafetyMonitor::new(
-                sf.hull.clone(),
-                walls,
-                world.safety_radius,
-                sf.margin,
-                sf.report_distance,
-            )
-        }),
-        xdot: vec![[0.0; 3]; n],
-        poses: Vec::with_capacity(n),
-        omegas: Vec::with_capacity(n),
-    };
+    let mut rec = Recorder::new(world, sys.layout, sys.has_estimator_states(), times, traj);
     rec.segment(&sys.alive, &sys.order);
 
     let mut f = vec![0.0; len];
@@ -270,21 +280,7 @@ pub fn run_kinematic(world: &World, progress: &mut dyn FnMut(f64)) -> Result<Run
         match res {
             Ok(()) => {}
             Err(Stop::SafetyRadius { t: ts, blocked }) => {
-                let (a, b) = (blocked.pair.0.min(blocked.pair.1), blocked.pair.0.max(blocked.pair.1));
-                rec.traj.overlaps.push(Overlap {
-                    t: ts,
-                    pair: (a + 1, b + 1),
-                    gap: blocked.gap,
-                });
-                rec.traj.stopped = Some((
-                    ts,
-                    format!(
-                        "robots {} and {} reach the safety radius r = {} (Claim 4 violated); α is singular there, so the run stops",
-                        a + 1,
-                        b + 1,
-                        world.safety_radius
-                    ),
-                ));
+                rec.stop_at_safety_radius(ts, blocked);
                 let _ = sys.rhs(ts, &y, &mut f);
                 rec.wdot
                     .iter_mut()
@@ -347,41 +343,7 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
     traj.times.reserve(times.len());
     traj.samples.reserve(times.len() * n);
     traj.vessels.reserve(times.len() * n);
-    let mut rec = Recorder {
-        world,
-        l,
-        has_est: guide.has_estimator_states(),
-        baseline: matches!(world.controller, Controller::FixedOrdering { .. }),
-        times,
-        next: 0,
-        traj,
-        buf: vec![0.0; len],
-        wdot: vec![0.0; n],
-        gap_since: f64::INFINITY,
-        inside: Vec::new(),
-        now_inside: Vec::new(),
-        order: Vec::with_capacity(n),
-        alive: Vec::with_capacity(n),
-        safety: world.safety.as_ref().map(|sf| {
-            let walls = match &world.plant {
-                Plant::Pool(p) => Some(Walls {
-                    lo: [p.center[0] - 0.5 * p.size[0], p.center[1] - 0.5 * p.size[1]],
-                    hi: [p.center[0] + 0.5 * p.size[0], p.center[1] + 0.5 * p.size[1]],
-                }),
-                Plant::SingleIntegrator => None,
-            };
-            SafetyMonitor::new(
-                sf.hull.clone(),
-                walls,
-                world.safety_radius,
-                sf.margin,
-                sf.report_distance,
-            )
-        }),
-        xdot: vec![[0.0; 3]; n],
-        poses: Vec::with_capacity(n),
-        omegas: Vec::with_capacity(n),
-    };
+    let mut rec = Recorder::new(world, l, guide.has_estimator_states(), times, traj);
     rec.segment(&guide.alive, &guide.order);
 
     let total = (world.time.t_end / dt).round() as usize;
@@ -485,20 +447,7 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
             match res {
                 Ok(()) => {}
                 Err(Stop::SafetyRadius { t: ts, blocked }) => {
-                    let (a, b) = (blocked.pair.0.min(blocked.pair.1), blocked.pair.0.max(blocked.pair.1));
-                    rec.traj.overlaps.push(Overlap {
-                        t: ts,
-                        pair: (a + 1, b + 1),
-                        gap: blocked.gap,
-                    });
-                    rec.traj.stopped = Some((
-                        ts,
-                        format!(
-                            "robots {} and {} reach the safety radius (Claim 4 violated); α is singular there, so the run stops",
-                            a + 1,
-                            b + 1
-                        ),
-                    ));
+                    rec.stop_at_safety_radius(ts, blocked);
                     record_pool(&mut rec, &phys, &motors, &y, t);
                     break;
                 }

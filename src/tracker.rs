@@ -52,8 +52,6 @@ pub fn track(vessel: &Vessel, vd: [f64; 2], r_ff: f64, psi: f64, u: f64, v: f64,
 pub struct Motors {
     /// Actual thrusts (N): left, right.
     pub thrust: [f64; 2],
-    /// Whether the last command was clipped by a limit.
-    pub saturated: bool,
 }
 
 impl Motors {

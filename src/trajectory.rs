@@ -16,9 +16,12 @@ pub struct RobotSample {
 }
 
 impl RobotSample {
-    /// maxⱼ |φⱼ|.
+    /// maxⱼ |φⱼ|; infinite when any component is not finite (so it fails every tolerance).
     pub fn max_abs_phi(&self) -> f64 {
-        self.phi.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
+        self.phi.iter().fold(
+            0.0_f64,
+            |m, v| if v.is_finite() { m.max(v.abs()) } else { f64::INFINITY },
+        )
     }
 }
 

@@ -523,7 +523,11 @@ pub fn parse_unchecked(text: &str, path: &FsPath, seed: Option<u64>) -> Result<W
         col: e.position.col,
         msg: e.code.to_string(),
     })?;
-    Validator { path }.world(file, seed)
+    Validator {
+        path,
+        sample_rate: file.time.sample_rate_hz,
+    }
+    .world(file, seed)
 }
 
 /// Load a world and require the paper's conditions (the first failure is the error).
@@ -550,6 +554,7 @@ pub fn to_ron(file: &WorldFile) -> String {
 
 struct Validator<'a> {
     path: &'a FsPath,
+    sample_rate: f64,
 }
 
 impl Validator<'_> {
@@ -671,8 +676,13 @@ impl Validator<'_> {
                 let mut coords = Vec::new();
                 for (name, src) in [("x", Some(x)), ("y", Some(y)), ("z", z.as_ref())] {
                     if let Some(src) = src {
-                        let e = Expr::parse(src, params)
-                            .map_err(|e| self.err(format!("path.Expression.{name}"), format!("\"{src}\": {e}")))?;
+                        let e = Expr::parse(src, params).map_err(|e| {
+                            self.err(format!("path.Expression.{name}"), {
+                                let shown: String = src.chars().take(60).collect();
+                                let more = if src.chars().count() > 60 { "…" } else { "" };
+                                format!("\"{shown}{more}\": {e}")
+                            })
+                        })?;
                         coords.push(e);
                     }
                 }
@@ -787,6 +797,12 @@ impl Validator<'_> {
             } => {
                 if *count == 0 {
                     return Err(self.err("robots.Random.count", "must be ≥ 1"));
+                }
+                if *count > 10_000_000 {
+                    return Err(self.err(
+                        "robots.Random.count",
+                        format!("{count}: at most 10⁷ robots are allowed"),
+                    ));
                 }
                 let lo = self.vector("robots.Random.box_min", box_min, dim)?;
                 let hi = self.vector("robots.Random.box_max", box_max, dim)?;
@@ -1004,6 +1020,28 @@ impl Validator<'_> {
         };
 
         let safety = self.safety(&file, &plant)?;
+        // world.ron is written elsewhere: make the files it refers to absolute.
+        let dir = self.path.parent().unwrap_or(FsPath::new("."));
+        let absolute = |f: &mut String| {
+            if let Ok(p) = std::fs::canonicalize(dir.join(&*f)) {
+                *f = p.to_string_lossy().into_owned();
+            }
+        };
+        if let PlantSpec::Pool(p) = &mut file.plant {
+            absolute(&mut p.vessel);
+            for c in p.currents.iter_mut() {
+                if let crate::current::CurrentSpec::Grid { file } = c {
+                    absolute(file);
+                }
+            }
+        }
+        if let Some(crate::safety::SafetySpec {
+            hull: Some(crate::safety::HullSource::Vessel(f)),
+            ..
+        }) = &mut file.safety
+        {
+            absolute(f);
+        }
         Ok(World {
             source: self.path.to_path_buf(),
             path,
@@ -1086,6 +1124,15 @@ impl Validator<'_> {
             return Err(self.err(
                 "plant.Pool.physics_hz",
                 format!("the physics step 1/{physics_hz} s is longer than the guidance period 1/{guidance_hz} s; physics must run at least as fast as guidance"),
+            ));
+        }
+        if self.sample_rate > physics_hz {
+            return Err(self.err(
+                "time.sample_rate_hz",
+                format!(
+                    "{} Hz: a pool world records at most once per physics step ({physics_hz} Hz)",
+                    self.sample_rate
+                ),
             ));
         }
         let ratio = physics_hz / guidance_hz;
