@@ -37,6 +37,34 @@ pub enum Command {
         #[arg(long)]
         fail_on_contact: bool,
     },
+    /// Run a robustness sweep (cases in parallel) and write results.csv, thresholds.csv, table.txt.
+    Sweep {
+        /// Sweep file (RON), e.g. worlds/sweep-pool-circle-currents.ron
+        sweep: PathBuf,
+        /// Output directory
+        #[arg(long, value_name = "DIR", default_value = "sweep-out")]
+        out: PathBuf,
+        /// Run only part K of N of the jobs (1-based), e.g. 2/8; join with `merge`
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// Worker threads (default: all cores)
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// No progress bar
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Join shard directories of one sweep into the files a whole run writes.
+    Merge {
+        /// The sweep file the shards ran
+        sweep: PathBuf,
+        /// Shard output directories
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Output directory
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
     /// Validate a world: conditions C1–C5 and what the world implies (exit 1 if invalid).
     Check {
         /// World file (RON)
@@ -48,6 +76,25 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+fn parse_shard(s: &str) -> Option<(usize, usize)> {
+    let (k, n) = s.split_once('/')?;
+    let (k, n) = (k.trim().parse().ok()?, n.trim().parse().ok()?);
+    (1 <= k && k <= n).then_some((k, n))
+}
+
+fn write_sweep(out: &std::path::Path, sw: &crate::sweep::Sweep, res: &crate::sweep::Results) -> Result<()> {
+    std::fs::create_dir_all(out).map_err(|source| crate::Error::Write {
+        path: out.to_path_buf(),
+        source,
+    })?;
+    let (cases, thresholds, timing) = crate::sweep::csv(res);
+    crate::report::write_atomic(&out.join("results.csv"), &cases)?;
+    crate::report::write_atomic(&out.join("thresholds.csv"), &thresholds)?;
+    crate::report::write_atomic(&out.join("timing.csv"), &timing)?;
+    crate::report::write_atomic(&out.join("table.txt"), &crate::sweep::table(sw, res))?;
+    Ok(())
 }
 
 /// Print to stdout; a closed pipe (`| head`) is not an error worth a panic.
@@ -127,6 +174,105 @@ fn dispatch(cli: Cli) -> Result<i32> {
                 .as_ref()
                 .is_some_and(|sf| sf.hull_contacts + sf.wall_contacts + sf.rapier_contact_events > 0);
             Ok(if fail_on_contact && touched { 3 } else { 0 })
+        }
+        Command::Sweep {
+            sweep,
+            out,
+            shard,
+            threads,
+            quiet,
+        } => {
+            let sw = crate::sweep::load(&sweep)?;
+            let shard = match shard {
+                None => (1, 1),
+                Some(s) => parse_shard(&s).ok_or_else(|| {
+                    crate::Error::invalid(
+                        &sweep,
+                        "--shard",
+                        format!("`{s}`: expected K/N with 1 ≤ K ≤ N, e.g. 2/8"),
+                    )
+                })?,
+            };
+            let total = sw.cases.len() + sw.bisections.len();
+            let mine = (0..total).filter(|j| j % shard.1 == shard.0 - 1).count() as u64;
+            let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+                let pb = indicatif::ProgressBar::new(mine);
+                pb.set_style(
+                    indicatif::ProgressStyle::with_template(
+                        "{msg} [{bar:40}] {pos}/{len} cases {elapsed_precise} (eta {eta})",
+                    )
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+                );
+                pb.set_message(format!("sweep {}", sw.file.name));
+                pb
+            });
+            let tick = || {
+                if let Some(pb) = &bar {
+                    pb.inc(1);
+                }
+            };
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads.unwrap_or(0))
+                .build()
+                .map_err(|e| crate::Error::Simulation {
+                    t: 0.0,
+                    msg: format!("cannot start worker threads: {e}"),
+                })?;
+            let started = std::time::Instant::now();
+            let res = pool.install(|| crate::sweep::run(&sw, shard, &tick))?;
+            let wall = started.elapsed().as_secs_f64();
+            if let Some(pb) = &bar {
+                pb.finish_and_clear();
+            }
+            write_sweep(&out, &sw, &res)?;
+            say(&crate::sweep::table(&sw, &res));
+            say(&format!(
+                "{} jobs in {wall:.2} s ({:.1} jobs/s); outputs in {}\n",
+                mine,
+                mine as f64 / wall.max(1e-9),
+                out.display()
+            ));
+            Ok(0)
+        }
+        Command::Merge { sweep, shards, out } => {
+            let sw = crate::sweep::load(&sweep)?;
+            let mut all = crate::sweep::Results::default();
+            for d in &shards {
+                let r = crate::sweep::read(d)?;
+                all.cases.extend(r.cases);
+                all.thresholds.extend(r.thresholds);
+                all.timing.extend(r.timing);
+            }
+            let mut seen: Vec<usize> = all.cases.iter().chain(&all.thresholds).map(|r| r.0).collect();
+            seen.sort_unstable();
+            let total = sw.cases.len() + sw.bisections.len();
+            let dup = seen.windows(2).find(|w| w[0] == w[1]).map(|w| w[0]);
+            if let Some(j) = dup {
+                return Err(crate::Error::invalid(
+                    &sweep,
+                    "shards",
+                    format!("job {j} appears in more than one shard"),
+                ));
+            }
+            if seen.len() != total || seen.iter().enumerate().any(|(k, &j)| k != j) {
+                let missing: Vec<String> = (0..total)
+                    .filter(|j| seen.binary_search(j).is_err())
+                    .take(10)
+                    .map(|j| j.to_string())
+                    .collect();
+                return Err(crate::Error::invalid(
+                    &sweep,
+                    "shards",
+                    format!(
+                        "{} of {total} jobs present; missing e.g. {}",
+                        seen.len(),
+                        missing.join(", ")
+                    ),
+                ));
+            }
+            write_sweep(&out, &sw, &all)?;
+            say(&crate::sweep::table(&sw, &all));
+            Ok(0)
         }
         Command::Check { world, seed, json } => {
             let w = match crate::world::load_unchecked(&world, seed) {

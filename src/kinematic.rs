@@ -156,6 +156,8 @@ pub struct Kinematic<'w> {
     frozen: bool,
     /// kⱼ in the x rows of J (0 when frozen).
     kx: [f64; 3],
+    /// Disturbance compensation d̂ᵢ subtracted from uᵢ (observer), held between updates.
+    pub compensation: Vec<[f64; 3]>,
 }
 
 impl<'w> Kinematic<'w> {
@@ -196,6 +198,7 @@ impl<'w> Kinematic<'w> {
             cg: std::array::from_fn(|_| vec![0.0; n]),
             frozen: false,
             kx: world.gains(),
+            compensation: vec![[0.0; 3]; n],
         };
         // Full sort once (the start may be in any order); `resort` keeps it O(N) after.
         let y = sys.initial_state();
@@ -359,7 +362,7 @@ impl StiffSystem for Kinematic<'_> {
             let pf = path_following(&p, &y[l.x(i)..l.x(i) + l.dim], &self.k, self.s, l.dim);
             if !self.frozen {
                 for j in 0..l.dim {
-                    dy[l.x(i) + j] = pf.u[j] + self.dist[i][j];
+                    dy[l.x(i) + j] = pf.u[j] - self.compensation[i][j] + self.dist[i][j];
                 }
             }
             let coord = match &w.controller {

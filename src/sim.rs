@@ -268,10 +268,41 @@ pub fn run_kinematic(world: &World, progress: &mut dyn FnMut(f64)) -> Result<Run
     let mut ode = Ode23s::new(len, world.time.rtol, world.time.atol, h_max);
     let mut t = 0.0;
     let mut events = world.breakdowns.iter().peekable();
+    let mut eso = world
+        .observer
+        .map(|(w0, dt)| (crate::observer::Eso::new(n, w0, dt), dt, 0usize));
     while t < world.time.t_end {
+        // observer update at its ticks: measure, compensate, predict (held until the next)
+        if let Some((obs, dt, k)) = &mut eso {
+            if t >= *k as f64 * *dt - 1e-9 {
+                let l = sys.layout;
+                for i in 0..n {
+                    if !sys.alive[i] {
+                        continue;
+                    }
+                    obs.measure(i, &y[l.x(i)..l.x(i) + l.dim]);
+                    let d = obs.estimate(i);
+                    sys.compensation[i] = d;
+                    let p = world.path.eval(y[l.w(i)]);
+                    let pf = crate::guidance::path_following(
+                        &p,
+                        &y[l.x(i)..l.x(i) + l.dim],
+                        &world.gains(),
+                        world.direction,
+                        l.dim,
+                    );
+                    let u = [pf.u[0] - d[0], pf.u[1] - d[1], pf.u[2] - d[2]];
+                    obs.predict(i, &u[..l.dim]);
+                }
+                *k += 1;
+                ode.restart();
+            }
+        }
+        let next_obs = eso.as_ref().map_or(f64::INFINITY, |(_, dt, k)| *k as f64 * dt);
         let t_stop = events
             .peek()
-            .map_or(world.time.t_end, |e| e.0.clamp(t, world.time.t_end));
+            .map_or(world.time.t_end, |e| e.0.clamp(t, world.time.t_end))
+            .min(next_obs.max(t));
         let res = ode.advance(&mut sys, &mut t, &mut y, t_stop, |t0, y0, f0, t1, y1, f1| {
             rec.step(t0, y0, f0, t1, y1, f1);
             progress(t1);
@@ -362,6 +393,7 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
     let mut alive_steps = vec![0u64; n];
     let mut events = world.breakdowns.iter().peekable();
     let mut touches = Vec::new();
+    let mut eso = world.observer.map(|(w0, dt)| crate::observer::Eso::new(n, w0, dt));
     for step in 0..=total {
         let t = step as f64 * dt;
         // motion-capture history: reuse the oldest buffer
@@ -412,6 +444,21 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
                     let p = world.path.eval(y[l.w(i)]);
                     let pf =
                         crate::guidance::path_following(&p, &y[l.x(i)..l.x(i) + 2], &world.gains(), world.direction, 2);
+                    // disturbance observer: the hull's own motion through the water (onboard
+                    // speed log and heading) is the known input, so d̂ is the current's drift
+                    let mut u = [pf.u[0], pf.u[1]];
+                    if let Some(obs) = &mut eso {
+                        obs.measure(i, &y[l.x(i)..l.x(i) + 2]);
+                        let d = obs.estimate(i);
+                        u = [u[0] - d[0], u[1] - d[1]];
+                        let st = phys.state(i);
+                        let (sn, cs) = st.psi.sin_cos();
+                        obs.predict(i, &[cs * st.u - sn * st.v, sn * st.u + cs * st.v]);
+                    }
+                    let pf = crate::guidance::PathFollowing {
+                        u: [u[0], u[1], 0.0],
+                        ..pf
+                    };
                     // body-frame references εʳ, vʳ from the measured heading, held by the
                     // onboard tracker relative to its own heading at the tick
                     let psi_meas = history[0][i][2] + pool.mocap.heading_noise_rad * gaussian(&mut rng);

@@ -43,6 +43,9 @@ pub struct WorldFile {
     /// What the robots are: single integrators (default) or pool vessels on rapier2d.
     #[serde(default)]
     pub plant: PlantSpec,
+    /// Disturbance observer feeding d̂ of eq. desired_law (beyond the paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub observer: Option<ObserverSpec>,
     /// Hull clearance checks (pool worlds: on by default with the vessel's hull).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub safety: Option<crate::safety::SafetySpec>,
@@ -90,6 +93,19 @@ fn d_physics_hz() -> f64 {
 }
 fn d_guidance_hz() -> f64 {
     10.0
+}
+
+/// Extended state observer per robot: from measured positions x̃ and the commanded
+/// velocity u it estimates the disturbance velocity d in ẋ = u + d,
+/// x̂̇ = u + d̂ + 2ω₀(x̃ − x̂), d̂̇ = ω₀²(x̃ − x̂) (error poles at −ω₀, double), run at
+/// `rate_hz` (Euler); guidance then commands u − d̂.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, rename = "Observer")]
+pub struct ObserverSpec {
+    /// ω₀ (1/s)
+    pub bandwidth: f64,
+    #[serde(default = "d_guidance_hz")]
+    pub rate_hz: f64,
 }
 
 /// Motion-capture measurements fed to guidance: Gaussian noise (seeded) and latency.
@@ -489,6 +505,8 @@ pub struct World {
     pub seed: u64,
     pub plant: Plant,
     pub safety: Option<Safety>,
+    /// (ω₀, period) of the disturbance observer.
+    pub observer: Option<(f64, f64)>,
 }
 
 impl World {
@@ -523,6 +541,15 @@ pub fn parse_unchecked(text: &str, path: &FsPath, seed: Option<u64>) -> Result<W
         col: e.position.col,
         msg: e.code.to_string(),
     })?;
+    Validator {
+        path,
+        sample_rate: file.time.sample_rate_hz,
+    }
+    .world(file, seed)
+}
+
+/// Validate a world file already in memory (`path` resolves relative files and names errors).
+pub fn from_file(file: WorldFile, path: &FsPath, seed: Option<u64>) -> Result<World> {
     Validator {
         path,
         sample_rate: file.time.sample_rate_hz,
@@ -1020,6 +1047,24 @@ impl Validator<'_> {
         };
 
         let safety = self.safety(&file, &plant)?;
+        let observer = match &file.observer {
+            None => None,
+            Some(o) => {
+                let w0 = self.positive("observer.bandwidth", o.bandwidth)?;
+                let rate = self.positive("observer.rate_hz", o.rate_hz)?;
+                let period = match &plant {
+                    Plant::Pool(p) => p.physics_dt * p.guidance_every as f64,
+                    Plant::SingleIntegrator => 1.0 / rate,
+                };
+                if w0 * period > 0.5 {
+                    return Err(self.err(
+                        "observer.bandwidth",
+                        format!("ω₀ = {w0} 1/s with a {period} s update: ω₀·T must stay ≤ 0.5 for the discrete observer to be stable and accurate"),
+                    ));
+                }
+                Some((w0, period))
+            }
+        };
         // world.ron is written elsewhere: make the files it refers to absolute.
         let dir = self.path.parent().unwrap_or(FsPath::new("."));
         let absolute = |f: &mut String| {
@@ -1061,6 +1106,7 @@ impl Validator<'_> {
             seed,
             plant,
             safety,
+            observer,
             file,
         })
     }

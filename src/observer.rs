@@ -1,0 +1,81 @@
+//! Extended state observer of the disturbance velocity (beyond the paper; SPEC §2 d̂ᵢ).
+//!
+//! For ẋ = u + d with d slowly varying, from measured positions x̃ at period T:
+//! eₖ = x̃ₖ − x̂ₖ, x̂ₖ₊₁ = x̂ₖ + T(uₖ + d̂ₖ + 2ω₀eₖ), d̂ₖ₊₁ = d̂ₖ + Tω₀²eₖ.
+//! The continuous error dynamics ë + 2ω₀ė + ω₀²e = ḋ have a double pole at −ω₀, so a
+//! constant d is estimated with error ∝ (1 + ω₀t)e^{−ω₀t} (2 % after ≈ 5.8/ω₀ s);
+//! ω₀T ≤ 0.5 keeps the Euler discretisation close to that. Guidance commands u − d̂.
+
+/// One observer per robot and axis.
+#[derive(Clone, Debug)]
+pub struct Eso {
+    w0: f64,
+    dt: f64,
+    xhat: Vec<[f64; 3]>,
+    dhat: Vec<[f64; 3]>,
+    started: Vec<bool>,
+    err: Vec<[f64; 3]>,
+}
+
+impl Eso {
+    pub fn new(n: usize, w0: f64, dt: f64) -> Self {
+        Eso {
+            w0,
+            dt,
+            xhat: vec![[0.0; 3]; n],
+            dhat: vec![[0.0; 3]; n],
+            started: vec![false; n],
+            err: vec![[0.0; 3]; n],
+        }
+    }
+
+    /// Take the measurement x̃ of robot i (the first one initialises x̂ = x̃, d̂ = 0).
+    pub fn measure(&mut self, i: usize, x: &[f64]) {
+        if !self.started[i] {
+            self.started[i] = true;
+            self.xhat[i][..x.len()].copy_from_slice(x);
+        }
+        for (j, xj) in x.iter().enumerate() {
+            self.err[i][j] = xj - self.xhat[i][j];
+        }
+    }
+
+    /// The current estimate d̂ᵢ (m/s).
+    pub fn estimate(&self, i: usize) -> [f64; 3] {
+        self.dhat[i]
+    }
+
+    /// Advance robot i's observer over one period with the velocity `u` commanded over it.
+    pub fn predict(&mut self, i: usize, u: &[f64]) {
+        let (t, w0) = (self.dt, self.w0);
+        for (j, uj) in u.iter().enumerate() {
+            let e = self.err[i][j];
+            self.xhat[i][j] += t * (uj + self.dhat[i][j] + 2.0 * w0 * e);
+            self.dhat[i][j] += t * w0 * w0 * e;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constant_disturbance_is_found_at_the_designed_rate() {
+        // ẋ = u + d integrated exactly between samples, u a known sinusoid.
+        let (w0, dt, d) = (1.0, 0.1, 0.3);
+        let mut eso = Eso::new(1, w0, dt);
+        let mut x = 0.0;
+        for k in 0..200 {
+            let t = k as f64 * dt;
+            eso.measure(0, &[x]);
+            let u = 0.5 * t.sin();
+            eso.predict(0, &[u]);
+            x += dt * d + 0.5 * (t.cos() - (t + dt).cos());
+            let err = (eso.estimate(0)[0] - d).abs();
+            if t > 8.0 / w0 {
+                assert!(err < 0.02 * d + 0.5 * dt, "t = {t}: error {err}");
+            }
+        }
+    }
+}

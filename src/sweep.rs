@@ -1,0 +1,751 @@
+//! Robustness sweeps: `platoon sweep SWEEP.ron` runs a base world over a grid of current
+//! speeds, directions, kinds of current, seeds, controller variants and vessel-parameter
+//! perturbations, in parallel (rayon), and finds per controller and seed the largest
+//! current speed at which the platoon still forms (all four claims, no hull contact) by
+//! bisection. Pool worlds get a current; single-integrator worlds a constant dᵢ of
+//! magnitude `speed` along the rotated `si_direction` (the paper's dᵢ = (d, d, d) is
+//! `si_direction: [1, 1, 1]`, speeds [0.1, 1, 3]).
+//!
+//! Cases and bisections form one job list; `--shard K/N` runs jobs with index ≡ K−1
+//! (mod N) and `merge` joins shards into the bytes one whole run writes: rows are keyed
+//! by job index and every number is a pure function of the sweep file.
+
+use crate::error::{Error, Result};
+use crate::world::{ControllerSpec, GraphSpec, ObserverSpec, PlantSpec, WorldFile};
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, rename = "Sweep")]
+pub struct SweepFile {
+    pub name: String,
+    /// Base world, relative to the sweep file.
+    pub base: String,
+    #[serde(default = "d_zero_list")]
+    pub current_speed: Values,
+    #[serde(default = "d_zero_list")]
+    pub current_direction_deg: Values,
+    #[serde(default = "d_kinds")]
+    pub current_kind: Vec<CurrentKind>,
+    /// Seeds (random starts, motion-capture noise, perturbations); default the world's.
+    #[serde(default)]
+    pub seeds: Vec<u64>,
+    #[serde(default = "d_controllers")]
+    pub controllers: Vec<Variant>,
+    #[serde(default = "d_perturbations")]
+    pub perturbations: Vec<Perturbation>,
+    /// Single integrators: the direction of dᵢ before rotation by the direction axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub si_direction: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thresholds: Option<Thresholds>,
+}
+
+fn d_zero_list() -> Values {
+    Values::List(vec![0.0])
+}
+fn d_kinds() -> Vec<CurrentKind> {
+    vec![CurrentKind::Uniform]
+}
+fn d_controllers() -> Vec<Variant> {
+    vec![Variant::Dgvf]
+}
+fn d_perturbations() -> Vec<Perturbation> {
+    vec![Perturbation {
+        name: "nominal".into(),
+        model_percent: 0.0,
+        mass_percent: 0.0,
+        thrust_percent: 0.0,
+    }]
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum Values {
+    List(Vec<f64>),
+    /// `steps` values from start to stop inclusive.
+    Range {
+        start: f64,
+        stop: f64,
+        steps: usize,
+    },
+}
+
+impl Values {
+    pub fn values(&self) -> Vec<f64> {
+        match self {
+            Values::List(v) => v.clone(),
+            Values::Range { start, stop, steps } => match steps {
+                0 => vec![],
+                1 => vec![*start],
+                n => (0..*n)
+                    .map(|k| start + (stop - start) * k as f64 / (*n - 1) as f64)
+                    .collect(),
+            },
+        }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum CurrentKind {
+    /// V = speed · (cos θ, sin θ).
+    Uniform,
+    /// The uniform current plus `fraction` of it oscillating at `frequency_hz`.
+    Gust { frequency_hz: f64, fraction: f64 },
+    /// A gyre at the pool centre whose peak speed is `speed` (θ's cosine sign sets the turn).
+    Vortex { core_radius: f64 },
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum Variant {
+    /// The world's DGVF as it is.
+    Dgvf,
+    /// DGVF with the disturbance observer of bandwidth ω₀ (1/s).
+    DgvfObserver { bandwidth: f64 },
+    /// The fixed-ordering baseline with the world's k, R, r.
+    FixedOrdering { kc: f64, spacing: f64, graph: GraphSpec },
+}
+
+impl Variant {
+    pub fn label(&self) -> String {
+        match self {
+            Variant::Dgvf => "dgvf".into(),
+            Variant::DgvfObserver { bandwidth } => format!("dgvf+observer({bandwidth})"),
+            Variant::FixedOrdering { kc, .. } => format!("fixed-ordering(kc={kc})"),
+        }
+    }
+}
+
+/// Seeded relative changes of ± percent on l₁…l₇, mass and inertia, and thrust limits.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Perturbation {
+    pub name: String,
+    #[serde(default)]
+    pub model_percent: f64,
+    #[serde(default)]
+    pub mass_percent: f64,
+    #[serde(default)]
+    pub thrust_percent: f64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Thresholds {
+    /// Upper end of the bisection (m/s).
+    pub max_speed: f64,
+    /// Stop when the bracket is narrower than this (m/s).
+    #[serde(default = "d_tol")]
+    pub tolerance: f64,
+}
+
+fn d_tol() -> f64 {
+    0.01
+}
+
+/// One case of the grid.
+#[derive(Clone, Debug)]
+pub struct Case {
+    pub index: usize,
+    pub controller: usize,
+    pub kind: usize,
+    pub speed: f64,
+    pub direction_deg: f64,
+    pub seed: u64,
+    pub perturbation: usize,
+}
+
+/// A validated sweep.
+#[derive(Clone, Debug)]
+pub struct Sweep {
+    pub file: SweepFile,
+    pub source: PathBuf,
+    pub base: WorldFile,
+    pub base_path: PathBuf,
+    pub cases: Vec<Case>,
+    /// (controller, seed, direction) per bisection job.
+    pub bisections: Vec<(usize, u64, f64)>,
+}
+
+/// Outcome of one run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    pub claims: crate::metrics::Claims,
+    pub platoon: bool,
+    pub contacts: usize,
+    pub success: bool,
+    pub convergence_time_s: Option<f64>,
+    pub final_max_abs_phi: f64,
+    pub final_rms_phi: f64,
+    pub min_hull_clearance_m: Option<f64>,
+    pub stopped: bool,
+}
+
+pub fn load(path: &Path) -> Result<Sweep> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let file: SweepFile = crate::world::ron_options().from_str(&text).map_err(|e| Error::Parse {
+        path: path.to_path_buf(),
+        line: e.position.line,
+        col: e.position.col,
+        msg: e.code.to_string(),
+    })?;
+    let bad = |f: &str, m: String| Error::invalid(path, f, m);
+    let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
+    let world = crate::world::load(&base_path, None)?;
+    let speeds = file.current_speed.values();
+    let dirs = file.current_direction_deg.values();
+    for (f, v) in [("current_speed", &speeds), ("current_direction_deg", &dirs)] {
+        if v.is_empty() {
+            return Err(bad(f, "needs at least one value".into()));
+        }
+        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+            return Err(bad(f, format!("{x} is not a finite number")));
+        }
+    }
+    if let Some(x) = speeds.iter().find(|x| **x < 0.0) {
+        return Err(bad(
+            "current_speed",
+            format!("{x} must be ≥ 0 (the direction axis sets the sign)"),
+        ));
+    }
+    if file.controllers.is_empty() || file.current_kind.is_empty() || file.perturbations.is_empty() {
+        return Err(bad(
+            "controllers",
+            "controllers, current_kind and perturbations need at least one entry each".into(),
+        ));
+    }
+    for (k, v) in file.controllers.iter().enumerate() {
+        if let Variant::DgvfObserver { bandwidth } = v {
+            if !(bandwidth.is_finite() && *bandwidth > 0.0) {
+                return Err(bad(
+                    &format!("controllers[{k}].DgvfObserver.bandwidth"),
+                    format!("{bandwidth} must be > 0"),
+                ));
+            }
+        }
+    }
+    for (k, p) in file.perturbations.iter().enumerate() {
+        for (f, v) in [
+            ("model_percent", p.model_percent),
+            ("mass_percent", p.mass_percent),
+            ("thrust_percent", p.thrust_percent),
+        ] {
+            if !(v.is_finite() && (0.0..100.0).contains(&v)) {
+                return Err(bad(
+                    &format!("perturbations[{k}].{f}"),
+                    format!("{v} must be in [0, 100)"),
+                ));
+            }
+        }
+    }
+    if let Some(t) = &file.thresholds {
+        if !(t.max_speed.is_finite() && t.max_speed > 0.0) {
+            return Err(bad("thresholds.max_speed", format!("{} must be > 0", t.max_speed)));
+        }
+        if !(t.tolerance.is_finite() && t.tolerance > 0.0) {
+            return Err(bad("thresholds.tolerance", format!("{} must be > 0", t.tolerance)));
+        }
+    }
+    let pool = matches!(world.file.plant, PlantSpec::Pool(_));
+    if let Some(d) = &file.si_direction {
+        if pool {
+            return Err(bad(
+                "si_direction",
+                "only for single-integrator worlds; pool worlds get a current".into(),
+            ));
+        }
+        if d.len() != world.dim || d.iter().any(|x| !x.is_finite()) {
+            return Err(bad("si_direction", format!("needs {} finite components", world.dim)));
+        }
+    }
+    if !pool && file.current_kind.iter().any(|k| *k != CurrentKind::Uniform) {
+        return Err(bad(
+            "current_kind",
+            "single-integrator worlds take only Uniform (a constant dᵢ)".into(),
+        ));
+    }
+    let seeds = if file.seeds.is_empty() {
+        vec![world.seed]
+    } else {
+        file.seeds.clone()
+    };
+    let mut cases = Vec::new();
+    for c in 0..file.controllers.len() {
+        for kind in 0..file.current_kind.len() {
+            for &speed in &speeds {
+                for &direction_deg in &dirs {
+                    for &seed in &seeds {
+                        for perturbation in 0..file.perturbations.len() {
+                            let index = cases.len();
+                            cases.push(Case {
+                                index,
+                                controller: c,
+                                kind,
+                                speed,
+                                direction_deg,
+                                seed,
+                                perturbation,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let mut bisections = Vec::new();
+    if file.thresholds.is_some() {
+        for c in 0..file.controllers.len() {
+            for &seed in &seeds {
+                for &d in &dirs {
+                    bisections.push((c, seed, d));
+                }
+            }
+        }
+    }
+    Ok(Sweep {
+        base: world.file.clone(),
+        base_path,
+        source: path.to_path_buf(),
+        file,
+        cases,
+        bisections,
+    })
+}
+
+impl Sweep {
+    /// The world of one case.
+    pub fn world(
+        &self,
+        controller: usize,
+        kind: usize,
+        speed: f64,
+        dir_deg: f64,
+        seed: u64,
+        pert: usize,
+    ) -> Result<crate::World> {
+        let mut f = self.base.clone();
+        f.seed = seed;
+        let (k, big_r, r) = match &f.controller {
+            ControllerSpec::Dgvf {
+                k,
+                sensing_radius,
+                safety_radius,
+                ..
+            }
+            | ControllerSpec::FixedOrdering {
+                k,
+                sensing_radius,
+                safety_radius,
+                ..
+            } => (k.clone(), *sensing_radius, *safety_radius),
+        };
+        match &self.file.controllers[controller] {
+            Variant::Dgvf => {}
+            Variant::DgvfObserver { bandwidth } => {
+                let rate = match &f.plant {
+                    PlantSpec::Pool(p) => p.guidance_hz,
+                    PlantSpec::SingleIntegrator => 10.0,
+                };
+                f.observer = Some(ObserverSpec {
+                    bandwidth: *bandwidth,
+                    rate_hz: rate,
+                });
+            }
+            Variant::FixedOrdering { kc, spacing, graph } => {
+                f.controller = ControllerSpec::FixedOrdering {
+                    k,
+                    kc: *kc,
+                    spacing: *spacing,
+                    graph: graph.clone(),
+                    sensing_radius: big_r,
+                    safety_radius: r,
+                };
+                f.estimator = crate::world::EstimatorSpec::Exact;
+            }
+        }
+        let th = dir_deg.to_radians();
+        let (s, c) = th.sin_cos();
+        match &mut f.plant {
+            PlantSpec::Pool(p) => {
+                use crate::current::CurrentSpec;
+                let v = (speed * c, speed * s);
+                match &self.file.current_kind[kind] {
+                    CurrentKind::Uniform => p.currents.push(CurrentSpec::Uniform { velocity: v }),
+                    CurrentKind::Gust { frequency_hz, fraction } => p.currents.push(CurrentSpec::Gust {
+                        base: v,
+                        amplitude: (fraction * v.0, fraction * v.1),
+                        frequency_hz: *frequency_hz,
+                        phase: 0.0,
+                    }),
+                    CurrentKind::Vortex { core_radius } => p.currents.push(CurrentSpec::Vortex {
+                        center: p.center,
+                        // Lamb–Oseen peak speed 0.638 Γ/(2π ρc) at ρ ≈ 1.12 ρc
+                        circulation: c.signum() * speed * 2.0 * std::f64::consts::PI * core_radius / 0.638_1,
+                        core_radius: *core_radius,
+                    }),
+                }
+                let pt = &self.file.perturbations[pert];
+                if pt.model_percent > 0.0 || pt.mass_percent > 0.0 || pt.thrust_percent > 0.0 {
+                    let dir = self.base_path.parent().unwrap_or(Path::new("."));
+                    let vessel = crate::vessel::Vessel::load(
+                        &dir.join(&p.vessel),
+                        p.vessel_overrides.as_ref(),
+                        &self.base_path,
+                    )?;
+                    let mut v = vessel.file;
+                    let mut rng =
+                        rand_chacha::ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ pert as u64);
+                    let mut factor = |pc: f64| 1.0 + pc / 100.0 * (2.0 * rng.random::<f64>() - 1.0);
+                    let m = &mut v.model;
+                    for l in [
+                        &mut m.l1, &mut m.l2, &mut m.l3, &mut m.l4, &mut m.l5, &mut m.l6, &mut m.l7,
+                    ] {
+                        *l *= factor(pt.model_percent);
+                    }
+                    v.mass *= factor(pt.mass_percent);
+                    v.yaw_inertia *= factor(pt.mass_percent);
+                    let ft = factor(pt.thrust_percent);
+                    v.thrusters.max_thrust *= ft;
+                    v.thrusters.min_thrust *= ft;
+                    p.vessel_overrides = Some(crate::vessel::VesselOverrides {
+                        hull: None,
+                        mass: Some(v.mass),
+                        yaw_inertia: Some(v.yaw_inertia),
+                        model: Some(v.model),
+                        thrusters: Some(v.thrusters),
+                        tracker: None,
+                    });
+                }
+            }
+            PlantSpec::SingleIntegrator => {
+                let dim = match &f.robots {
+                    crate::world::RobotsSpec::Explicit(v) => v.first().map_or(2, |r| r.position.len()),
+                    crate::world::RobotsSpec::Random { box_min, .. } => box_min.len(),
+                };
+                let mut d = self.file.si_direction.clone().unwrap_or_else(|| {
+                    let mut v = vec![0.0; dim];
+                    v[0] = 1.0;
+                    v
+                });
+                let (x, y) = (d[0], d[1]);
+                d[0] = c * x - s * y;
+                d[1] = s * x + c * y;
+                if speed > 0.0 {
+                    f.disturbances.push(crate::world::DisturbanceSpec {
+                        robots: crate::world::RobotSelection::All,
+                        kind: crate::world::DisturbanceKind::Constant(d.iter().map(|v| v * speed).collect()),
+                    });
+                }
+            }
+        }
+        crate::world::from_file(f, &self.base_path, None)
+    }
+
+    /// Simulate one world and judge it.
+    pub fn outcome(world: &crate::World) -> Result<Outcome> {
+        let run = crate::sim::run(world, &mut |_| {})?;
+        let m = crate::metrics::evaluate(
+            &run.trajectory,
+            &world.metrics,
+            world.safety_radius,
+            world.sensing_radius,
+        );
+        let contacts = run
+            .safety
+            .as_ref()
+            .map_or(0, |s| s.hull_contacts + s.wall_contacts + s.rapier_contact_events);
+        let tr = &run.trajectory;
+        let last = tr.at(tr.len() - 1);
+        let alive: Vec<_> = last.iter().filter(|s| s.alive).collect();
+        let rms = if alive.is_empty() {
+            0.0
+        } else {
+            (alive
+                .iter()
+                .map(|s| s.phi.iter().map(|v| v * v).sum::<f64>())
+                .sum::<f64>()
+                / alive.len() as f64)
+                .sqrt()
+        };
+        Ok(Outcome {
+            claims: m.claims,
+            platoon: m.platoon,
+            contacts,
+            success: m.platoon && contacts == 0,
+            convergence_time_s: m.convergence_time_s,
+            final_max_abs_phi: m.final_max_abs_phi,
+            final_rms_phi: rms,
+            min_hull_clearance_m: run.safety.as_ref().and_then(|s| s.min_hull_clearance_m),
+            stopped: tr.stopped.is_some(),
+        })
+    }
+
+    fn case_world(&self, c: &Case) -> Result<crate::World> {
+        self.world(c.controller, c.kind, c.speed, c.direction_deg, c.seed, c.perturbation)
+    }
+
+    /// Largest speed in [0, max] with success, by bisection (first kind and perturbation).
+    pub fn threshold(&self, controller: usize, seed: u64, dir: f64) -> Result<(f64, usize)> {
+        let t = self
+            .file
+            .thresholds
+            .as_ref()
+            .map_or((1.0, 0.01), |t| (t.max_speed, t.tolerance));
+        let ok = |v: f64| -> Result<bool> { Ok(Sweep::outcome(&self.world(controller, 0, v, dir, seed, 0)?)?.success) };
+        let mut runs = 1;
+        if !ok(0.0)? {
+            return Ok((0.0, runs));
+        }
+        runs += 1;
+        if ok(t.0)? {
+            return Ok((t.0, runs));
+        }
+        let (mut lo, mut hi) = (0.0, t.0);
+        while hi - lo > t.1 {
+            let mid = 0.5 * (lo + hi);
+            runs += 1;
+            if ok(mid)? {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Ok((lo, runs))
+    }
+}
+
+/// Rows a run (or shard) produced, keyed by job index.
+#[derive(Clone, Debug, Default)]
+pub struct Results {
+    pub cases: Vec<(usize, String)>,
+    pub thresholds: Vec<(usize, String)>,
+    pub timing: Vec<(usize, f64)>,
+}
+
+pub const CASES_HEADER: &str = "case,controller,kind,speed_m_s,direction_deg,seed,perturbation,path_convergence,common_speed,gaps_in_band,no_overlap,platoon,contacts,success,convergence_time_s,final_max_abs_phi_m,final_rms_phi_m,min_hull_clearance_m,stopped";
+pub const THRESHOLDS_HEADER: &str = "job,controller,seed,direction_deg,kind,threshold_m_s,runs";
+
+fn kind_label(k: &CurrentKind) -> String {
+    match k {
+        CurrentKind::Uniform => "uniform".into(),
+        CurrentKind::Gust { frequency_hz, fraction } => format!("gust({frequency_hz}Hz,{fraction})"),
+        CurrentKind::Vortex { core_radius } => format!("vortex({core_radius}m)"),
+    }
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| format!("{x}"))
+}
+
+/// Run the jobs of shard (k, n) (k in 1..=n); `progress` after each job.
+pub fn run(sweep: &Sweep, shard: (usize, usize), progress: &(dyn Fn() + Sync)) -> Result<Results> {
+    let (k, n) = shard;
+    let total = sweep.cases.len() + sweep.bisections.len();
+    let mine: Vec<usize> = (0..total).filter(|j| j % n == k - 1).collect();
+    let out: Vec<Result<(usize, Option<String>, Option<String>, f64)>> = mine
+        .par_iter()
+        .map(|&j| {
+            let t0 = std::time::Instant::now();
+            let r = if j < sweep.cases.len() {
+                let c = &sweep.cases[j];
+                let o = Sweep::outcome(&sweep.case_world(c)?)?;
+                let f = &sweep.file;
+                let b = |x: bool| u8::from(x);
+                let row = format!(
+                    "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                    c.index,
+                    f.controllers[c.controller].label(),
+                    kind_label(&f.current_kind[c.kind]),
+                    c.speed,
+                    c.direction_deg,
+                    c.seed,
+                    f.perturbations[c.perturbation].name,
+                    b(o.claims.path_convergence),
+                    b(o.claims.common_speed),
+                    b(o.claims.gaps_in_band),
+                    b(o.claims.no_overlap),
+                    b(o.platoon),
+                    o.contacts,
+                    b(o.success),
+                    opt(o.convergence_time_s),
+                    o.final_max_abs_phi,
+                    o.final_rms_phi,
+                    opt(o.min_hull_clearance_m),
+                    b(o.stopped)
+                );
+                (j, Some(row), None)
+            } else {
+                let (c, seed, dir) = sweep.bisections[j - sweep.cases.len()];
+                let (v, runs) = sweep.threshold(c, seed, dir)?;
+                let row = format!(
+                    "{j},{},{seed},{dir},{},{v},{runs}",
+                    sweep.file.controllers[c].label(),
+                    kind_label(&sweep.file.current_kind[0])
+                );
+                (j, None, Some(row))
+            };
+            progress();
+            Ok((r.0, r.1, r.2, t0.elapsed().as_secs_f64()))
+        })
+        .collect();
+    let mut res = Results::default();
+    for o in out {
+        let (j, c, t, w) = o?;
+        if let Some(c) = c {
+            res.cases.push((j, c));
+        }
+        if let Some(t) = t {
+            res.thresholds.push((j, t));
+        }
+        res.timing.push((j, w));
+    }
+    Ok(res)
+}
+
+/// The CSV texts (results, thresholds, timing) of `res`, rows by job index.
+pub fn csv(res: &Results) -> (String, String, String) {
+    let mut c = res.cases.clone();
+    c.sort_by_key(|r| r.0);
+    let mut t = res.thresholds.clone();
+    t.sort_by_key(|r| r.0);
+    let mut w = res.timing.clone();
+    w.sort_by_key(|r| r.0);
+    let join = |h: &str, rows: &[(usize, String)]| {
+        let mut s = String::from(h);
+        s.push('\n');
+        for (_, r) in rows {
+            s.push_str(r);
+            s.push('\n');
+        }
+        s
+    };
+    let mut timing = String::from("job,wall_s\n");
+    for (j, s) in &w {
+        let _ = writeln!(timing, "{j},{s:.6}");
+    }
+    (join(CASES_HEADER, &c), join(THRESHOLDS_HEADER, &t), timing)
+}
+
+/// Read back rows written by [`csv`] (for `merge`).
+pub fn read(dir: &Path) -> Result<Results> {
+    let mut res = Results::default();
+    let rd = |name: &str| {
+        let p = dir.join(name);
+        std::fs::read_to_string(&p).map_err(|source| Error::Read { path: p, source })
+    };
+    for (name, header, dest) in [
+        ("results.csv", CASES_HEADER, 0),
+        ("thresholds.csv", THRESHOLDS_HEADER, 1),
+    ] {
+        let text = rd(name)?;
+        let mut lines = text.lines();
+        let path = dir.join(name);
+        if lines.next() != Some(header) {
+            return Err(Error::Parse {
+                path,
+                line: 1,
+                col: 1,
+                msg: "not a platoon sweep file (header differs)".into(),
+            });
+        }
+        for (k, l) in lines.enumerate() {
+            let j = l
+                .split(',')
+                .next()
+                .and_then(|x| x.parse::<usize>().ok())
+                .ok_or_else(|| Error::Parse {
+                    path: dir.join(name),
+                    line: k + 2,
+                    col: 1,
+                    msg: "row does not start with a job index".into(),
+                })?;
+            if dest == 0 {
+                res.cases.push((j, l.to_string()));
+            } else {
+                res.thresholds.push((j, l.to_string()));
+            }
+        }
+    }
+    if let Ok(text) = rd("timing.csv") {
+        for l in text.lines().skip(1) {
+            let mut it = l.split(',');
+            if let (Some(Ok(j)), Some(Ok(w))) = (it.next().map(str::parse), it.next().map(str::parse)) {
+                res.timing.push((j, w));
+            }
+        }
+    }
+    Ok(res)
+}
+
+/// Success rate by controller and speed, and threshold spread by controller.
+pub fn table(sweep: &Sweep, res: &Results) -> String {
+    let f = &sweep.file;
+    let speeds = f.current_speed.values();
+    let mut o = String::new();
+    let _ = write!(
+        o,
+        "success rate (all four claims, no contact) by controller and current speed (m/s):\n{:<28}",
+        "controller"
+    );
+    for s in &speeds {
+        let _ = write!(o, " {s:>6.3}");
+    }
+    o.push('\n');
+    let mut rows = res.cases.clone();
+    rows.sort_by_key(|r| r.0);
+    for (ci, c) in f.controllers.iter().enumerate() {
+        let _ = write!(o, "{:<28}", c.label());
+        for &s in &speeds {
+            let (mut n, mut ok) = (0, 0);
+            for (j, line) in &rows {
+                let case = &sweep.cases[*j];
+                if case.controller == ci && case.speed == s {
+                    n += 1;
+                    ok += usize::from(line.split(',').nth(13) == Some("1"));
+                }
+            }
+            if n == 0 {
+                let _ = write!(o, " {:>6}", "-");
+            } else {
+                let _ = write!(o, " {:>5.0}%", 100.0 * ok as f64 / n as f64);
+            }
+        }
+        o.push('\n');
+    }
+    if !res.thresholds.is_empty() {
+        let _ = writeln!(
+            o,
+            "threshold current speed (largest with success, bisection per seed and direction):"
+        );
+        for (ci, c) in f.controllers.iter().enumerate() {
+            let v: Vec<f64> = res
+                .thresholds
+                .iter()
+                .filter(|(j, _)| sweep.bisections[*j - sweep.cases.len()].0 == ci)
+                .filter_map(|(_, l)| l.split(',').nth(5).and_then(|x| x.parse().ok()))
+                .collect();
+            if v.is_empty() {
+                continue;
+            }
+            let mean = v.iter().sum::<f64>() / v.len() as f64;
+            let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt();
+            let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let _ = writeln!(
+                o,
+                "  {:<28} mean {mean:.3} m/s, sd {sd:.3}, min {lo:.3}, max {hi:.3} ({} bisections)",
+                c.label(),
+                v.len()
+            );
+        }
+    }
+    o
+}
