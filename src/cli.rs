@@ -36,6 +36,19 @@ pub enum Command {
         /// Exit with status 3 when any hull touches another hull or a wall
         #[arg(long)]
         fail_on_contact: bool,
+        /// Also draw the figures into the output directory (needs --out)
+        #[arg(long, requires = "out")]
+        plot: bool,
+    },
+    /// Draw the figures (SVG and PNG) of a run directory or a sweep output directory.
+    Plot {
+        /// A directory written by `run --out` or by `sweep`
+        dir: PathBuf,
+    },
+    /// Write a self-contained replay.html animating a run directory.
+    Replay {
+        /// A directory written by `run --out`
+        dir: PathBuf,
     },
     /// Run a robustness sweep (cases in parallel) and write results.csv, thresholds.csv, table.txt.
     Sweep {
@@ -124,6 +137,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
             seed,
             quiet,
             fail_on_contact,
+            plot,
         } => {
             let w = crate::world::load(&world, seed)?;
             let show = !quiet && std::io::stderr().is_terminal();
@@ -168,6 +182,10 @@ fn dispatch(cli: Cli) -> Result<i32> {
                 if let Some(dir) = &out {
                     say(&format!("outputs in {}\n", dir.display()));
                 }
+            }
+            if let (true, Some(dir)) = (plot, &out) {
+                let files = crate::plot::plot_run(dir)?;
+                say(&format!("{} figures in {}\n", files.len(), dir.display()));
             }
             let touched = s
                 .safety
@@ -272,6 +290,22 @@ fn dispatch(cli: Cli) -> Result<i32> {
             }
             write_sweep(&out, &sw, &all)?;
             say(&crate::sweep::table(&sw, &all));
+            Ok(0)
+        }
+        Command::Plot { dir } => {
+            let files = if dir.join("results.csv").exists() {
+                crate::plot::plot_sweep(&dir)?
+            } else {
+                crate::plot::plot_run(&dir)?
+            };
+            for f in &files {
+                say(&format!("{}\n", f.display()));
+            }
+            Ok(0)
+        }
+        Command::Replay { dir } => {
+            let f = crate::replay::write(&dir)?;
+            say(&format!("{}\n", f.display()));
             Ok(0)
         }
         Command::Check { world, seed, json } => {

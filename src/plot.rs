@@ -1,0 +1,516 @@
+//! Figures like the paper's, as SVG and PNG (plotters): the top view (pool walls, path,
+//! hulls at start in blue and at the end in red, trajectories, crossing points); for 3D
+//! worlds an isometric projection and the three planar views; maxⱼ|φᵢⱼ|(t) with the
+//! tolerance; ω̇(t); adjacent gaps(t) with r and R; the closest pair's hull clearance(t)
+//! with contacts marked. Sweeps: success rate against current speed per controller and
+//! the thresholds with their spread. Text is drawn with the bundled DejaVu Sans.
+
+use crate::error::{Error, Result};
+use crate::rundir::RunData;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+type DResult<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
+const W: u32 = 960;
+const H: u32 = 640;
+
+fn fonts() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            include_bytes!("../assets/DejaVuSans.ttf"),
+        );
+    });
+}
+
+fn color(i: usize) -> RGBColor {
+    let c = Palette99::pick(i).to_rgba();
+    RGBColor(c.0, c.1, c.2)
+}
+
+fn err<E: std::fmt::Debug>(p: &Path) -> impl Fn(E) -> Error + '_ {
+    move |e| Error::Write {
+        path: p.to_path_buf(),
+        source: std::io::Error::other(format!("{e:?}")),
+    }
+}
+
+/// Render `draw` to `<name>.svg` and `<name>.png` in `dir` (each through a temporary file).
+macro_rules! render {
+    ($dir:expr, $name:expr, $out:expr, |$root:ident| $body:expr) => {{
+        let svg = $dir.join(format!("{}.svg", $name));
+        let mut s = String::new();
+        {
+            let $root = SVGBackend::with_string(&mut s, (W, H)).into_drawing_area();
+            $root.fill(&WHITE).map_err(err(&svg))?;
+            $body.map_err(err(&svg))?;
+            $root.present().map_err(err(&svg))?;
+        }
+        crate::report::write_atomic(&svg, &s)?;
+        let png = $dir.join(format!("{}.png", $name));
+        let tmp = $dir.join(format!(".{}.tmp.png", $name));
+        {
+            let $root = BitMapBackend::new(&tmp, (W, H)).into_drawing_area();
+            $root.fill(&WHITE).map_err(err(&png))?;
+            $body.map_err(err(&png))?;
+            $root.present().map_err(err(&png))?;
+        }
+        std::fs::rename(&tmp, &png).map_err(|source| Error::Write {
+            path: png.clone(),
+            source,
+        })?;
+        $out.push(svg);
+        $out.push(png);
+    }};
+}
+
+/// A time-series chart: named series, and labelled horizontal lines.
+#[allow(clippy::type_complexity)]
+fn series<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    ylabel: &str,
+    lines: &[(String, Vec<(f64, f64)>, RGBColor)],
+    hlines: &[(String, f64, RGBColor)],
+    bands: &[(f64, f64)],
+) -> DResult<DB> {
+    let xs = lines.iter().flat_map(|l| l.1.iter().map(|p| p.0));
+    let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+    let ys = lines
+        .iter()
+        .flat_map(|l| l.1.iter().map(|p| p.1))
+        .chain(hlines.iter().map(|h| h.1))
+        .filter(|v| v.is_finite());
+    let (mut y0, mut y1) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
+    if !(y0.is_finite() && y1.is_finite()) {
+        (y0, y1) = (0.0, 1.0);
+    }
+    let pad = 0.05 * (y1 - y0).max(1e-6);
+    let (x0, x1) = if x0.is_finite() && x1 > x0 {
+        (x0, x1)
+    } else {
+        (0.0, 1.0)
+    };
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc(ylabel)
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    for &(a, b) in bands {
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(a, y0 - pad), (b.max(a + 1e-3), y1 + pad)],
+            RED.mix(0.2).filled(),
+        )))?;
+    }
+    for (name, pts, c) in lines {
+        let c = *c;
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?
+            .label(name.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+    }
+    for (name, v, c) in hlines {
+        let c = *c;
+        chart
+            .draw_series(LineSeries::new(vec![(x0, *v), (x1, *v)], c.stroke_width(2)))?
+            .label(name.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()?;
+    Ok(())
+}
+
+/// Planar view on axes (a, b): path, walls, trajectories, hulls at start and end, crossings.
+fn plane<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    d: &RunData,
+    title: &str,
+    proj: &dyn Fn([f64; 3]) -> (f64, f64),
+    labels: (&str, &str),
+) -> DResult<DB> {
+    let w = &d.world;
+    let period = w.path.period().unwrap_or(20.0);
+    let path: Vec<(f64, f64)> = (0..=800)
+        .map(|k| proj(w.path.eval(period * k as f64 / 800.0).f))
+        .collect();
+    let mut pts: Vec<(f64, f64)> = path.clone();
+    for s in &d.pos {
+        pts.extend(s.iter().map(|p| proj(*p)));
+    }
+    let walls = match &w.plant {
+        crate::world::Plant::Pool(p) => {
+            let (x0, y0) = (p.center[0] - 0.5 * p.size[0], p.center[1] - 0.5 * p.size[1]);
+            let (x1, y1) = (x0 + p.size[0], y0 + p.size[1]);
+            pts.extend([(x0, y0), (x1, y1)]);
+            Some([(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)])
+        }
+        crate::world::Plant::SingleIntegrator => None,
+    };
+    let (mut x0, mut x1, mut y0, mut y1) = pts.iter().fold(
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY),
+        |a, p| (a.0.min(p.0), a.1.max(p.0), a.2.min(p.1), a.3.max(p.1)),
+    );
+    // equal scale on both axes
+    let (cw, ch) = (W as f64 - 110.0, H as f64 - 90.0);
+    let (sx, sy) = ((x1 - x0).max(1e-6) / cw, (y1 - y0).max(1e-6) / ch);
+    let s = 1.05 * sx.max(sy);
+    let (mx, my) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    (x0, x1, y0, y1) = (
+        mx - 0.5 * s * cw,
+        mx + 0.5 * s * cw,
+        my - 0.5 * s * ch,
+        my + 0.5 * s * ch,
+    );
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc(labels.0)
+        .y_desc(labels.1)
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    if let Some(wl) = walls {
+        chart
+            .draw_series(std::iter::once(PathElement::new(wl.to_vec(), BLACK.stroke_width(3))))?
+            .label("pool walls")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(3)));
+    }
+    let grey = RGBColor(150, 150, 150);
+    chart
+        .draw_series(LineSeries::new(path, grey.stroke_width(2)))?
+        .label("desired path")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], grey.stroke_width(2)));
+    for i in 0..d.robots {
+        let c = color(i);
+        let tr: Vec<(f64, f64)> = d.pos.iter().map(|s| proj(s[i])).collect();
+        chart
+            .draw_series(LineSeries::new(tr, c.stroke_width(1)))?
+            .label(format!("robot {}", i + 1))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+    }
+    // hulls at the start (blue) and the end (red), in plan view
+    let outline: Vec<[f64; 2]> = match (&w.plant, &w.safety) {
+        (crate::world::Plant::Pool(p), _) => p.vessel.outline.clone(),
+        _ => vec![],
+    };
+    let last = d.times.len() - 1;
+    for (k, col) in [(0usize, BLUE), (last, RED)] {
+        for i in 0..d.robots {
+            let p = d.pos[k][i];
+            if outline.is_empty() {
+                chart.draw_series(std::iter::once(TriangleMarker::new(proj(p), 6, col.filled())))?;
+            } else {
+                let (sn, cs) = d.heading[k][i].sin_cos();
+                let mut poly: Vec<(f64, f64)> = outline
+                    .iter()
+                    .map(|q| proj([p[0] + cs * q[0] - sn * q[1], p[1] + sn * q[0] + cs * q[1], p[2]]))
+                    .collect();
+                poly.push(poly[0]);
+                chart.draw_series(std::iter::once(PathElement::new(poly, col.stroke_width(2))))?;
+            }
+        }
+    }
+    for c in crate::safety::crossings(&w.path, 1e-6) {
+        chart.draw_series(std::iter::once(Cross::new(proj(c.position), 8, BLACK.stroke_width(2))))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()?;
+    Ok(())
+}
+
+/// All figures of a run directory; returns the files written.
+pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
+    fonts();
+    let d = RunData::load(dir)?;
+    let mut out = Vec::new();
+    let title = d.title();
+    let views: Vec<(&str, Box<dyn Fn([f64; 3]) -> (f64, f64)>, (&str, &str))> = if d.dim == 3 {
+        let c30 = 30f64.to_radians().cos();
+        vec![
+            ("top", Box::new(|p: [f64; 3]| (p[0], p[1])), ("x (m)", "y (m)")),
+            ("side_xz", Box::new(|p: [f64; 3]| (p[0], p[2])), ("x (m)", "z (m)")),
+            ("side_yz", Box::new(|p: [f64; 3]| (p[1], p[2])), ("y (m)", "z (m)")),
+            (
+                "projection",
+                Box::new(move |p: [f64; 3]| ((p[0] - p[1]) * c30, p[2] + 0.5 * (p[0] + p[1]))),
+                ("(x − y) cos 30° (m)", "z + (x + y)/2 (m)"),
+            ),
+        ]
+    } else {
+        vec![("top", Box::new(|p: [f64; 3]| (p[0], p[1])), ("x (m)", "y (m)"))]
+    };
+    for (name, proj, labels) in &views {
+        let t = format!("{title}: {}", name.replace('_', " "));
+        render!(dir, name, out, |root| plane(&root, &d, &t, proj.as_ref(), *labels));
+    }
+    let ts = |v: &Vec<Vec<f64>>, i: usize| -> Vec<(f64, f64)> {
+        d.times
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| d.alive[*k][i])
+            .map(|(k, &t)| (t, v[k][i]))
+            .collect()
+    };
+    let robots: Vec<(String, Vec<(f64, f64)>, RGBColor)> = (0..d.robots)
+        .map(|i| (format!("robot {}", i + 1), ts(&d.phi, i), color(i)))
+        .collect();
+    let tol = d.world.metrics.tol_phi;
+    let hl = vec![(format!("tol_φ = {tol} m"), tol, BLACK)];
+    render!(dir, "phi", out, |root| series(
+        &root,
+        &format!("{title}: path-following error"),
+        "max_j |φ_ij| (m)",
+        &robots,
+        &hl,
+        &[]
+    ));
+    let wd: Vec<_> = (0..d.robots)
+        .map(|i| (format!("robot {}", i + 1), ts(&d.omega_dot, i), color(i)))
+        .collect();
+    render!(dir, "omega_dot", out, |root| series(
+        &root,
+        &format!("{title}: ω̇"),
+        "dω/dt (1/s)",
+        &wd,
+        &[],
+        &[]
+    ));
+    // adjacent gaps, by rank in the ω order
+    let mut gaps: Vec<Vec<(f64, f64)>> = vec![Vec::new(); d.robots.saturating_sub(1)];
+    for (k, &t) in d.times.iter().enumerate() {
+        let mut w: Vec<f64> = (0..d.robots)
+            .filter(|&i| d.alive[k][i])
+            .map(|i| d.omega[k][i])
+            .collect();
+        w.sort_by(f64::total_cmp);
+        for (g, p) in w.windows(2).enumerate() {
+            gaps[g].push((t, p[1] - p[0]));
+        }
+    }
+    let gl: Vec<_> = gaps
+        .into_iter()
+        .enumerate()
+        .map(|(g, v)| (format!("gap {}", g + 1), v, color(g)))
+        .collect();
+    let (r, big_r) = (d.world.safety_radius, d.world.sensing_radius);
+    let rl = vec![(format!("r = {r}"), r, RED), (format!("R = {big_r}"), big_r, BLUE)];
+    render!(dir, "gaps", out, |root| series(
+        &root,
+        &format!("{title}: adjacent ω gaps"),
+        "ω_s[k+1] − ω_s[k]",
+        &gl,
+        &rl,
+        &[]
+    ));
+    // closest pair's clearance
+    if let (Some(sf), Some(pair)) = (
+        &d.world.safety,
+        d.summary["safety"]["min_hull_clearance_pair"].as_array(),
+    ) {
+        let (a, b) = (
+            pair[0].as_u64().unwrap_or(1) as usize - 1,
+            pair[1].as_u64().unwrap_or(2) as usize - 1,
+        );
+        let pose = |k: usize, i: usize| {
+            let p = d.pos[k][i];
+            if d.dim == 2 {
+                crate::safety::HullPose::planar(p[0], p[1], d.heading[k][i])
+            } else {
+                let q = if k + 1 < d.times.len() { d.pos[k + 1][i] } else { p };
+                crate::safety::HullPose::along(p, [q[0] - p[0], q[1] - p[1], q[2] - p[2]], None)
+            }
+        };
+        let c: Vec<(f64, f64)> = d
+            .times
+            .iter()
+            .enumerate()
+            .map(|(k, &t)| (t, crate::safety::hull_distance(&sf.hull, &pose(k, a), &pose(k, b))))
+            .collect();
+        let bands: Vec<(f64, f64)> = d
+            .contacts
+            .iter()
+            .filter(|c| c.kind == "hull" && c.a == a + 1 && c.b == b + 1)
+            .map(|c| (c.start, c.end.unwrap_or(d.times[d.times.len() - 1])))
+            .collect();
+        let lines = vec![(format!("robots {} and {}", a + 1, b + 1), c, color(0))];
+        let hl = vec![("contact (0 m)".to_string(), 0.0, RED)];
+        render!(dir, "clearance", out, |root| series(
+            &root,
+            &format!("{title}: closest pair's hull clearance (contacts shaded)"),
+            "clearance (m)",
+            &lines,
+            &hl,
+            &bands
+        ));
+    }
+    Ok(out)
+}
+
+/// Figures of a sweep output directory (results.csv, thresholds.csv).
+pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
+    fonts();
+    let p = dir.join("results.csv");
+    let text = std::fs::read_to_string(&p).map_err(|source| Error::Read {
+        path: p.clone(),
+        source,
+    })?;
+    let mut rate: std::collections::BTreeMap<String, std::collections::BTreeMap<u64, (usize, usize)>> =
+        Default::default();
+    for l in text.lines().skip(1) {
+        let c: Vec<&str> = l.split(',').collect();
+        if c.len() < 14 {
+            continue;
+        }
+        let speed: f64 = c[3].parse().unwrap_or(0.0);
+        let e = rate
+            .entry(c[1].to_string())
+            .or_default()
+            .entry((speed * 1e6).round() as u64)
+            .or_insert((0, 0));
+        e.0 += 1;
+        e.1 += usize::from(c[13] == "1");
+    }
+    let lines: Vec<_> = rate
+        .iter()
+        .enumerate()
+        .map(|(k, (name, m))| {
+            (
+                name.clone(),
+                m.iter()
+                    .map(|(s, (n, ok))| (*s as f64 / 1e6, 100.0 * *ok as f64 / *n as f64))
+                    .collect(),
+                color(k),
+            )
+        })
+        .collect();
+    let mut out = Vec::new();
+    render!(dir, "success", out, |root| sweep_chart(
+        &root,
+        "success rate against current speed",
+        &lines
+    ));
+    let tp = dir.join("thresholds.csv");
+    if let Ok(t) = std::fs::read_to_string(&tp) {
+        let mut th: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
+        for l in t.lines().skip(1) {
+            let c: Vec<&str> = l.split(',').collect();
+            if let (Some(name), Some(v)) = (c.get(1), c.get(5).and_then(|v| v.parse::<f64>().ok())) {
+                th.entry(name.to_string()).or_default().push(v);
+            }
+        }
+        if !th.is_empty() {
+            render!(dir, "thresholds", out, |root| threshold_chart(&root, &th));
+        }
+    }
+    Ok(out)
+}
+
+fn sweep_chart<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    lines: &[(String, Vec<(f64, f64)>, RGBColor)],
+) -> DResult<DB> {
+    let x1 = lines
+        .iter()
+        .flat_map(|l| l.1.iter().map(|p| p.0))
+        .fold(0.0_f64, f64::max)
+        .max(1e-3);
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..x1, 0.0..105.0)?;
+    chart
+        .configure_mesh()
+        .x_desc("current speed (m/s)")
+        .y_desc("success rate (%)")
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    for (name, pts, c) in lines {
+        let c = *c;
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)).point_size(4))?
+            .label(name.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()?;
+    Ok(())
+}
+
+fn threshold_chart<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    th: &std::collections::BTreeMap<String, Vec<f64>>,
+) -> DResult<DB> {
+    let y1 = th.values().flatten().copied().fold(0.0_f64, f64::max).max(1e-3) * 1.15;
+    let n = th.len();
+    let mut chart = ChartBuilder::on(root)
+        .caption(
+            "threshold current speed per controller (mean, min–max over seeds)",
+            ("sans-serif", 22),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(-0.5..(n as f64 - 0.5), 0.0..y1)?;
+    let names: Vec<String> = th.keys().cloned().collect();
+    chart
+        .configure_mesh()
+        .x_desc("controller")
+        .y_desc("threshold (m/s)")
+        .x_labels(n)
+        .x_label_formatter(&|x| names.get(x.round() as usize).cloned().unwrap_or_default())
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    for (k, (name, v)) in th.iter().enumerate() {
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let c = color(k);
+        let x = k as f64;
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(x, lo), (x, hi)],
+            c.stroke_width(2),
+        )))?;
+        chart
+            .draw_series(std::iter::once(Circle::new((x, mean), 6, c.filled())))?
+            .label(name.as_str())
+            .legend(move |(x, y)| Circle::new((x + 8, y), 5, c.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()?;
+    Ok(())
+}

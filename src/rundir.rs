@@ -1,0 +1,196 @@
+//! Reading a run directory back (`trajectory.csv`, `summary.json`, `world.ron`,
+//! `contacts.csv`) for figures and replays: they only use what the run recorded.
+
+use crate::error::{Error, Result};
+use std::path::{Path, PathBuf};
+
+/// One recorded run.
+pub struct RunData {
+    pub dir: PathBuf,
+    pub world: crate::World,
+    pub summary: serde_json::Value,
+    pub robots: usize,
+    pub dim: usize,
+    pub times: Vec<f64>,
+    /// [sample][robot] position (m)
+    pub pos: Vec<Vec<[f64; 3]>>,
+    pub omega: Vec<Vec<f64>>,
+    pub phi: Vec<Vec<f64>>,
+    pub omega_dot: Vec<Vec<f64>>,
+    pub alive: Vec<Vec<bool>>,
+    /// Pool runs: heading (rad); otherwise derived from the motion.
+    pub heading: Vec<Vec<f64>>,
+    pub contacts: Vec<ContactRow>,
+}
+
+#[derive(Clone, Debug)]
+pub struct ContactRow {
+    pub kind: String,
+    pub a: usize,
+    pub b: usize,
+    pub start: f64,
+    pub end: Option<f64>,
+}
+
+fn read(p: &Path) -> Result<String> {
+    std::fs::read_to_string(p).map_err(|source| Error::Read {
+        path: p.to_path_buf(),
+        source,
+    })
+}
+
+impl RunData {
+    pub fn load(dir: &Path) -> Result<RunData> {
+        let world = crate::world::load_unchecked(&dir.join("world.ron"), None)?;
+        let sp = dir.join("summary.json");
+        let summary: serde_json::Value = serde_json::from_str(&read(&sp)?).map_err(|e| Error::Parse {
+            path: sp.clone(),
+            line: e.line(),
+            col: e.column(),
+            msg: e.to_string(),
+        })?;
+        let tp = dir.join("trajectory.csv");
+        let text = read(&tp)?;
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name);
+        let need = |name: &str| {
+            col(name).ok_or_else(|| Error::Parse {
+                path: tp.clone(),
+                line: 1,
+                col: 1,
+                msg: format!("no column `{name}`"),
+            })
+        };
+        let (ct, cr, ca, cx, cy, cw) = (
+            need("t")?,
+            need("robot")?,
+            need("alive")?,
+            need("x")?,
+            need("y")?,
+            need("omega")?,
+        );
+        let cz = col("z");
+        let cd = need("omega_dot")?;
+        let phis: Vec<usize> = ["phi_x", "phi_y", "phi_z"].iter().filter_map(|n| col(n)).collect();
+        let ch = col("heading");
+        let n = world.len();
+        let dim = world.dim;
+        let mut d = RunData {
+            dir: dir.to_path_buf(),
+            world,
+            summary,
+            robots: n,
+            dim,
+            times: vec![],
+            pos: vec![],
+            omega: vec![],
+            phi: vec![],
+            omega_dot: vec![],
+            alive: vec![],
+            heading: vec![],
+            contacts: vec![],
+        };
+        for (k, l) in lines.enumerate() {
+            let c: Vec<&str> = l.split(',').collect();
+            let bad = |m: &str| Error::Parse {
+                path: tp.clone(),
+                line: k + 2,
+                col: 1,
+                msg: m.to_string(),
+            };
+            let f = |i: usize| {
+                c.get(i)
+                    .and_then(|v| v.parse::<f64>().ok())
+                    .ok_or_else(|| bad("malformed number"))
+            };
+            let robot = c
+                .get(cr)
+                .and_then(|v| v.parse::<usize>().ok())
+                .filter(|r| (1..=n).contains(r))
+                .ok_or_else(|| bad("robot id"))?;
+            if robot == 1 {
+                d.times.push(f(ct)?);
+                for v in [&mut d.omega, &mut d.phi, &mut d.omega_dot, &mut d.heading] {
+                    v.push(vec![0.0; n]);
+                }
+                d.pos.push(vec![[0.0; 3]; n]);
+                d.alive.push(vec![true; n]);
+            }
+            let s = d
+                .times
+                .len()
+                .checked_sub(1)
+                .ok_or_else(|| bad("rows must start with robot 1"))?;
+            let i = robot - 1;
+            d.pos[s][i] = [
+                f(cx)?,
+                f(cy)?,
+                match cz {
+                    Some(z) => f(z)?,
+                    None => 0.0,
+                },
+            ];
+            d.omega[s][i] = f(cw)?;
+            d.omega_dot[s][i] = f(cd)?;
+            d.alive[s][i] = c.get(ca) == Some(&"1");
+            let mut m = 0.0_f64;
+            for &p in &phis {
+                m = m.max(f(p)?.abs());
+            }
+            d.phi[s][i] = m;
+            if let Some(h) = ch {
+                d.heading[s][i] = f(h)?;
+            }
+        }
+        if d.times.is_empty() {
+            return Err(Error::Parse {
+                path: tp,
+                line: 2,
+                col: 1,
+                msg: "no samples".into(),
+            });
+        }
+        if ch.is_none() {
+            // heading along the motion (kept while at rest)
+            for s in 0..d.times.len() {
+                for i in 0..n {
+                    let (a, b) = if s + 1 < d.times.len() {
+                        (s, s + 1)
+                    } else {
+                        (s.saturating_sub(1), s)
+                    };
+                    let (p, q) = (d.pos[a][i], d.pos[b][i]);
+                    let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+                    d.heading[s][i] = if dx.hypot(dy) > 1e-9 {
+                        dy.atan2(dx)
+                    } else if s > 0 {
+                        d.heading[s - 1][i]
+                    } else {
+                        0.0
+                    };
+                }
+            }
+        }
+        if let Ok(text) = read(&dir.join("contacts.csv")) {
+            for l in text.lines().skip(1) {
+                let c: Vec<&str> = l.split(',').collect();
+                if c.len() < 5 {
+                    continue;
+                }
+                d.contacts.push(ContactRow {
+                    kind: c[0].to_string(),
+                    a: c[1].parse().unwrap_or(0),
+                    b: c[2].parse().unwrap_or(0),
+                    start: c[3].parse().unwrap_or(0.0),
+                    end: c[4].parse().ok(),
+                });
+            }
+        }
+        Ok(d)
+    }
+
+    pub fn title(&self) -> String {
+        format!("{} (seed {})", self.world.file.name, self.world.seed)
+    }
+}

@@ -1,0 +1,201 @@
+//! Figures and replays: produced for a kinematic, a pool and a 3D run with what they
+//! must contain; the replay page played to the end in headless Chromium.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn platoon(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_platoon")).args(args).output().unwrap()
+}
+
+fn run_plot(world: &str, dir: &Path) {
+    let o = platoon(&["run", world, "--quiet", "--plot", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+fn svg(dir: &Path, name: &str) -> String {
+    let s = std::fs::read_to_string(dir.join(format!("{name}.svg"))).unwrap_or_else(|e| panic!("{name}.svg: {e}"));
+    assert!(s.starts_with("<svg") || s.contains("<svg"), "{name}.svg is not SVG");
+    let png = std::fs::read(dir.join(format!("{name}.png"))).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name}.png");
+    s
+}
+
+/// The text contents of an SVG's <text> elements, trimmed.
+fn texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| Some(t[t.find('>')? + 1..t.find("</text>")?].trim().to_string()))
+        .collect()
+}
+
+fn check(dir: &Path, robots: usize, title: &str, views: &[&str]) {
+    for v in views {
+        let s = svg(dir, v);
+        assert!(s.contains(title), "{v}: title");
+        assert!(s.contains("(m)"), "{v}: axis units");
+        // one trajectory per robot, each with its legend entry
+        let tx = texts(&s);
+        for i in 1..=robots {
+            assert!(tx.contains(&format!("robot {i}")), "{v}: legend robot {i}");
+        }
+        assert!(
+            s.matches("<polyline").count() >= robots + 1,
+            "{v}: trajectories and path"
+        );
+        assert!(s.contains("desired path"));
+    }
+    let phi = svg(dir, "phi");
+    assert!(phi.contains("t (s)") && phi.contains("max_j |φ_ij| (m)") && phi.contains("tol_φ"));
+    let wd = svg(dir, "omega_dot");
+    assert!(wd.contains("dω/dt (1/s)"));
+    let gaps = svg(dir, "gaps");
+    let tx = texts(&gaps);
+    assert!(
+        tx.iter().any(|t| t.starts_with("r = ")) && tx.iter().any(|t| t.starts_with("R = ")),
+        "r and R lines"
+    );
+    assert!(gaps.contains("gap 1"));
+}
+
+#[test]
+fn figures_for_kinematic_pool_and_3d_runs() {
+    let d = tempfile::tempdir().unwrap();
+    let k = d.path().join("k");
+    run_plot("worlds/si-circle.ron", &k);
+    check(&k, 3, "si-circle (seed 0)", &["top"]);
+    let p = d.path().join("p");
+    run_plot("worlds/pool-breakdown.ron", &p);
+    check(&p, 3, "pool-breakdown (seed 0)", &["top"]);
+    let top = svg(&p, "top");
+    assert!(top.contains("pool walls"));
+    let cl = svg(&p, "clearance");
+    assert!(cl.contains("clearance (m)") && cl.contains("contact (0 m)"));
+    assert!(cl.contains("<rect"), "contacts are shaded");
+    let l = d.path().join("l");
+    run_plot("worlds/lissajous3d.ron", &l);
+    check(
+        &l,
+        10,
+        "lissajous3d (seed 1)",
+        &["top", "side_xz", "side_yz", "projection"],
+    );
+    assert!(svg(&l, "side_xz").contains("z (m)"));
+}
+
+#[test]
+fn sweep_figures() {
+    let d = tempfile::tempdir().unwrap();
+    let o = platoon(&[
+        "sweep",
+        "worlds/sweep-si-disturbance.ron",
+        "--quiet",
+        "--out",
+        d.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let o = platoon(&["plot", d.path().to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = svg(d.path(), "success");
+    assert!(s.contains("current speed (m/s)") && s.contains("success rate (%)"));
+    let tx = texts(&s);
+    for c in ["dgvf", "dgvf+observer(2)", "fixed-ordering(kc=1)"] {
+        assert!(tx.contains(&c.to_string()), "{c}: {tx:?}");
+    }
+    let t = svg(d.path(), "thresholds");
+    assert!(t.contains("threshold (m/s)"));
+}
+
+fn chromium() -> PathBuf {
+    for c in ["/usr/bin/chromium", "/usr/bin/chromium-browser"] {
+        if Path::new(c).exists() {
+            return PathBuf::from(c);
+        }
+    }
+    panic!("Debian's chromium is needed for the replay test: run scripts/test.sh (it installs it) or apt-get install chromium");
+}
+
+fn headless(extra: &[&str], url: &str) -> std::process::Output {
+    let profile = tempfile::tempdir().unwrap();
+    let mut c = Command::new(chromium());
+    c.args([
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--hide-scrollbars",
+        "--window-size=800,800",
+    ])
+    .arg(format!("--user-data-dir={}", profile.path().display()))
+    .args(extra)
+    .arg(url);
+    c.output().unwrap()
+}
+
+#[test]
+fn replay_plays_to_the_end_in_headless_chromium() {
+    let d = tempfile::tempdir().unwrap();
+    let o = platoon(&[
+        "run",
+        "worlds/pool-breakdown.ron",
+        "--quiet",
+        "--out",
+        d.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let o = platoon(&["replay", d.path().to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let html = std::fs::read_to_string(d.path().join("replay.html")).unwrap();
+    // self-contained: no network, no external script or font
+    for bad in ["http://", "https://", "<script src", "<link", "@import", "url("] {
+        assert!(!html.contains(bad), "replay.html refers to `{bad}`");
+    }
+    let url = format!("file://{}", d.path().join("replay.html").display());
+    let start = d.path().join("start.png");
+    let end = d.path().join("end.png");
+    let o = headless(&[&format!("--screenshot={}", start.display())], &url);
+    assert!(start.exists(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = headless(
+        &["--virtual-time-budget=8000", &format!("--screenshot={}", end.display())],
+        &format!("{url}#play"),
+    );
+    assert!(end.exists(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_ne!(
+        std::fs::read(&start).unwrap(),
+        std::fs::read(&end).unwrap(),
+        "the end looks like the start"
+    );
+    let o = headless(&["--virtual-time-budget=8000", "--dump-dom"], &format!("{url}#play"));
+    let dom = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        dom.contains("<span id=\"time\">t = 40.00 s</span>"),
+        "time readout at the end: {}",
+        &dom[dom.find("id=\"time\"").unwrap_or(0)..][..60.min(dom.len())]
+    );
+    assert!(dom.contains("data-done=\"1\""));
+}
+
+#[test]
+fn a_hundred_vessel_replay_stays_under_20_mb() {
+    let d = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string("worlds/basin-100.ron")
+        .unwrap()
+        .replace("sample_rate_hz: 2.0", "sample_rate_hz: 20.0");
+    let w = d.path().join("w.ron");
+    std::fs::write(
+        &w,
+        text.replace("../vessels/", &format!("{}/vessels/", env!("CARGO_MANIFEST_DIR"))),
+    )
+    .unwrap();
+    let out = d.path().join("out");
+    let o = platoon(&["run", w.to_str().unwrap(), "--quiet", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(platoon(&["replay", out.to_str().unwrap()]).status.success());
+    let size = std::fs::metadata(out.join("replay.html")).unwrap().len();
+    println!("100 vessels, 60 s at 20 Hz: replay.html is {:.1} MB", size as f64 / 1e6);
+    assert!(size < 20_000_000, "{size} bytes");
+}
