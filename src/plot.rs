@@ -27,6 +27,13 @@ fn fonts() {
     });
 }
 
+const LEGEND: (&str, u32) = ("sans-serif", 13);
+
+/// A legend key: a short line in colour `c`.
+fn key(c: RGBColor, w: u32) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(w))
+}
+
 fn color(i: usize) -> RGBColor {
     let c = Palette99::pick(i).to_rgba();
     RGBColor(c.0, c.1, c.2)
@@ -118,20 +125,20 @@ fn series<DB: DrawingBackend>(
         chart
             .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?
             .label(name.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+            .legend(key(c, 2));
     }
     for (name, v, c) in hlines {
         let c = *c;
         chart
             .draw_series(LineSeries::new(vec![(x0, *v), (x1, *v)], c.stroke_width(2)))?
             .label(name.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+            .legend(key(c, 2));
     }
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .label_font(("sans-serif", 13))
+        .label_font(LEGEND)
         .draw()?;
     Ok(())
 }
@@ -193,20 +200,20 @@ fn plane<DB: DrawingBackend>(
         chart
             .draw_series(std::iter::once(PathElement::new(wl.to_vec(), BLACK.stroke_width(3))))?
             .label("pool walls")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(3)));
+            .legend(key(BLACK, 3));
     }
     let grey = RGBColor(150, 150, 150);
     chart
         .draw_series(LineSeries::new(path, grey.stroke_width(2)))?
         .label("desired path")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], grey.stroke_width(2)));
+        .legend(key(grey, 2));
     for i in 0..d.robots {
         let c = color(i);
         let tr: Vec<(f64, f64)> = d.pos.iter().map(|s| proj(s[i])).collect();
         chart
             .draw_series(LineSeries::new(tr, c.stroke_width(1)))?
             .label(format!("robot {}", i + 1))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+            .legend(key(c, 2));
     }
     // hulls at the start (blue) and the end (red), in plan view
     let outline: Vec<[f64; 2]> = match (&w.plant, &w.safety) {
@@ -237,7 +244,7 @@ fn plane<DB: DrawingBackend>(
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .label_font(("sans-serif", 13))
+        .label_font(LEGEND)
         .draw()?;
     Ok(())
 }
@@ -456,13 +463,13 @@ fn sweep_chart<DB: DrawingBackend>(
         chart
             .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)).point_size(4))?
             .label(name.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+            .legend(key(c, 2));
     }
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .label_font(("sans-serif", 13))
+        .label_font(LEGEND)
         .draw()?;
     Ok(())
 }
@@ -510,7 +517,7 @@ fn threshold_chart<DB: DrawingBackend>(
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .label_font(("sans-serif", 13))
+        .label_font(LEGEND)
         .draw()?;
     Ok(())
 }
