@@ -21,6 +21,9 @@ pub struct Blocked {
 /// What a stiff system offers the integrator.
 pub trait StiffSystem {
     fn len(&self) -> usize;
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
     /// dy = f(t, y); Err if the state lies outside the model's domain.
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Blocked>;
     /// out = ∂f/∂t at (t, y).

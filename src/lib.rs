@@ -13,6 +13,10 @@
 //! assert!(m.platoon);
 //! ```
 
+// Numerical loops index several arrays by the same robot or axis, as the equations do;
+// `!(a <= b)` is used on purpose so that NaN fails a test.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod cli;
 pub mod conditions;
 pub mod current;

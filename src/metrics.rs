@@ -6,6 +6,7 @@
 //! 3. adjacent gaps in band: r < ω_{s[k+1]} − ω_{s[k]} < R (sorted ω);
 //! 4. never overlapped: over the whole run |ωᵢ − ωₖ| > r for all alive pairs
 //!    (samples and the integrator's step monitor).
+//!
 //! Convergence time: the first sample time from which max |φ| ≤ tol_φ to the end.
 
 use crate::trajectory::{Overlap, Trajectory};

@@ -11,6 +11,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
+/// A named series: label, points, colour.
+type Series = (String, Vec<(f64, f64)>, RGBColor);
+/// A planar view: file name, projection, axis labels.
+type View<'a> = (&'a str, Box<dyn Fn([f64; 3]) -> (f64, f64)>, (&'a str, &'a str));
+
 type DResult<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 const W: u32 = 960;
@@ -81,7 +86,7 @@ fn series<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
     ylabel: &str,
-    lines: &[(String, Vec<(f64, f64)>, RGBColor)],
+    lines: &[Series],
     hlines: &[(String, f64, RGBColor)],
     bands: &[(f64, f64)],
 ) -> DResult<DB> {
@@ -255,7 +260,7 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
     let d = RunData::load(dir)?;
     let mut out = Vec::new();
     let title = d.title();
-    let views: Vec<(&str, Box<dyn Fn([f64; 3]) -> (f64, f64)>, (&str, &str))> = if d.dim == 3 {
+    let views: Vec<View> = if d.dim == 3 {
         let c30 = 30f64.to_radians().cos();
         vec![
             ("top", Box::new(|p: [f64; 3]| (p[0], p[1])), ("x (m)", "y (m)")),
@@ -282,7 +287,7 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
             .map(|(k, &t)| (t, v[k][i]))
             .collect()
     };
-    let robots: Vec<(String, Vec<(f64, f64)>, RGBColor)> = (0..d.robots)
+    let robots: Vec<Series> = (0..d.robots)
         .map(|i| (format!("robot {}", i + 1), ts(&d.phi, i), color(i)))
         .collect();
     let tol = d.world.metrics.tol_phi;
@@ -436,11 +441,7 @@ pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
     Ok(out)
 }
 
-fn sweep_chart<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    title: &str,
-    lines: &[(String, Vec<(f64, f64)>, RGBColor)],
-) -> DResult<DB> {
+fn sweep_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str, lines: &[Series]) -> DResult<DB> {
     let x1 = lines
         .iter()
         .flat_map(|l| l.1.iter().map(|p| p.0))

@@ -550,7 +550,9 @@ pub fn run(sweep: &Sweep, shard: (usize, usize), progress: &(dyn Fn() + Sync)) -
     let (k, n) = shard;
     let total = sweep.cases.len() + sweep.bisections.len();
     let mine: Vec<usize> = (0..total).filter(|j| j % n == k - 1).collect();
-    let out: Vec<Result<(usize, Option<String>, Option<String>, f64)>> = mine
+    // (job, case row, threshold row, wall seconds)
+    type Row = (usize, Option<String>, Option<String>, f64);
+    let out: Vec<Result<Row>> = mine
         .par_iter()
         .map(|&j| {
             let t0 = std::time::Instant::now();

@@ -58,7 +58,7 @@ pub enum PlantSpec {
     #[default]
     SingleIntegrator,
     /// USV hulls in a pool (SPEC §3).
-    Pool(PoolSpec),
+    Pool(Box<PoolSpec>),
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

@@ -39,10 +39,7 @@ fn check(dir: &Path, robots: usize, title: &str, views: &[&str]) {
         for i in 1..=robots {
             assert!(tx.contains(&format!("robot {i}")), "{v}: legend robot {i}");
         }
-        assert!(
-            s.matches("<polyline").count() >= robots + 1,
-            "{v}: trajectories and path"
-        );
+        assert!(s.matches("<polyline").count() > robots, "{v}: trajectories and path");
         assert!(s.contains("desired path"));
     }
     let phi = svg(dir, "phi");

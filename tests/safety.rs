@@ -12,7 +12,12 @@ const W: f64 = 0.12;
 const H: f64 = 0.06;
 
 fn hull() -> HullShape {
-    HullShape::new(&Hull::Box { length: L, width: W, height: H }).unwrap()
+    HullShape::new(&Hull::Box {
+        length: L,
+        width: W,
+        height: H,
+    })
+    .unwrap()
 }
 
 fn d(a: HullPose, b: HullPose) -> f64 {
@@ -26,7 +31,10 @@ fn box_distances_match_closed_forms() {
     // separated along x (end to end), y (side by side), z (stacked)
     assert!((d(o, HullPose::planar(1.0, 0.0, 0.0)) - (1.0 - L)).abs() < 1e-6);
     assert!((d(o, HullPose::planar(0.0, 0.5, 0.0)) - (0.5 - W)).abs() < 1e-6);
-    let up = HullPose { p: [0.0, 0.0, 0.2], q: o.q };
+    let up = HullPose {
+        p: [0.0, 0.0, 0.2],
+        q: o.q,
+    };
     assert!((hull_distance(&h, &o, &up) - (0.2 - H)).abs() < 1e-6);
     // parallel but offset diagonally: corner to corner
     let (dx, dy) = (0.5, 0.3);
@@ -55,7 +63,11 @@ fn on_the_circle_r_guarantees_the_chord_less_the_hull() {
     // faces the inner rear corner of the other across the chord, so the clearance is
     // 2ρ sin(r/2) − L cos(r/2) − W sin(r/2).
     for (rho, r) in [(0.8, 0.7), (2.0, 0.4), (1.5, 0.5)] {
-        let p = Path::Circle { radius: rho, center: [0.0, 0.0], period: 2.0 * std::f64::consts::PI };
+        let p = Path::Circle {
+            radius: rho,
+            center: [0.0, 0.0],
+            period: 2.0 * std::f64::consts::PI,
+        };
         let (c, _, spacing) = guaranteed_clearance(&p, 2, &hull(), r, 2.0 * r);
         let expect = 2.0 * rho * (r / 2.0).sin() - L * (r / 2.0).cos() - W * (r / 2.0).sin();
         assert!((c - expect).abs() < 1e-5, "ρ = {rho}, r = {r}: {c} vs {expect}");
@@ -79,7 +91,13 @@ fn contact_worlds_show_contacts() {
     assert!(s.contacts.iter().all(|c| (c.a, c.b) == (1, 5)), "{:?}", s.contacts);
     assert!(s.virtual_safe_physically_unsafe >= 1);
     let s = safety_of("contact-drifting-wreck");
-    assert!(s.contacts.iter().any(|c| c.kind == "hull" && (c.a == 3 || c.b == 3) && c.start > 1.0), "{:?}", s.contacts);
+    assert!(
+        s.contacts
+            .iter()
+            .any(|c| c.kind == "hull" && (c.a == 3 || c.b == 3) && c.start > 1.0),
+        "{:?}",
+        s.contacts
+    );
 }
 
 #[test]
@@ -105,7 +123,13 @@ fn a_world_built_to_be_safe_has_no_contact() {
 fn fail_on_contact_exits_3_and_writes_contacts_csv() {
     let dir = tempfile::tempdir().unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_platoon"))
-        .args(["run", "worlds/contact-self-intersection.ron", "--quiet", "--fail-on-contact", "--out"])
+        .args([
+            "run",
+            "worlds/contact-self-intersection.ron",
+            "--quiet",
+            "--fail-on-contact",
+            "--out",
+        ])
         .arg(dir.path())
         .output()
         .unwrap();
@@ -113,8 +137,15 @@ fn fail_on_contact_exits_3_and_writes_contacts_csv() {
     let csv = std::fs::read_to_string(dir.path().join("contacts.csv")).unwrap();
     assert!(csv.starts_with("kind,a,b,start,end,min_clearance_m"));
     assert!(csv.lines().count() >= 4);
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap()).unwrap();
-    for k in ["min_hull_clearance_m", "min_wall_clearance_m", "hull_contacts", "wall_contacts", "virtual_safe_physically_unsafe"] {
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap()).unwrap();
+    for k in [
+        "min_hull_clearance_m",
+        "min_wall_clearance_m",
+        "hull_contacts",
+        "wall_contacts",
+        "virtual_safe_physically_unsafe",
+    ] {
         assert!(json["safety"].get(k).is_some(), "safety.{k}");
     }
     let ok = Command::new(env!("CARGO_BIN_EXE_platoon"))
@@ -126,11 +157,17 @@ fn fail_on_contact_exits_3_and_writes_contacts_csv() {
 
 #[test]
 fn check_warns_about_a_crossing_the_platoon_can_reach() {
-    let out = Command::new(env!("CARGO_BIN_EXE_platoon")).args(["check", "worlds/contact-self-intersection.ron"]).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_platoon"))
+        .args(["check", "worlds/contact-self-intersection.ron"])
+        .output()
+        .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("self-intersection at (0.0000, 0.0000"), "{text}");
     assert!(text.contains("warning: the path crosses itself"), "{text}");
-    let out = Command::new(env!("CARGO_BIN_EXE_platoon")).args(["check", "worlds/pool-circle.ron"]).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_platoon"))
+        .args(["check", "worlds/pool-circle.ron"])
+        .output()
+        .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("hull clearance guaranteed by r: 0.2257"), "{text}");
     assert!(!text.contains("warning"));

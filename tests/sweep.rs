@@ -27,7 +27,13 @@ fn observer_finds_a_constant_current_within_the_time_its_gains_predict() {
     // onboard) and 10 Hz positions give d̂ → V_c with error ∝ (1 + ω₀t)e^{−ω₀t}.
     let v = Vessel::load(Path::new("vessels/huster-0.3.ron"), None, Path::new("w.ron")).unwrap();
     let vc = [0.15, -0.1];
-    let mut p = PoolPhysics::new([40.0, 40.0], [0.0, 0.0], 0.005, vec![Current::Uniform(vc)], vec![(v, [0.0, 0.0, 0.7])]);
+    let mut p = PoolPhysics::new(
+        [40.0, 40.0],
+        [0.0, 0.0],
+        0.005,
+        vec![Current::Uniform(vc)],
+        vec![(v, [0.0, 0.0, 0.7])],
+    );
     let (w0, dt) = (1.0, 0.1);
     let mut eso = Eso::new(1, w0, dt);
     let predicted = 1.0 + (6.64f64 / w0); // (1 + ω₀t)e^{−ω₀t} < 1 % for ω₀t > 6.64
@@ -51,12 +57,21 @@ fn observer_finds_a_constant_current_within_the_time_its_gains_predict() {
 #[test]
 fn the_paper_disturbance_outcome_and_the_observer_on_single_integrators() {
     let out = tempfile::tempdir().unwrap();
-    let o = platoon(&["sweep", "worlds/sweep-si-disturbance.ron", "--quiet", "--out", out.path().to_str().unwrap()]);
+    let o = platoon(&[
+        "sweep",
+        "worlds/sweep-si-disturbance.ron",
+        "--quiet",
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(out.path().join("results.csv")).unwrap();
     let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
     let success = |ctrl: &str, speed: &str| -> Vec<bool> {
-        rows.iter().filter(|r| r[1] == ctrl && r[3] == speed).map(|r| r[13] == "1").collect()
+        rows.iter()
+            .filter(|r| r[1] == ctrl && r[3] == speed)
+            .map(|r| r[13] == "1")
+            .collect()
     };
     // paper: d = 0.1 platoon; d = 1 and 3 not (DGVF without observer)
     assert!(success("dgvf", "0.1").iter().all(|&s| s));
@@ -97,18 +112,46 @@ fn shards_merge_into_the_whole_run_whatever_the_threads() {
     );
     let s = s.to_str().unwrap();
     let d = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
-    assert!(platoon(&["sweep", s, "--quiet", "--threads", "1", "--out", &d("one")]).status.success());
-    assert!(platoon(&["sweep", s, "--quiet", "--threads", "2", "--out", &d("two")]).status.success());
+    assert!(platoon(&["sweep", s, "--quiet", "--threads", "1", "--out", &d("one")])
+        .status
+        .success());
+    assert!(platoon(&["sweep", s, "--quiet", "--threads", "2", "--out", &d("two")])
+        .status
+        .success());
     for k in 1..=3 {
-        let o = platoon(&["sweep", s, "--quiet", "--shard", &format!("{k}/3"), "--out", &d(&format!("shard{k}"))]);
+        let o = platoon(&[
+            "sweep",
+            s,
+            "--quiet",
+            "--shard",
+            &format!("{k}/3"),
+            "--out",
+            &d(&format!("shard{k}")),
+        ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
-    let o = platoon(&["merge", s, &d("shard1"), &d("shard2"), &d("shard3"), "--out", &d("merged")]);
+    let o = platoon(&[
+        "merge",
+        s,
+        &d("shard1"),
+        &d("shard2"),
+        &d("shard3"),
+        "--out",
+        &d("merged"),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for f in ["results.csv", "thresholds.csv", "table.txt"] {
         let a = std::fs::read(dir.path().join("one").join(f)).unwrap();
-        assert_eq!(a, std::fs::read(dir.path().join("two").join(f)).unwrap(), "{f}: threads");
-        assert_eq!(a, std::fs::read(dir.path().join("merged").join(f)).unwrap(), "{f}: merge");
+        assert_eq!(
+            a,
+            std::fs::read(dir.path().join("two").join(f)).unwrap(),
+            "{f}: threads"
+        );
+        assert_eq!(
+            a,
+            std::fs::read(dir.path().join("merged").join(f)).unwrap(),
+            "{f}: merge"
+        );
     }
     // a missing shard is an error naming what is missing
     let o = platoon(&["merge", s, &d("shard1"), &d("shard2"), "--out", &d("bad")]);
@@ -122,17 +165,35 @@ fn malformed_sweep_files_get_clear_errors() {
     let base = worlds().join("si-circle.ron");
     let b = base.to_str().unwrap();
     for (body, want) in [
-        (format!("Sweep(name: \"t\", base: {b:?}, current_speed: List([0.0, ]) seeds: [])"), "s.ron:1:"),
+        (
+            format!("Sweep(name: \"t\", base: {b:?}, current_speed: List([0.0, ]) seeds: [])"),
+            "s.ron:1:",
+        ),
         (format!("Sweep(name: \"t\", base: {b:?}, speeds: [1.0])"), "speeds"),
-        (format!("Sweep(name: \"t\", base: {b:?}, current_speed: List([-0.1]))"), "current_speed"),
-        (format!("Sweep(name: \"t\", base: {b:?}, controllers: [DgvfObserver(bandwidth: 0.0)])"), "controllers[0].DgvfObserver.bandwidth"),
+        (
+            format!("Sweep(name: \"t\", base: {b:?}, current_speed: List([-0.1]))"),
+            "current_speed",
+        ),
+        (
+            format!("Sweep(name: \"t\", base: {b:?}, controllers: [DgvfObserver(bandwidth: 0.0)])"),
+            "controllers[0].DgvfObserver.bandwidth",
+        ),
         ("Sweep(name: \"t\", base: \"nope.ron\")".to_string(), "nope.ron"),
     ] {
         let s = write_sweep(dir.path(), &body);
-        let o = platoon(&["sweep", s.to_str().unwrap(), "--quiet", "--out", dir.path().join("o").to_str().unwrap()]);
+        let o = platoon(&[
+            "sweep",
+            s.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            dir.path().join("o").to_str().unwrap(),
+        ]);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{body}");
-        assert!(err.starts_with("error: ") && err.contains(want) && !err.contains("panicked"), "{body}: {err}");
+        assert!(
+            err.starts_with("error: ") && err.contains(want) && !err.contains("panicked"),
+            "{body}: {err}"
+        );
     }
     let s = write_sweep(dir.path(), &format!("Sweep(name: \"t\", base: {b:?})"));
     let o = platoon(&["sweep", s.to_str().unwrap(), "--quiet", "--shard", "4/3"]);
