@@ -200,3 +200,32 @@ fn malformed_sweep_files_get_clear_errors() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--shard"));
 }
+
+#[test]
+fn vessel_perturbations_are_seeded_and_change_the_vessel() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = worlds().join("pool-circle.ron");
+    let s = write_sweep(
+        dir.path(),
+        &format!(
+            "Sweep(name: \"t\", base: {:?}, seeds: [0, 1], perturbations: [(name: \"nominal\"), (name: \"pm20\", model_percent: 20.0, mass_percent: 20.0, thrust_percent: 20.0)])",
+            base.to_str().unwrap()
+        ),
+    );
+    let sw = platoon::sweep::load(&s).unwrap();
+    let vessel = |seed: u64, pert: usize| {
+        let w = sw.world(0, 0, 0.0, 0.0, seed, pert).unwrap();
+        match &w.plant {
+            platoon::world::Plant::Pool(p) => p.vessel.file.clone(),
+            _ => unreachable!(),
+        }
+    };
+    let nominal = vessel(0, 0);
+    let a = vessel(0, 1);
+    assert_eq!(a, vessel(0, 1), "same seed, same perturbation");
+    assert_ne!(a, vessel(1, 1), "another seed draws other factors");
+    assert_ne!(a.model, nominal.model);
+    for (x, y) in [(a.model.l1, nominal.model.l1), (a.mass, nominal.mass), (a.thrusters.max_thrust, nominal.thrusters.max_thrust)] {
+        assert!((x / y - 1.0).abs() <= 0.2 + 1e-12 && x != y, "{x} vs {y}");
+    }
+}
