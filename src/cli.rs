@@ -107,6 +107,7 @@ fn write_sweep(out: &std::path::Path, sw: &crate::sweep::Sweep, res: &crate::swe
     crate::report::write_atomic(&out.join("thresholds.csv"), &thresholds)?;
     crate::report::write_atomic(&out.join("timing.csv"), &timing)?;
     crate::report::write_atomic(&out.join("table.txt"), &crate::sweep::table(sw, res))?;
+    crate::report::write_atomic(&out.join("sweep.id"), &(sw.fingerprint() + "\n"))?;
     Ok(())
 }
 
@@ -187,10 +188,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
                 let files = crate::plot::plot_run(dir)?;
                 say(&format!("{} figures in {}\n", files.len(), dir.display()));
             }
-            let touched = s
-                .safety
-                .as_ref()
-                .is_some_and(|sf| sf.hull_contacts + sf.wall_contacts + sf.rapier_contact_events > 0);
+            let touched = s.safety.as_ref().is_some_and(|sf| sf.contacts_total() > 0);
             Ok(if fail_on_contact && touched { 3 } else { 0 })
         }
         Command::Sweep {
@@ -211,8 +209,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
                     )
                 })?,
             };
-            let total = sw.cases.len() + sw.bisections.len();
-            let mine = (0..total).filter(|j| j % shard.1 == shard.0 - 1).count() as u64;
+            let mine = sw.jobs(shard).len() as u64;
             let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
                 let pb = indicatif::ProgressBar::new(mine);
                 pb.set_style(
@@ -256,7 +253,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
             let sw = crate::sweep::load(&sweep)?;
             let mut all = crate::sweep::Results::default();
             for d in &shards {
-                let r = crate::sweep::read(d)?;
+                let r = crate::sweep::read(d, &sw)?;
                 all.cases.extend(r.cases);
                 all.thresholds.extend(r.thresholds);
                 all.timing.extend(r.timing);

@@ -1,7 +1,9 @@
 //! Extended state observer of the disturbance velocity (beyond the paper; SPEC §2 d̂ᵢ).
 //!
 //! For ẋ = u + d with d slowly varying, from measured positions x̃ at period T:
-//! eₖ = x̃ₖ − x̂ₖ, x̂ₖ₊₁ = x̂ₖ + T(uₖ + d̂ₖ + 2ω₀eₖ), d̂ₖ₊₁ = d̂ₖ + Tω₀²eₖ.
+//! eₖ = x̃ₖ − x̂ₖ, x̂ₖ₊₁ = x̂ₖ + ∫ₖ^{k+1} u dt + T(d̂ₖ + 2ω₀eₖ), d̂ₖ₊₁ = d̂ₖ + Tω₀²eₖ,
+//! with ∫u dt the known input over the period (not the input held from the tick, which
+//! would bias d̂ by T·u̇/2).
 //! The continuous error dynamics ë + 2ω₀ė + ω₀²e = ḋ have a double pole at −ω₀, so a
 //! constant d is estimated with error ∝ (1 + ω₀t)e^{−ω₀t} (2 % after ≈ 5.8/ω₀ s);
 //! ω₀T ≤ 0.5 keeps the Euler discretisation close to that. Guidance commands u − d̂.
@@ -45,14 +47,25 @@ impl Eso {
         self.dhat[i]
     }
 
-    /// Advance robot i's observer over one period with the velocity `u` commanded over it.
-    pub fn predict(&mut self, i: usize, u: &[f64]) {
+    /// Advance robot i's observer over one period, in which the known input moved it by
+    /// `moved` = ∫u dt (m).
+    pub fn predict(&mut self, i: usize, moved: &[f64]) {
         let (t, w0) = (self.dt, self.w0);
-        for (j, uj) in u.iter().enumerate() {
+        for (j, mj) in moved.iter().enumerate() {
             let e = self.err[i][j];
-            self.xhat[i][j] += t * (uj + self.dhat[i][j] + 2.0 * w0 * e);
+            self.xhat[i][j] += mj + t * (self.dhat[i][j] + 2.0 * w0 * e);
             self.dhat[i][j] += t * w0 * w0 * e;
         }
+    }
+
+    /// One observer tick for robot i: advance over the last period (`moved` = ∫u dt over
+    /// it, None at the first tick), take the measurement x̃, return d̂.
+    pub fn update(&mut self, i: usize, x: &[f64], moved: Option<&[f64]>) -> [f64; 3] {
+        if let (true, Some(m)) = (self.started[i], moved) {
+            self.predict(i, m);
+        }
+        self.measure(i, x);
+        self.estimate(i)
     }
 }
 
@@ -66,15 +79,16 @@ mod tests {
         let (w0, dt, d) = (1.0, 0.1, 0.3);
         let mut eso = Eso::new(1, w0, dt);
         let mut x = 0.0;
+        let mut moved = None;
         for k in 0..200 {
             let t = k as f64 * dt;
-            eso.measure(0, &[x]);
-            let u = 0.5 * t.sin();
-            eso.predict(0, &[u]);
-            x += dt * d + 0.5 * (t.cos() - (t + dt).cos());
-            let err = (eso.estimate(0)[0] - d).abs();
+            let est = eso.update(0, &[x], moved.as_ref().map(std::slice::from_ref));
+            let du = 0.5 * (t.cos() - (t + dt).cos()); // ∫ 0.5 sin over the period
+            x += dt * d + du;
+            moved = Some(du);
+            let err = (est[0] - d).abs();
             if t > 8.0 / w0 {
-                assert!(err < 0.02 * d + 0.5 * dt, "t = {t}: error {err}");
+                assert!(err < 0.02 * d, "t = {t}: error {err}");
             }
         }
     }

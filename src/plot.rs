@@ -343,10 +343,24 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
         &d.world.safety,
         d.summary["safety"]["min_hull_clearance_pair"].as_array(),
     ) {
-        let (a, b) = (
-            pair[0].as_u64().unwrap_or(1) as usize - 1,
-            pair[1].as_u64().unwrap_or(2) as usize - 1,
-        );
+        let id = |k: usize| {
+            pair.get(k)
+                .and_then(|v| v.as_u64())
+                .map(|v| v as usize)
+                .filter(|v| (1..=d.robots).contains(v))
+        };
+        let (Some(a), Some(b)) = (id(0), id(1)) else {
+            return Err(Error::Parse {
+                path: dir.join("summary.json"),
+                line: 1,
+                col: 1,
+                msg: format!(
+                    "safety.min_hull_clearance_pair must hold two robot ids in 1..={}",
+                    d.robots
+                ),
+            });
+        };
+        let (a, b) = (a - 1, b - 1);
         let pose = |k: usize, i: usize| {
             let p = d.pos[k][i];
             if d.dim == 2 {

@@ -31,13 +31,11 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
     let w = &d.world;
     let n = d.robots;
     let mut j = String::with_capacity(64 * d.times.len() * n);
+    let title = serde_json::to_string(&d.title()).unwrap_or_else(|_| "\"\"".into());
     let _ = write!(
         j,
-        "{{\"title\":{:?},\"n\":{n},\"dim\":{},\"r\":{},\"R\":{},",
-        d.title(),
-        d.dim,
-        w.safety_radius,
-        w.sensing_radius
+        "{{\"title\":{title},\"n\":{n},\"dim\":{},\"r\":{},\"R\":{},",
+        d.dim, w.safety_radius, w.sensing_radius
     );
     j.push_str("\"t\":");
     arr(&mut j, d.times.iter().copied());
@@ -105,6 +103,8 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
             .flat_map(|c| [c.a as f64, c.b as f64, c.start, c.end.unwrap_or(t_last)]),
     );
     j.push('}');
+    // `</` inside a script would end it
+    let j = j.replace("</", "<\\/");
     let html = TEMPLATE
         .replace("__DATA__", &j)
         .replace("__TITLE__", &html_escape(&d.title()));

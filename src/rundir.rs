@@ -123,6 +123,13 @@ impl RunData {
                 .checked_sub(1)
                 .ok_or_else(|| bad("rows must start with robot 1"))?;
             let i = robot - 1;
+            // rows come sample by sample, robots 1..N in order
+            if robot != k % n + 1 {
+                return Err(bad(&format!(
+                    "expected robot {} here (rows are sample-major, robots 1..{n})",
+                    k % n + 1
+                )));
+            }
             d.pos[s][i] = [
                 f(cx)?,
                 f(cy)?,
@@ -142,6 +149,14 @@ impl RunData {
             if let Some(h) = ch {
                 d.heading[s][i] = f(h)?;
             }
+        }
+        if !d.times.is_empty() && d.pos.len() * n != text.lines().count().saturating_sub(1) {
+            return Err(Error::Parse {
+                path: tp,
+                line: 1,
+                col: 1,
+                msg: format!("the last sample lacks robots (expected {n} rows per sample)"),
+            });
         }
         if d.times.is_empty() {
             return Err(Error::Parse {
@@ -178,11 +193,19 @@ impl RunData {
                 if c.len() < 5 {
                     continue;
                 }
+                let (Ok(a), Ok(b), Ok(start)) = (c[1].parse(), c[2].parse(), c[3].parse()) else {
+                    return Err(Error::Parse {
+                        path: dir.join("contacts.csv"),
+                        line: 0,
+                        col: 1,
+                        msg: format!("malformed row `{l}`"),
+                    });
+                };
                 d.contacts.push(ContactRow {
                     kind: c[0].to_string(),
-                    a: c[1].parse().unwrap_or(0),
-                    b: c[2].parse().unwrap_or(0),
-                    start: c[3].parse().unwrap_or(0.0),
+                    a,
+                    b,
+                    start,
                     end: c[4].parse().ok(),
                 });
             }

@@ -205,6 +205,13 @@ pub struct SafetyReport {
     pub contacts: Vec<Contact>,
 }
 
+impl SafetyReport {
+    /// Every contact seen: hull–hull, hull–wall, and Rapier's contact starts.
+    pub fn contacts_total(&self) -> usize {
+        self.hull_contacts + self.wall_contacts + self.rapier_contact_events
+    }
+}
+
 /// Pool walls as the box [x0, x1] × [y0, y1].
 #[derive(Clone, Copy, Debug)]
 pub struct Walls {

@@ -271,8 +271,10 @@ pub fn run_kinematic(world: &World, progress: &mut dyn FnMut(f64)) -> Result<Run
     let mut eso = world
         .observer
         .map(|(w0, dt)| (crate::observer::Eso::new(n, w0, dt), dt, 0usize));
+    // ∫(commanded velocity) dt per robot since the last observer tick: the controller's
+    // own output, i.e. ẋ minus the world's disturbance, trapezoidal over accepted steps
+    let mut moved = vec![[0.0; 3]; n];
     while t < world.time.t_end {
-        // observer update at its ticks: measure, compensate, predict (held until the next)
         if let Some((obs, dt, k)) = &mut eso {
             if t >= *k as f64 * *dt - 1e-9 {
                 let l = sys.layout;
@@ -280,19 +282,9 @@ pub fn run_kinematic(world: &World, progress: &mut dyn FnMut(f64)) -> Result<Run
                     if !sys.alive[i] {
                         continue;
                     }
-                    obs.measure(i, &y[l.x(i)..l.x(i) + l.dim]);
-                    let d = obs.estimate(i);
-                    sys.compensation[i] = d;
-                    let p = world.path.eval(y[l.w(i)]);
-                    let pf = crate::guidance::path_following(
-                        &p,
-                        &y[l.x(i)..l.x(i) + l.dim],
-                        &world.gains(),
-                        world.direction,
-                        l.dim,
-                    );
-                    let u = [pf.u[0] - d[0], pf.u[1] - d[1], pf.u[2] - d[2]];
-                    obs.predict(i, &u[..l.dim]);
+                    let m = (*k > 0).then_some(&moved[i][..l.dim]);
+                    sys.compensation[i] = obs.update(i, &y[l.x(i)..l.x(i) + l.dim], m);
+                    moved[i] = [0.0; 3];
                 }
                 *k += 1;
                 ode.restart();
@@ -303,8 +295,19 @@ pub fn run_kinematic(world: &World, progress: &mut dyn FnMut(f64)) -> Result<Run
             .peek()
             .map_or(world.time.t_end, |e| e.0.clamp(t, world.time.t_end))
             .min(next_obs.max(t));
+        let observing = eso.is_some();
         let res = ode.advance(&mut sys, &mut t, &mut y, t_stop, |t0, y0, f0, t1, y1, f1| {
             rec.step(t0, y0, f0, t1, y1, f1);
+            if observing {
+                let l = rec.l;
+                for (i, m) in moved.iter_mut().enumerate() {
+                    let (d0, d1) = (world.disturbance_at(i, t0), world.disturbance_at(i, t1));
+                    for j in 0..l.dim {
+                        let q = l.x(i) + j;
+                        m[j] += 0.5 * (t1 - t0) * ((f0[q] - d0[j]) + (f1[q] - d1[j]));
+                    }
+                }
+            }
             progress(t1);
             Ok(())
         });
@@ -379,7 +382,10 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
 
     let total = (world.time.t_end / dt).round() as usize;
     let lag = (pool.mocap.latency_s / dt).round() as usize;
-    let mut history: std::collections::VecDeque<Vec<[f64; 3]>> = std::collections::VecDeque::with_capacity(lag + 2);
+    // per physics step and vessel: x, y, ψ and the velocity through the water (world frame);
+    // long enough for the latency and one guidance period behind it (the observer's input)
+    let keep = lag + pool.guidance_every + 1;
+    let mut history: std::collections::VecDeque<Vec<[f64; 5]>> = std::collections::VecDeque::with_capacity(keep + 1);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(world.seed ^ 0x6d6f_6361_7000_0001);
     let mut vd = vec![[0.0; 2]; n];
     let mut r_ff = vec![0.0; n];
@@ -397,16 +403,19 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
     for step in 0..=total {
         let t = step as f64 * dt;
         // motion-capture history: reuse the oldest buffer
-        let mut poses = if history.len() > lag {
+        let mut poses = if history.len() >= keep {
             history.pop_front().unwrap_or_default()
         } else {
-            vec![[0.0; 3]; n]
+            vec![[0.0; 5]; n]
         };
         for (i, p) in poses.iter_mut().enumerate() {
             let s = phys.state(i);
-            *p = [s.pos[0], s.pos[1], s.psi];
+            let (sn, cs) = s.psi.sin_cos();
+            *p = [s.pos[0], s.pos[1], s.psi, cs * s.u - sn * s.v, sn * s.u + cs * s.v];
         }
         history.push_back(poses);
+        // the fix motion capture delivers now: `lag` steps old
+        let meas_at = history.len().saturating_sub(1 + lag);
         while let Some(&&(te, ref ids)) = events.peek() {
             if te > t + 0.5 * dt {
                 break;
@@ -423,7 +432,7 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
                 if !guide.alive[i] {
                     continue;
                 }
-                let meas = history[0][i];
+                let meas = history[meas_at][i];
                 let p = [
                     meas[0] + m.position_noise_m * gaussian(&mut rng),
                     meas[1] + m.position_noise_m * gaussian(&mut rng),
@@ -448,12 +457,18 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
                     // speed log and heading) is the known input, so d̂ is the current's drift
                     let mut u = [pf.u[0], pf.u[1]];
                     if let Some(obs) = &mut eso {
-                        obs.measure(i, &y[l.x(i)..l.x(i) + 2]);
-                        let d = obs.estimate(i);
+                        // motion through the water between the last two (delayed) fixes
+                        let (cur, ge) = (meas_at, pool.guidance_every);
+                        let moved = (cur >= ge).then(|| {
+                            let mut m = [0.0; 2];
+                            for e in history.range(cur + 1 - ge..=cur) {
+                                m[0] += dt * e[i][3];
+                                m[1] += dt * e[i][4];
+                            }
+                            m
+                        });
+                        let d = obs.update(i, &y[l.x(i)..l.x(i) + 2], moved.as_ref().map(|m| &m[..]));
                         u = [u[0] - d[0], u[1] - d[1]];
-                        let st = phys.state(i);
-                        let (sn, cs) = st.psi.sin_cos();
-                        obs.predict(i, &[cs * st.u - sn * st.v, sn * st.u + cs * st.v]);
                     }
                     let pf = crate::guidance::PathFollowing {
                         u: [u[0], u[1], 0.0],
@@ -461,7 +476,7 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
                     };
                     // body-frame references εʳ, vʳ from the measured heading, held by the
                     // onboard tracker relative to its own heading at the tick
-                    let psi_meas = history[0][i][2] + pool.mocap.heading_noise_rad * gaussian(&mut rng);
+                    let psi_meas = history[meas_at][i][2] + pool.mocap.heading_noise_rad * gaussian(&mut rng);
                     let psi_now = phys.state(i).psi;
                     let (s, c) = (psi_meas - psi_now).sin_cos();
                     vd[i] = [c * pf.u[0] + s * pf.u[1], -s * pf.u[0] + c * pf.u[1]];

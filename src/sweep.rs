@@ -2,9 +2,9 @@
 //! speeds, directions, kinds of current, seeds, controller variants and vessel-parameter
 //! perturbations, in parallel (rayon), and finds per controller and seed the largest
 //! current speed at which the platoon still forms (all four claims, no hull contact) by
-//! bisection. Pool worlds get a current; single-integrator worlds a constant dᵢ of
-//! magnitude `speed` along the rotated `si_direction` (the paper's dᵢ = (d, d, d) is
-//! `si_direction: [1, 1, 1]`, speeds [0.1, 1, 3]).
+//! bisection. Pool worlds get a current; single-integrator worlds a constant
+//! dᵢ = speed · `si_direction` rotated by the direction (not normalised: the paper's
+//! dᵢ = (d, d, d) is `si_direction: [1, 1, 1]` with speeds [0.1, 1, 3]).
 //!
 //! Cases and bisections form one job list; `--shard K/N` runs jobs with index ≡ K−1
 //! (mod N) and `merge` joins shards into the bytes one whole run writes: rows are keyed
@@ -186,6 +186,29 @@ pub struct Outcome {
     pub stopped: bool,
 }
 
+impl Outcome {
+    /// The row of a case whose simulation could not finish.
+    fn failed() -> Outcome {
+        let no = crate::metrics::Claims {
+            path_convergence: false,
+            common_speed: false,
+            gaps_in_band: false,
+            no_overlap: false,
+        };
+        Outcome {
+            claims: no,
+            platoon: false,
+            contacts: 0,
+            success: false,
+            convergence_time_s: None,
+            final_max_abs_phi: f64::NAN,
+            final_rms_phi: f64::NAN,
+            min_hull_clearance_m: None,
+            stopped: true,
+        }
+    }
+}
+
 pub fn load(path: &Path) -> Result<Sweep> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
         path: path.to_path_buf(),
@@ -233,6 +256,15 @@ pub fn load(path: &Path) -> Result<Sweep> {
         }
     }
     for (k, p) in file.perturbations.iter().enumerate() {
+        if p.name.is_empty() || p.name.contains([',', '"', '\n', '\r']) {
+            return Err(bad(
+                &format!("perturbations[{k}].name"),
+                format!(
+                    "{:?}: a CSV label, non-empty without commas, quotes or newlines",
+                    p.name
+                ),
+            ));
+        }
         for (f, v) in [
             ("model_percent", p.model_percent),
             ("mass_percent", p.mass_percent),
@@ -262,8 +294,11 @@ pub fn load(path: &Path) -> Result<Sweep> {
                 "only for single-integrator worlds; pool worlds get a current".into(),
             ));
         }
-        if d.len() != world.dim || d.iter().any(|x| !x.is_finite()) {
-            return Err(bad("si_direction", format!("needs {} finite components", world.dim)));
+        if d.len() != world.dim || d.iter().any(|x| !x.is_finite()) || d.iter().all(|x| *x == 0.0) {
+            return Err(bad(
+                "si_direction",
+                format!("needs {} finite components, not all zero", world.dim),
+            ));
         }
     }
     if !pool && file.current_kind.iter().any(|k| *k != CurrentKind::Uniform) {
@@ -321,6 +356,30 @@ pub fn load(path: &Path) -> Result<Sweep> {
 }
 
 impl Sweep {
+    /// Job indices of shard (k, n), k in 1..=n: those ≡ k − 1 (mod n).
+    pub fn jobs(&self, shard: (usize, usize)) -> Vec<usize> {
+        let total = self.cases.len() + self.bisections.len();
+        (0..total).filter(|j| j % shard.1 == shard.0 - 1).collect()
+    }
+
+    /// A fingerprint of what the jobs compute (sweep, base world, crate version), so
+    /// `merge` refuses shards of another sweep.
+    pub fn fingerprint(&self) -> String {
+        let text = format!(
+            "{}\n{}\n{}",
+            env!("CARGO_PKG_VERSION"),
+            ron::to_string(&self.file).unwrap_or_default(),
+            ron::to_string(&self.base).unwrap_or_default()
+        );
+        // FNV-1a, 64 bit
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in text.bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        format!("{h:016x} {} jobs", self.cases.len() + self.bisections.len())
+    }
+
     /// The world of one case.
     pub fn world(
         &self,
@@ -348,7 +407,7 @@ impl Sweep {
             } => (k.clone(), *sensing_radius, *safety_radius),
         };
         match &self.file.controllers[controller] {
-            Variant::Dgvf => {}
+            Variant::Dgvf => f.observer = None,
             Variant::DgvfObserver { bandwidth } => {
                 let rate = match &f.plant {
                     PlantSpec::Pool(p) => p.guidance_hz,
@@ -369,6 +428,7 @@ impl Sweep {
                     safety_radius: r,
                 };
                 f.estimator = crate::world::EstimatorSpec::Exact;
+                f.observer = None;
             }
         }
         let th = dir_deg.to_radians();
@@ -458,12 +518,9 @@ impl Sweep {
             world.safety_radius,
             world.sensing_radius,
         );
-        let contacts = run
-            .safety
-            .as_ref()
-            .map_or(0, |s| s.hull_contacts + s.wall_contacts + s.rapier_contact_events);
+        let contacts = run.safety.as_ref().map_or(0, |s| s.contacts_total());
         let tr = &run.trajectory;
-        let last = tr.at(tr.len() - 1);
+        let last = tr.at(tr.len().saturating_sub(1));
         let alive: Vec<_> = last.iter().filter(|s| s.alive).collect();
         let rms = if alive.is_empty() {
             0.0
@@ -499,7 +556,13 @@ impl Sweep {
             .thresholds
             .as_ref()
             .map_or((1.0, 0.01), |t| (t.max_speed, t.tolerance));
-        let ok = |v: f64| -> Result<bool> { Ok(Sweep::outcome(&self.world(controller, 0, v, dir, seed, 0)?)?.success) };
+        let ok = |v: f64| -> Result<bool> {
+            match Sweep::outcome(&self.world(controller, 0, v, dir, seed, 0)?) {
+                Ok(o) => Ok(o.success),
+                Err(Error::Simulation { .. }) => Ok(false),
+                Err(e) => Err(e),
+            }
+        };
         let mut runs = 1;
         if !ok(0.0)? {
             return Ok((0.0, runs));
@@ -536,7 +599,7 @@ pub const THRESHOLDS_HEADER: &str = "job,controller,seed,direction_deg,kind,thre
 fn kind_label(k: &CurrentKind) -> String {
     match k {
         CurrentKind::Uniform => "uniform".into(),
-        CurrentKind::Gust { frequency_hz, fraction } => format!("gust({frequency_hz}Hz,{fraction})"),
+        CurrentKind::Gust { frequency_hz, fraction } => format!("gust({frequency_hz}Hz;{fraction})"),
         CurrentKind::Vortex { core_radius } => format!("vortex({core_radius}m)"),
     }
 }
@@ -548,8 +611,8 @@ fn opt(v: Option<f64>) -> String {
 /// Run the jobs of shard (k, n) (k in 1..=n); `progress` after each job.
 pub fn run(sweep: &Sweep, shard: (usize, usize), progress: &(dyn Fn() + Sync)) -> Result<Results> {
     let (k, n) = shard;
-    let total = sweep.cases.len() + sweep.bisections.len();
-    let mine: Vec<usize> = (0..total).filter(|j| j % n == k - 1).collect();
+    let _ = (k, n);
+    let mine = sweep.jobs(shard);
     // (job, case row, threshold row, wall seconds)
     type Row = (usize, Option<String>, Option<String>, f64);
     let out: Vec<Result<Row>> = mine
@@ -558,7 +621,12 @@ pub fn run(sweep: &Sweep, shard: (usize, usize), progress: &(dyn Fn() + Sync)) -
             let t0 = std::time::Instant::now();
             let r = if j < sweep.cases.len() {
                 let c = &sweep.cases[j];
-                let o = Sweep::outcome(&sweep.case_world(c)?)?;
+                // a world that cannot be simulated is a failed case, not a failed sweep
+                let o = match Sweep::outcome(&sweep.case_world(c)?) {
+                    Ok(o) => o,
+                    Err(Error::Simulation { .. }) => Outcome::failed(),
+                    Err(e) => return Err(e),
+                };
                 let f = &sweep.file;
                 let b = |x: bool| u8::from(x);
                 let row = format!(
@@ -637,7 +705,24 @@ pub fn csv(res: &Results) -> (String, String, String) {
 }
 
 /// Read back rows written by [`csv`] (for `merge`).
-pub fn read(dir: &Path) -> Result<Results> {
+pub fn read(dir: &Path, sweep: &Sweep) -> Result<Results> {
+    let idp = dir.join("sweep.id");
+    let id = std::fs::read_to_string(&idp).map_err(|source| Error::Read {
+        path: idp.clone(),
+        source,
+    })?;
+    if id.trim() != sweep.fingerprint() {
+        return Err(Error::invalid(
+            &idp,
+            "fingerprint",
+            format!(
+                "these rows come from another sweep ({}), not {} ({})",
+                id.trim(),
+                sweep.source.display(),
+                sweep.fingerprint()
+            ),
+        ));
+    }
     let mut res = Results::default();
     let rd = |name: &str| {
         let p = dir.join(name);
@@ -669,6 +754,16 @@ pub fn read(dir: &Path) -> Result<Results> {
                     col: 1,
                     msg: "row does not start with a job index".into(),
                 })?;
+            let is_case = j < sweep.cases.len();
+            let total = sweep.cases.len() + sweep.bisections.len();
+            if j >= total || is_case != (dest == 0) {
+                return Err(Error::Parse {
+                    path: dir.join(name),
+                    line: k + 2,
+                    col: 1,
+                    msg: format!("job {j} does not belong in {name} of this sweep"),
+                });
+            }
             if dest == 0 {
                 res.cases.push((j, l.to_string()));
             } else {

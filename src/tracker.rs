@@ -63,7 +63,8 @@ impl Motors {
         let diff = want_diff.clamp(-(hi - lo), hi - lo);
         let half = 0.5 * diff.abs();
         let want_common = 0.5 * tau1;
-        let common = want_common.clamp(lo + half, hi - half);
+        // max then min, not clamp: rounding may leave lo + half a hair above hi − half
+        let common = want_common.max(lo + half).min(hi - half);
         // clipped beyond rounding: a command exactly on a limit is not saturation
         let tol = 1e-9 * (hi - lo);
         let sat = (diff - want_diff).abs() > tol || (common - want_common).abs() > tol;

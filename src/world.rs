@@ -510,6 +510,18 @@ pub struct World {
 }
 
 impl World {
+    /// dᵢ(t): the sum of the disturbances acting on robot i.
+    pub fn disturbance_at(&self, i: usize, t: f64) -> [f64; 3] {
+        let mut v = [0.0; 3];
+        for d in self.disturbances.iter().filter(|d| d.robots[i]) {
+            let (a, _) = d.at(t);
+            for j in 0..3 {
+                v[j] += a[j];
+            }
+        }
+        v
+    }
+
     pub fn len(&self) -> usize {
         self.omegas.len()
     }

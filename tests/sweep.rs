@@ -37,20 +37,26 @@ fn observer_finds_a_constant_current_within_the_time_its_gains_predict() {
     let (w0, dt) = (1.0, 0.1);
     let mut eso = Eso::new(1, w0, dt);
     let predicted = 1.0 + (6.64f64 / w0); // (1 + ω₀t)e^{−ω₀t} < 1 % for ω₀t > 6.64
+    let mut moved = [0.0; 2];
+    let mut first = true;
     for step in 0..=3000 {
         let t = step as f64 * 0.005;
+        let s = p.state(0);
         if step % 20 == 0 {
-            let s = p.state(0);
-            eso.measure(0, &s.pos);
-            let d = eso.estimate(0);
+            let d = eso.update(0, &s.pos, (!first).then_some(&moved[..]));
+            first = false;
+            moved = [0.0; 2];
             let err = (d[0] - vc[0]).hypot(d[1] - vc[1]) / vc[0].hypot(vc[1]);
             if t >= predicted {
                 assert!(err < 0.02, "t = {t}: relative error {err}");
             }
-            let (sn, cs) = s.psi.sin_cos();
-            eso.predict(0, &[cs * s.u - sn * s.v, sn * s.u + cs * s.v]);
         }
         p.step(&[(0.0, 0.0)]);
+        // the hull's motion through the water over this step (onboard log and heading)
+        let s = p.state(0);
+        let (sn, cs) = s.psi.sin_cos();
+        moved[0] += 0.005 * (cs * s.u - sn * s.v);
+        moved[1] += 0.005 * (sn * s.u + cs * s.v);
     }
 }
 
@@ -225,7 +231,11 @@ fn vessel_perturbations_are_seeded_and_change_the_vessel() {
     assert_eq!(a, vessel(0, 1), "same seed, same perturbation");
     assert_ne!(a, vessel(1, 1), "another seed draws other factors");
     assert_ne!(a.model, nominal.model);
-    for (x, y) in [(a.model.l1, nominal.model.l1), (a.mass, nominal.mass), (a.thrusters.max_thrust, nominal.thrusters.max_thrust)] {
+    for (x, y) in [
+        (a.model.l1, nominal.model.l1),
+        (a.mass, nominal.mass),
+        (a.thrusters.max_thrust, nominal.thrusters.max_thrust),
+    ] {
         assert!((x / y - 1.0).abs() <= 0.2 + 1e-12 && x != y, "{x} vs {y}");
     }
 }
