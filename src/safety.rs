@@ -451,6 +451,12 @@ impl SafetyMonitor {
         for (i, pose) in poses.iter().enumerate() {
             let local = pose.local(pose.p);
             for (k, (n, d)) in planes.iter().enumerate() {
+                // the centre's distance less the bounding radius bounds the clearance from
+                // below: skip hulls that can neither touch nor beat the smallest so far
+                let lower = n[0] * pose.p[0] + n[1] * pose.p[1] + n[2] * pose.p[2] - d - self.hull.radius;
+                if lower > 0.0 && self.out.min_wall_clearance_m.is_some_and(|m| lower >= m) {
+                    continue;
+                }
                 let dir = Vec3::new(-n[0] as f32, -n[1] as f32, -n[2] as f32);
                 let sp = sm.support_point(&local, dir);
                 let s = [
