@@ -223,6 +223,7 @@ fn plane<DB: DrawingBackend>(
     // hulls at the start (blue) and the end (red), in plan view
     let outline: Vec<[f64; 2]> = match (&w.plant, &w.safety) {
         (crate::world::Plant::Pool(p), _) => p.vessel.outline.clone(),
+        (_, Some(sf)) if d.dim == 2 => sf.outline.clone(),
         _ => vec![],
     };
     let last = d.times.len() - 1;

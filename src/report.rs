@@ -32,6 +32,9 @@ pub struct Summary {
     /// Hull clearance (worlds with hulls).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub safety: Option<crate::safety::SafetyReport>,
+    /// Path crossings the final platoon is long enough to occupy twice at once.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub crossing_warnings: Vec<String>,
     /// Pool runs: per vessel.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub vessels: Vec<VesselReport>,
@@ -59,6 +62,7 @@ pub fn controller_name(w: &World) -> &'static str {
 
 pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summary {
     let traj = &run.trajectory;
+    let spread: f64 = metrics.final_gaps.iter().sum();
     Summary {
         world: world.file.name.clone(),
         seed: world.seed,
@@ -79,6 +83,18 @@ pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summar
             crate::world::Plant::Pool(_) => "pool",
         },
         safety: run.safety.clone(),
+        crossing_warnings: {
+            crate::safety::crossings(&world.path, 1e-6)
+                .into_iter()
+                .filter(|c| spread >= c.span)
+                .map(|c| {
+                    format!(
+                        "the final platoon spans {spread:.3} in ω ≥ {:.3}, the ω between the two passes through the crossing at ({:.3}, {:.3}, {:.3}): two robots can meet there",
+                        c.span, c.position[0], c.position[1], c.position[2]
+                    )
+                })
+                .collect()
+        },
         vessels: run
             .saturated_fraction
             .iter()
@@ -227,6 +243,9 @@ pub fn text(world: &World, s: &Summary) -> String {
         if sf.contacts.len() > 10 {
             let _ = writeln!(o, "    … {} contacts in all (contacts.csv)", sf.contacts.len());
         }
+    }
+    for wmsg in &s.crossing_warnings {
+        let _ = writeln!(o, "warning: {wmsg}");
     }
     for v in &s.vessels {
         let _ = writeln!(

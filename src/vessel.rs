@@ -289,7 +289,7 @@ fn validate(f: &VesselFile, path: &Path, prefix: &str) -> Result<()> {
 }
 
 /// The hull's plan-view outline (convex, counter-clockwise) and height.
-fn outline(h: &Hull) -> std::result::Result<(Vec<[f64; 2]>, f64), String> {
+pub(crate) fn outline(h: &Hull) -> std::result::Result<(Vec<[f64; 2]>, f64), String> {
     match h {
         Hull::Box { length, width, height } => {
             let (a, b) = (0.5 * length, 0.5 * width);

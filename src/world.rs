@@ -469,6 +469,8 @@ pub struct Pool {
 #[derive(Clone, Debug)]
 pub struct Safety {
     pub hull: crate::safety::HullShape,
+    /// Plan-view outline of the hull (body frame, m), for figures.
+    pub outline: Vec<[f64; 2]>,
     pub margin: f64,
     pub report_distance: f64,
 }
@@ -1151,9 +1153,11 @@ impl Validator<'_> {
                 self.positive(&format!("safety.hull.Box.{f}"), *v)?;
             }
         }
+        let (outline, _) = crate::vessel::outline(&hull).map_err(|m| self.err("safety.hull", m))?;
         let hull = HullShape::new(&hull).map_err(|m| self.err("safety.hull", m))?;
         Ok(Some(Safety {
             hull,
+            outline,
             margin,
             report_distance,
         }))
