@@ -39,16 +39,35 @@ fn safety(c: &mut Criterion) {
         };
         let mut mon = SafetyMonitor::new(hull.clone(), Some(walls), 0.7, 0.0, 0.5);
         let omegas: Vec<f64> = (0..n).map(|k| k as f64).collect();
-        let mut poses: Vec<HullPose> = start.iter().map(|p| HullPose::planar(p[0], p[1], p[2])).collect();
+        // 16 precomputed frames of slightly moving hulls: the timed tick sees new poses
+        // each iteration without paying for the synthetic motion
+        let frames: Vec<Vec<HullPose>> = (0..16)
+            .map(|f| {
+                let t = 0.1 * f as f64;
+                start
+                    .iter()
+                    .enumerate()
+                    .map(|(k, s)| HullPose::planar(s[0] + 0.05 * (t + k as f64).sin(), s[1], s[2] + 0.01 * t))
+                    .collect()
+            })
+            .collect();
+        let mut f = 0usize;
         let mut t = 0.0;
         g.bench_with_input(BenchmarkId::new("clearance_tick", n), &n, |b, _| {
             b.iter(|| {
+                f = (f + 1) % frames.len();
                 t += 0.1;
-                for (k, p) in poses.iter_mut().enumerate() {
-                    let s = start[k];
-                    *p = HullPose::planar(s[0] + 0.05 * (t + k as f64).sin(), s[1], s[2] + 0.01 * t);
+                mon.tick(t, &frames[f], &omegas)
+            })
+        });
+        // posing the hulls from (x, y, ψ) is part of a tick too
+        let raw: Vec<[f64; 3]> = start.clone();
+        let mut poses = frames[0].clone();
+        g.bench_with_input(BenchmarkId::new("pose_hulls", n), &n, |b, _| {
+            b.iter(|| {
+                for (p, s) in poses.iter_mut().zip(&raw) {
+                    *p = HullPose::planar(s[0], s[1], s[2]);
                 }
-                mon.tick(t, &poses, &omegas)
             })
         });
         let vs: Vec<_> = start.iter().map(|p| (vessel.clone(), *p)).collect();

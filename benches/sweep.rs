@@ -19,9 +19,13 @@ fn sweep(c: &mut Criterion) {
     .unwrap();
     let sw = platoon::sweep::load(&file).unwrap();
     let mut g = c.benchmark_group("sweep");
-    g.sample_size(10).measurement_time(Duration::from_secs(10)).warm_up_time(Duration::from_secs(1));
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(10))
+        .warm_up_time(Duration::from_secs(1));
     g.throughput(Throughput::Elements(sw.cases.len() as u64));
-    g.bench_function("pool_circle_60s_cases", |b| b.iter(|| platoon::sweep::run(&sw, (1, 1), &|| {}).unwrap()));
+    g.bench_function("pool_circle_60s_cases", |b| {
+        b.iter(|| platoon::sweep::run(&sw, (1, 1), &|| {}).unwrap())
+    });
     g.finish();
     let _ = std::fs::remove_dir_all(&dir);
 }

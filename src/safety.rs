@@ -3,8 +3,9 @@
 //! The paper guarantees |ωᵢ − ωₖ| > r, a statement about virtual coordinates; this
 //! module measures what the hulls do. Every tick it poses each hull in 3D (pool
 //! vessels at z = 0 with their yaw; single integrators aligned with their velocity, or
-//! with the path tangent when at rest), keeps the pairs a sweep-and-prune broad phase
-//! on x finds within `report_distance` of touching (O(N log N + K), never all pairs),
+//! with the path tangent when at rest), keeps the pairs a uniform-grid broad phase
+//! (cells as wide as the reach, robots sorted by cell) finds within `report_distance` of
+//! touching (O(N log N + K), never all pairs),
 //! and measures their exact distance with parry's GJK; walls are half-spaces.
 //! It records per pair the smallest clearance (when, where), contacts (distance ≤ 0)
 //! with start and end, and the moments a pair is virtually safe (|Δω| > r) while its
@@ -233,6 +234,7 @@ pub struct SafetyMonitor {
     open: BTreeMap<(usize, usize), (usize, bool, bool)>,
     seen: Vec<(usize, usize)>,
     stale: Vec<(usize, usize)>,
+    keys: Vec<u64>,
     out: SafetyReport,
 }
 
@@ -265,6 +267,7 @@ impl SafetyMonitor {
             open: BTreeMap::new(),
             seen: Vec::new(),
             stale: Vec::new(),
+            keys: Vec::new(),
             out: SafetyReport {
                 hull: describe,
                 margin_m: margin,
@@ -281,25 +284,41 @@ impl SafetyMonitor {
         if self.order.len() != n {
             self.order = (0..n).collect();
         }
-        // sweep and prune on x; insertion sort keeps it O(N) for coherent motion
+        // Uniform grid of cells as wide as the reach, robots ordered by cell (ix, iy);
+        // insertion sort keeps it O(N) for coherent motion. A pair can only be within
+        // reach if its cells touch, so each robot looks at its own cell and the next one
+        // up, then the three cells of the next column: two contiguous runs of the order.
+        let reach = 2.0 * self.hull.radius + self.report.max(self.margin);
+        let cell = reach.max(1e-9);
+        self.keys.clear();
+        // cell (ix, iy) packed as (ix + 2³¹)·2³² + (iy + 2³¹): one integer compare orders them
+        let pack = |v: f64| ((v / cell).floor().clamp(-2.0e9, 2.0e9) as i64 + (1i64 << 31)) as u64;
+        self.keys
+            .extend(poses.iter().map(|q| (pack(q.p[0]) << 32) | pack(q.p[1])));
+        let keys = std::mem::take(&mut self.keys);
         for p in 1..n {
             let cur = self.order[p];
             let mut q = p;
-            while q > 0 && poses[self.order[q - 1]].p[0] > poses[cur].p[0] {
+            while q > 0 && keys[self.order[q - 1]] > keys[cur] {
                 self.order[q] = self.order[q - 1];
                 q -= 1;
             }
             self.order[q] = cur;
         }
-        let reach = 2.0 * self.hull.radius + self.report.max(self.margin);
         self.seen.clear();
         let order = std::mem::take(&mut self.order);
+        // the next column's run starts at a position that only moves forward with p
+        let mut start = 0;
         for p in 0..n {
             let i = order[p];
-            for &j in &order[p + 1..] {
-                if poses[j].p[0] - poses[i].p[0] > reach {
-                    break;
-                }
+            let c = keys[i];
+            let col = 1u64 << 32;
+            let same = order[p + 1..].iter().take_while(|&&j| keys[j] <= c + 1);
+            while start < n && keys[order[start]] < c + col - 1 {
+                start += 1;
+            }
+            let next = order[start..].iter().take_while(|&&j| keys[j] <= c + col + 1);
+            for &j in same.chain(next) {
                 let d = [
                     poses[j].p[0] - poses[i].p[0],
                     poses[j].p[1] - poses[i].p[1],
@@ -313,6 +332,7 @@ impl SafetyMonitor {
                 self.hull_pair(t, a, b, c, &poses[a].p, &poses[b].p, omegas);
             }
         }
+        self.keys = keys;
         self.order = order;
         if let Some(w) = self.walls {
             self.walls_tick(t, poses, w);
@@ -449,14 +469,19 @@ impl SafetyMonitor {
         let shape = self.hull.shape.clone();
         let Some(sm) = shape.as_support_map() else { return };
         for (i, pose) in poses.iter().enumerate() {
+            // the centre's distance to the nearest wall less the bounding radius bounds the
+            // clearance from below: skip hulls that can neither touch nor beat the minimum
+            let p = pose.p;
+            let lower = (p[0] - w.lo[0])
+                .min(w.hi[0] - p[0])
+                .min(p[1] - w.lo[1])
+                .min(w.hi[1] - p[1])
+                - self.hull.radius;
+            if lower > 0.0 && self.out.min_wall_clearance_m.is_some_and(|m| lower >= m) {
+                continue;
+            }
             let local = pose.local(pose.p);
             for (k, (n, d)) in planes.iter().enumerate() {
-                // the centre's distance less the bounding radius bounds the clearance from
-                // below: skip hulls that can neither touch nor beat the smallest so far
-                let lower = n[0] * pose.p[0] + n[1] * pose.p[1] + n[2] * pose.p[2] - d - self.hull.radius;
-                if lower > 0.0 && self.out.min_wall_clearance_m.is_some_and(|m| lower >= m) {
-                    continue;
-                }
                 let dir = Vec3::new(-n[0] as f32, -n[1] as f32, -n[2] as f32);
                 let sp = sm.support_point(&local, dir);
                 let s = [
