@@ -39,7 +39,12 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
     );
     j.push_str("\"t\":");
     arr(&mut j, d.times.iter().copied());
-    for (name, f) in [("x", 0usize), ("y", 1)] {
+    let axes: &[(&str, usize)] = if d.dim == 3 {
+        &[("x", 0), ("y", 1), ("z", 2)]
+    } else {
+        &[("x", 0), ("y", 1)]
+    };
+    for &(name, f) in axes {
         let _ = write!(j, ",\"{name}\":");
         arr(&mut j, d.pos.iter().flat_map(|s| s.iter().map(move |p| p[f])));
     }
@@ -55,7 +60,7 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
         &mut j,
         (0..=600).flat_map(|k| {
             let p = w.path.eval(period * k as f64 / 600.0).f;
-            [p[0], p[1]]
+            [p[0], p[1], p[2]]
         }),
     );
     let (pool, outline, arrows) = match &w.plant {
@@ -131,6 +136,7 @@ canvas{background:#fff;border:1px solid #ccc;display:block}
 <div id="bar"><button id="play">play</button>
 <input id="slider" type="range" min="0" value="0" style="flex:1">
 <label>speed <select id="speed"><option>0.25</option><option>0.5</option><option selected>1</option><option>2</option><option>4</option><option>8</option><option>16</option><option>64</option></select></label>
+<label id="viewsel">view <select id="plane"><option value="xy">top (x, y)</option><option value="xz">side (x, z)</option><option value="yz">side (y, z)</option></select></label>
 <span id="time">t = 0.00 s</span></div>
 <script>
 const D=__DATA__;
@@ -138,35 +144,43 @@ const K=D.t.length,N=D.n,view=document.getElementById('view'),strip=document.get
 const cv=view.getContext('2d'),cs=strip.getContext('2d'),slider=document.getElementById('slider');
 slider.max=K-1;
 const tEnd=D.t[K-1];
-let xs=D.path.filter((_,i)=>i%2==0),ys=D.path.filter((_,i)=>i%2==1);
-for(let i=0;i<D.x.length;i++){xs.push(D.x[i]);ys.push(D.y[i]);}
-if(D.pool){xs.push(D.pool[0],D.pool[2]);ys.push(D.pool[1],D.pool[3]);}
-const x0=Math.min(...xs),x1=Math.max(...xs),y0=Math.min(...ys),y1=Math.max(...ys);
-const sc=0.92*Math.min(view.width/(x1-x0||1),view.height/(y1-y0||1));
-const cx=(x0+x1)/2,cy=(y0+y1)/2;
+let A='x',B='y',x0,x1,y0,y1,sc,cx,cy;
+const comp={x:0,y:1,z:2};
+function bounds(){
+ const xs=[],ys=[];
+ for(let i=0;i<D.path.length;i+=3){xs.push(D.path[i+comp[A]]);ys.push(D.path[i+comp[B]]);}
+ for(let i=0;i<D[A].length;i++){xs.push(D[A][i]);ys.push(D[B][i]);}
+ if(D.pool&&A=='x'&&B=='y'){xs.push(D.pool[0],D.pool[2]);ys.push(D.pool[1],D.pool[3]);}
+ x0=Math.min(...xs);x1=Math.max(...xs);y0=Math.min(...ys);y1=Math.max(...ys);
+ sc=0.92*Math.min(view.width/(x1-x0||1),view.height/(y1-y0||1));cx=(x0+x1)/2;cy=(y0+y1)/2;
+}
+bounds();
 const X=x=>view.width/2+(x-cx)*sc,Y=y=>view.height/2-(y-cy)*sc;
 const col=i=>`hsl(${(i*137.5)%360},70%,42%)`;
 let k=0,playing=false,tm=0,speed=1;
 function touching(i,t){for(let c=0;c<D.contacts.length;c+=4){const a=D.contacts[c],b=D.contacts[c+1];
  if((a==i+1||b==i+1)&&t>=D.contacts[c+2]&&t<=D.contacts[c+3])return true;}return false;}
+let worstFrame=0;
 function draw(){
+ const f0=performance.now();
  const t=D.t[k];cv.clearRect(0,0,view.width,view.height);
- if(D.pool){cv.strokeStyle='#000';cv.lineWidth=3;cv.strokeRect(X(D.pool[0]),Y(D.pool[3]),(D.pool[2]-D.pool[0])*sc,(D.pool[3]-D.pool[1])*sc);}
+ const top=(A=='x'&&B=='y');
+ if(D.pool&&top){cv.strokeStyle='#000';cv.lineWidth=3;cv.strokeRect(X(D.pool[0]),Y(D.pool[3]),(D.pool[2]-D.pool[0])*sc,(D.pool[3]-D.pool[1])*sc);}
  cv.strokeStyle='#4682b4';cv.lineWidth=1;
- for(let a=0;a<D.arrows.length;a+=4){const px=D.arrows[a],py=D.arrows[a+1],vx=D.arrows[a+2],vy=D.arrows[a+3];
+ for(let a=0;top&&a<D.arrows.length;a+=4){const px=D.arrows[a],py=D.arrows[a+1],vx=D.arrows[a+2],vy=D.arrows[a+3];
   const L=Math.hypot(vx,vy);if(L<1e-9)continue;const len=0.45*(D.pool[2]-D.pool[0])/9*Math.max(0.3,Math.min(1,L/0.2));
   const ux=vx/L,uy=vy/L,ex=px+ux*len,ey=py+uy*len,hd=0.3*len;
   cv.beginPath();cv.moveTo(X(px),Y(py));cv.lineTo(X(ex),Y(ey));
   cv.lineTo(X(ex-hd*(ux-0.5*uy)),Y(ey-hd*(uy+0.5*ux)));cv.moveTo(X(ex),Y(ey));cv.lineTo(X(ex-hd*(ux+0.5*uy)),Y(ey-hd*(uy-0.5*ux)));cv.stroke();}
  cv.strokeStyle='#999';cv.lineWidth=2;cv.beginPath();
- for(let i=0;i<D.path.length;i+=2){const f=i?'lineTo':'moveTo';cv[f](X(D.path[i]),Y(D.path[i+1]));}cv.stroke();
+ for(let i=0;i<D.path.length;i+=3){const f=i?'lineTo':'moveTo';cv[f](X(D.path[i+comp[A]]),Y(D.path[i+comp[B]]));}cv.stroke();
  for(let i=0;i<N;i++){
-  const q=k*N+i,px=D.x[q],py=D.y[q],h=D.h[q],hit=touching(i,t);
+  const q=k*N+i,px=D[A][q],py=D[B][q],h=top?D.h[q]:0,hit=touching(i,t);
   cv.strokeStyle=col(i);cv.lineWidth=1;cv.beginPath();
-  for(let s=Math.max(0,k-200);s<=k;s++){const f=s>Math.max(0,k-200)?'lineTo':'moveTo';cv[f](X(D.x[s*N+i]),Y(D.y[s*N+i]));}cv.stroke();
+  for(let s=Math.max(0,k-200);s<=k;s++){const f=s>Math.max(0,k-200)?'lineTo':'moveTo';cv[f](X(D[A][s*N+i]),Y(D[B][s*N+i]));}cv.stroke();
   cv.save();cv.translate(X(px),Y(py));cv.rotate(-h);
   cv.fillStyle=hit?'#e00':(D.alive[q]?col(i):'#777');cv.strokeStyle=hit?'#e00':'#000';
-  if(D.hull.length){cv.beginPath();for(let v=0;v<D.hull.length;v+=2){const f=v?'lineTo':'moveTo';cv[f](D.hull[v]*sc,-D.hull[v+1]*sc);}cv.closePath();cv.globalAlpha=0.8;cv.fill();cv.globalAlpha=1;cv.lineWidth=hit?3:1;cv.stroke();}
+  if(D.hull.length&&top){cv.beginPath();for(let v=0;v<D.hull.length;v+=2){const f=v?'lineTo':'moveTo';cv[f](D.hull[v]*sc,-D.hull[v+1]*sc);}cv.closePath();cv.globalAlpha=0.8;cv.fill();cv.globalAlpha=1;cv.lineWidth=hit?3:1;cv.stroke();}
   else{cv.beginPath();cv.moveTo(9,0);cv.lineTo(-6,5);cv.lineTo(-6,-5);cv.closePath();cv.fill();}
   cv.restore();cv.fillStyle='#000';cv.font='12px sans-serif';cv.fillText(String(i+1),X(px)+8,Y(py)-8);
  }
@@ -179,6 +193,7 @@ function draw(){
  for(let g=0;g+1<w.length;g++){const v=w[g+1]-w[g],bx=20+g*(strip.width-40)/Math.max(1,w.length-1);
   cs.fillStyle=(v>D.r&&v<D.R)?'#2a7':'#d22';cs.fillRect(bx,GY(Math.min(v,g1)),Math.max(3,(strip.width-40)/Math.max(1,w.length-1)-4),GY(0)-GY(Math.min(v,g1)));}
  document.getElementById('time').textContent='t = '+t.toFixed(2)+' s';slider.value=k;
+ worstFrame=Math.max(worstFrame,performance.now()-f0);document.body.dataset.worstFrameMs=worstFrame.toFixed(2);
 }
 function setK(v){k=Math.max(0,Math.min(K-1,v));tm=D.t[k];draw();}
 slider.oninput=()=>setK(+slider.value);
@@ -187,6 +202,9 @@ const btn=document.getElementById('play');
 btn.onclick=()=>{playing=!playing;btn.textContent=playing?'pause':'play';if(playing&&k>=K-1)setK(0);};
 setInterval(()=>{if(!playing)return;tm+=0.016*speed;let j=k;while(j<K-1&&D.t[j+1]<=tm)j++;
  if(j>=K-1){j=K-1;playing=false;btn.textContent='play';document.body.dataset.done='1';}k=j;draw();},16);
+const plane=document.getElementById('plane');
+if(D.dim!=3)document.getElementById('viewsel').style.display='none';
+plane.onchange=()=>{A=plane.value[0];B=plane.value[1];bounds();draw();};
 if(location.hash=='#play'){speed=64;document.getElementById('speed').value='64';playing=true;btn.textContent='pause';}
 draw();
 </script></body></html>

@@ -177,6 +177,37 @@ fn replay_plays_to_the_end_in_headless_chromium() {
 }
 
 #[test]
+fn replay_of_a_3d_run_offers_the_three_planes() {
+    let d = tempfile::tempdir().unwrap();
+    assert!(platoon(&[
+        "run",
+        "worlds/lissajous3d.ron",
+        "--quiet",
+        "--out",
+        d.path().to_str().unwrap()
+    ])
+    .status
+    .success());
+    assert!(platoon(&["replay", d.path().to_str().unwrap()]).status.success());
+    let html = std::fs::read_to_string(d.path().join("replay.html")).unwrap();
+    assert!(html.contains("\"z\":[") && html.contains("\"dim\":3"));
+    for v in ["value=\"xy\"", "value=\"xz\"", "value=\"yz\""] {
+        assert!(html.contains(v), "{v}");
+    }
+    let url = format!("file://{}#play", d.path().join("replay.html").display());
+    let o = headless(&["--virtual-time-budget=8000", "--dump-dom"], &url);
+    let dom = String::from_utf8_lossy(&o.stdout);
+    assert!(dom.contains("<span id=\"time\">t = 40.00 s</span>"));
+    // the page reports its slowest frame (not asserted: timing is the machine's)
+    if let Some(k) = dom.find("data-worst-frame-ms=\"") {
+        println!(
+            "slowest frame, 10 robots: {} ms",
+            &dom[k + 21..k + 21 + dom[k + 21..].find('"').unwrap_or(0)]
+        );
+    }
+}
+
+#[test]
 fn a_hundred_vessel_replay_stays_under_20_mb() {
     let d = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string("worlds/basin-100.ron")
