@@ -34,6 +34,19 @@ fn fonts() {
 
 const LEGEND: (&str, u32) = ("sans-serif", 13);
 
+type Chart<'a, DB> =
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
+
+/// The legend, drawn the same way on every chart.
+fn legend_box<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>) -> DResult<DB> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(LEGEND)
+        .draw()
+}
+
 /// A legend key: a short line in colour `c`.
 fn key(c: RGBColor, w: u32) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
     move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(w))
@@ -139,12 +152,7 @@ fn series<DB: DrawingBackend>(
             .label(name.as_str())
             .legend(key(c, 2));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(LEGEND)
-        .draw()?;
+    legend_box(&mut chart)?;
     Ok(())
 }
 
@@ -246,12 +254,7 @@ fn plane<DB: DrawingBackend>(
     for c in crate::safety::crossings(&w.path, 1e-6) {
         chart.draw_series(std::iter::once(Cross::new(proj(c.position), 8, BLACK.stroke_width(2))))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(LEGEND)
-        .draw()?;
+    legend_box(&mut chart)?;
     Ok(())
 }
 
@@ -481,12 +484,7 @@ fn sweep_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str, l
             .label(name.as_str())
             .legend(key(c, 2));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(LEGEND)
-        .draw()?;
+    legend_box(&mut chart)?;
     Ok(())
 }
 
@@ -529,11 +527,6 @@ fn threshold_chart<DB: DrawingBackend>(
             .label(name.as_str())
             .legend(move |(x, y)| Circle::new((x + 8, y), 5, c.filled()));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(LEGEND)
-        .draw()?;
+    legend_box(&mut chart)?;
     Ok(())
 }
