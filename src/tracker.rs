@@ -2,11 +2,12 @@
 //!
 //! Sway is not actuated, so the tracker steers the heading toward the desired world
 //! velocity V_d (from guidance) and regulates surge:
-//! ψ_d = atan2(V_d), speed_d = min(|V_d|, u_max) (direction kept),
+//! ψ_d = atan2(V_d) − β_ff with β_ff = atan2(l₇ u_d ψ̇_d / (−l₆), u_d) the steady sideslip
+//! of the commanded turn, speed_d = min(|V_d|, u_max) (direction kept),
 //! u_d = speed_d · max(cos(ψ_d − ψ), 0), r_d = sat(k_ψ (ψ_d − ψ) + ψ̇_d, r_max)
-//! (ψ̇_d is the turn rate of V_d given by guidance as a feedforward). The sideslip of a
-//! turn (v̇ = l₆v + l₇ur) is left to the guidance's −Kφ term: compensating it in the
-//! heading loop feeds v back into r and made the loop oscillate.
+//! (ψ̇_d is the turn rate of V_d given by guidance as a feedforward). The hull slides
+//! outward in a turn (v̇ = l₆v + l₇ur); the sideslip is compensated by feedforward from
+//! ψ̇_d only: feeding back the measured v made the heading loop oscillate.
 //! and cancels the identified model by feedback linearisation:
 //! τ₁ = (−λ_u (u − u_d) − l₁u − l₂vr)/l₃, τ₂ = (−λ_r (r − r_d) − l₄r)/l₅,
 //! so that, without saturation or motor lag, u − u_d and r − r_d decay as e^{−λt}.
@@ -33,8 +34,11 @@ pub fn track(vessel: &Vessel, vd: [f64; 2], r_ff: f64, psi: f64, u: f64, v: f64,
     let l = vessel.model();
     let speed = vd[0].hypot(vd[1]);
     let (ud, rd) = if speed > 1e-9 {
-        let e = wrap(vd[1].atan2(vd[0]) - psi);
         let s = speed.min(g.max_surge);
+        // feedforward of the turn's steady sideslip, v = l₇ u r / (−l₆) at u = s, r = r_ff
+        // (from guidance, not the measured r, so no loop closes through the sway)
+        let beta = (l.l7 * s * r_ff / -l.l6).atan2(s);
+        let e = wrap(vd[1].atan2(vd[0]) - beta - psi);
         (
             s * e.cos().max(0.0),
             (g.heading_gain * e + r_ff).clamp(-g.max_yaw_rate, g.max_yaw_rate),

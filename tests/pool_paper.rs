@@ -119,7 +119,7 @@ fn a_broken_down_vessel_drifts_with_the_water_and_leaves_the_platoon() {
     assert!(v1.thrust_left.abs() < 1e-6 && v1.thrust_right.abs() < 1e-6);
     // Between contacts with the passing platoon (issue 4 reports them) the wreck rests
     // in the water: find a 4 s stretch with water-relative speed below 1 mm/s and check
-    // that over ground it moves with the current (0.03, 0.02) m/s.
+    // that over ground it moves with the current (0, 0.06) m/s.
     let rate = 20;
     let quiet = |k: usize| {
         let v = traj.vessels[k * 3 + 1];
@@ -131,10 +131,7 @@ fn a_broken_down_vessel_drifts_with_the_water_and_leaves_the_platoon() {
     let (p, q) = (traj.at(start)[1].x, traj.at(start + 4 * rate)[1].x);
     let dt = traj.times[start + 4 * rate] - traj.times[start];
     let vel = [(q[0] - p[0]) / dt, (q[1] - p[1]) / dt];
-    assert!(
-        (vel[0] - 0.03).abs() < 1e-3 && (vel[1] - 0.02).abs() < 1e-3,
-        "drift {vel:?}"
-    );
+    assert!(vel[0].abs() < 1e-3 && (vel[1] - 0.06).abs() < 1e-3, "drift {vel:?}");
     // its virtual coordinate is frozen
     assert_eq!(traj.at(k0 + 1)[1].omega, traj.at(k1)[1].omega);
 }

@@ -185,7 +185,9 @@ fn yaw_rate_with_a_rotating_reference_follows_the_feedback_linearised_model() {
         let th = r_ff * t;
         let vd = [0.3 * th.cos(), 0.3 * th.sin()];
         let (_, tau2) = track(&v, vd, r_ff, psi, 0.2, 0.0, r);
-        let rd = (g.heading_gain * wrap(th - psi) + r_ff).clamp(-g.max_yaw_rate, g.max_yaw_rate);
+        // the heading aims off the course by the turn's steady sideslip
+        let beta = (l.l7 * 0.3 * r_ff / -l.l6).atan2(0.3);
+        let rd = (g.heading_gain * wrap(th - beta - psi) + r_ff).clamp(-g.max_yaw_rate, g.max_yaw_rate);
         let rdot = l.l4 * r + l.l5 * tau2;
         assert!(
             (rdot + g.yaw_rate_rate * (r - rd)).abs() < 1e-9 * (1.0 + rdot.abs()),
@@ -198,9 +200,14 @@ fn yaw_rate_with_a_rotating_reference_follows_the_feedback_linearised_model() {
         psi += (r_next - r) / l.l4 - l.l5 * tau2 / l.l4 * dt; // ∫ r dt over the step
         r = r_next;
     }
-    // after 3 s the vessel turns with the reference and has caught up with its direction
+    // after 3 s the vessel turns with the reference, its heading the course less β
+    let beta = (l.l7 * 0.3 * r_ff / -l.l6).atan2(0.3);
     assert!((r - r_ff).abs() < 1e-3, "r = {r}, r_ff = {r_ff}");
-    assert!(wrap(r_ff * 3.0 - psi).abs() < 1e-2, "ψ = {psi}, ψ_d = {}", r_ff * 3.0);
+    assert!(
+        wrap(r_ff * 3.0 - beta - psi).abs() < 1e-2,
+        "ψ = {psi}, ψ_d = {}",
+        r_ff * 3.0 - beta
+    );
 }
 
 #[test]
@@ -217,9 +224,13 @@ fn feedback_linearisation_cancels_the_model() {
                     let (tau1, tau2) = track(&v, [vx, vy], r_ff, psi, u, vv, r);
                     let speed = f64::hypot(vx, vy);
                     let (ud, rd) = if speed > 1e-9 {
-                        let e = wrap(vy.atan2(vx) - psi);
+                        // desired course less the commanded turn's steady sideslip
+                        let s = speed.min(g.max_surge);
+                        let l = v.model();
+                        let beta = (l.l7 * s * r_ff / -l.l6).atan2(s);
+                        let e = wrap(vy.atan2(vx) - beta - psi);
                         (
-                            speed.min(g.max_surge) * e.cos().max(0.0),
+                            s * e.cos().max(0.0),
                             (g.heading_gain * e + r_ff).clamp(-g.max_yaw_rate, g.max_yaw_rate),
                         )
                     } else {
