@@ -1,12 +1,11 @@
 //! Figures and replays: produced for a kinematic, a pool and a 3D run with what they
 //! must contain; the replay page played to the end in headless Chromium.
 
+mod common;
+use common::platoon;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn platoon(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_platoon")).args(args).output().unwrap()
-}
 
 fn run_plot(world: &str, dir: &Path) {
     let o = platoon(&["run", world, "--quiet", "--plot", "--out", dir.to_str().unwrap()]);

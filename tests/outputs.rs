@@ -1,12 +1,10 @@
 //! The CLI's outputs: JSON keys, files under --out, byte-identical reruns, and the
 //! resolved world.ron repeating the run.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
+use common::platoon;
 
-fn platoon(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_platoon")).args(args).output().unwrap()
-}
+use std::path::Path;
 
 fn read(dir: &Path, name: &str) -> Vec<u8> {
     std::fs::read(dir.join(name)).unwrap()

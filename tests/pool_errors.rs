@@ -7,9 +7,11 @@
 //! for users. The world is [`WORLD`] (the paper's pool circle) and the vessel [`VESSEL`]
 //! (HUSTER-0.3), each with exactly one change.
 
+mod common;
+use common::platoon;
+
 use platoon::{load_unchecked, load_world, Error};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 /// A valid pool world (as worlds/pool-circle.ron) whose vessel is `vessel.ron` next to it.
 const WORLD: &str = r#"World(
@@ -723,15 +725,6 @@ fn vortex_core_radius_negative() {
 }
 
 // ------------------------------------------------------------ the CLI
-
-fn platoon(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_platoon"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .expect("run the platoon binary")
-}
 
 #[test]
 fn cli_run_unstable_vessel_exits_2_with_one_error_line() {

@@ -1,18 +1,16 @@
 //! Sweeps: the paper's disturbance outcome, the observer, thresholds, shards and merge.
 
+mod common;
+use common::platoon;
+
 use platoon::current::Current;
 use platoon::observer::Eso;
 use platoon::pool::PoolPhysics;
 use platoon::vessel::Vessel;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn worlds() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds")
-}
-
-fn platoon(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_platoon")).args(args).output().unwrap()
 }
 
 fn write_sweep(dir: &Path, body: &str) -> PathBuf {

@@ -6,9 +6,12 @@
 //! the paper's conditions (C1, C3, C4) through `load_world` on a real temporary file and
 //! through `assess(&world).require()`. The CLI is exercised end to end at the bottom.
 
+mod common;
+use common::platoon;
+
 use platoon::{assess, load_unchecked, load_world, parse_unchecked, Error};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 /// A valid world: the pool circle with three single integrators (as si-circle.ron).
 const BASE: &str = r#"World(
@@ -1139,15 +1142,6 @@ fn tol_omega_dot_zero() {
 }
 
 // ------------------------------------------------------------------ the CLI
-
-fn platoon(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_platoon"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .expect("run the platoon binary")
-}
 
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
