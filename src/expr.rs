@@ -12,6 +12,11 @@
 //! `atom := number | name | name '(' expr ')' | '(' expr ')'`.
 //! Names: `w`, `pi`, `e`, and the path's parameters. Functions: sin cos tan
 //! sinh cosh tanh exp ln sqrt atan. `abs`, `min`, `max` are refused: paths must be C².
+//!
+//! The parser is shunting-yard with an explicit operator stack; it emits a postfix
+//! tape, folding constant operands as it goes, and evaluation runs the tape on a value
+//! stack. Nothing recurses, so chains of any length and nesting up to [`MAX_DEPTH`]
+//! are safe; size is capped at [`MAX_TOKENS`]. Columns in errors count characters.
 
 use std::collections::BTreeMap;
 
@@ -218,6 +223,21 @@ impl Func {
             _ => return None,
         })
     }
+    fn name(self) -> &'static str {
+        match self {
+            Func::Sin => "sin",
+            Func::Cos => "cos",
+            Func::Tan => "tan",
+            Func::Sinh => "sinh",
+            Func::Cosh => "cosh",
+            Func::Tanh => "tanh",
+            Func::Exp => "exp",
+            Func::Ln => "ln",
+            Func::Sqrt => "sqrt",
+            Func::Atan => "atan",
+        }
+    }
+    #[inline]
     fn apply(self, x: Jet) -> Jet {
         match self {
             Func::Sin => x.sin(),
@@ -234,26 +254,79 @@ impl Func {
     }
 }
 
-#[derive(Clone, Debug, PartialEq)]
-enum Node {
+/// One instruction of the postfix tape: push a value, or pop operands and push the
+/// result. The fused forms (a function of `w`, a constant operand on either side) save
+/// stack traffic; they call the same [`Jet`] arithmetic, so results are bit-identical.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Op {
     Const(f64),
     Var,
-    Neg(Box<Node>),
-    Add(Box<Node>, Box<Node>),
-    Sub(Box<Node>, Box<Node>),
-    Mul(Box<Node>, Box<Node>),
-    Div(Box<Node>, Box<Node>),
-    Pow(Box<Node>, Box<Node>),
-    Call(Func, Box<Node>),
+    Neg,
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Pow,
+    Call(Func),
+    /// f(w)
+    CallVar(Func),
+    /// x ∘ k with a constant right operand k
+    AddK(f64),
+    SubK(f64),
+    MulK(f64),
+    DivK(f64),
+    PowK(f64),
+    /// k ∘ x with a constant left operand k
+    KAdd(f64),
+    KSub(f64),
+    KMul(f64),
+    KDiv(f64),
+    KPow(f64),
 }
 
-/// A parsed expression in `w`; evaluation allocates nothing.
+impl Op {
+    /// Values popped.
+    fn pops(self) -> usize {
+        match self {
+            Op::Const(_) | Op::Var | Op::CallVar(_) => 0,
+            Op::Add | Op::Sub | Op::Mul | Op::Div | Op::Pow => 2,
+            _ => 1,
+        }
+    }
+    /// The plain operator and its operands, for a fused instruction applied to `x`.
+    fn unfuse(self, x: &[Jet], w: Jet) -> (Op, Vec<Jet>) {
+        let k = Jet::constant;
+        match self {
+            Op::CallVar(f) => (Op::Call(f), vec![w]),
+            Op::AddK(c) => (Op::Add, vec![x[0], k(c)]),
+            Op::SubK(c) => (Op::Sub, vec![x[0], k(c)]),
+            Op::MulK(c) => (Op::Mul, vec![x[0], k(c)]),
+            Op::DivK(c) => (Op::Div, vec![x[0], k(c)]),
+            Op::PowK(c) => (Op::Pow, vec![x[0], k(c)]),
+            Op::KAdd(c) => (Op::Add, vec![k(c), x[0]]),
+            Op::KSub(c) => (Op::Sub, vec![k(c), x[0]]),
+            Op::KMul(c) => (Op::Mul, vec![k(c), x[0]]),
+            Op::KDiv(c) => (Op::Div, vec![k(c), x[0]]),
+            Op::KPow(c) => (Op::Pow, vec![k(c), x[0]]),
+            op => (op, x.to_vec()),
+        }
+    }
+}
+
+/// A parsed expression in `w`: a constant-folded postfix tape evaluated on a value
+/// stack. Every stage (parse, fold, evaluation, drop) is a loop, so no shape of
+/// expression can exhaust the call stack; evaluation of expressions whose stack fits
+/// [`INLINE_STACK`] slots (all but pathological right-nested ones) allocates nothing.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Expr {
-    root: Node,
+    tape: Vec<Op>,
+    /// 1-based character column of the source that each instruction comes from.
+    cols: Vec<u32>,
+    /// Deepest value stack the tape needs.
+    stack: usize,
 }
 
-/// Where and why an expression failed to parse (column is 1-based).
+/// Where and why an expression failed to parse (column is 1-based, in characters).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExprError {
     pub col: usize,
@@ -266,249 +339,608 @@ impl std::fmt::Display for ExprError {
     }
 }
 
+/// Deepest nesting of parentheses (including a function's) accepted.
+pub const MAX_DEPTH: usize = 200;
+
+/// Most tokens (numbers, names, operators, parentheses) in one expression. Checking a
+/// path evaluates it some 10⁵–10⁶ times, each costing one step per token: 2 000 tokens
+/// keep `check` within about a second, and leave room for Fourier series of ~100 terms.
+pub const MAX_TOKENS: usize = 2000;
+
+/// Value-stack slots evaluated without allocating.
+const INLINE_STACK: usize = 8;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Tok<'a> {
+    Num(f64),
+    Name(&'a str),
+    /// one of + - * / ^
+    Sym(char),
+    Open,
+    Close,
+}
+
+/// Operators waiting on the parser's explicit stack.
+#[derive(Clone, Copy, Debug)]
+enum Pending {
+    Bin(Op, u8, u32),
+    Neg(u32),
+    Paren(u32),
+    Call(Func, u32),
+}
+
+/// Binding power: + − < * / < unary minus < ^ (right-associative).
+fn prec(c: char) -> u8 {
+    match c {
+        '+' | '-' => 1,
+        '*' | '/' => 2,
+        _ => 4,
+    }
+}
+const NEG_PREC: u8 = 3;
+
+/// Character-based tokenizer: yields (token, 1-based column).
+struct Lexer<'a> {
+    src: &'a str,
+    /// byte offset and character column of the next character
+    i: usize,
+    col: usize,
+}
+
+impl<'a> Lexer<'a> {
+    fn peek_char(&self) -> Option<char> {
+        self.src[self.i..].chars().next()
+    }
+    fn bump(&mut self) {
+        if let Some(c) = self.peek_char() {
+            self.i += c.len_utf8();
+            self.col += 1;
+        }
+    }
+    fn next(&mut self) -> Result<Option<(Tok<'a>, usize)>, ExprError> {
+        while matches!(self.peek_char(), Some(c) if c.is_whitespace()) {
+            self.bump();
+        }
+        let Some(c) = self.peek_char() else { return Ok(None) };
+        let (start, col) = (self.i, self.col);
+        let tok = match c {
+            '+' | '-' | '*' | '/' | '^' => {
+                self.bump();
+                Tok::Sym(c)
+            }
+            '(' => {
+                self.bump();
+                Tok::Open
+            }
+            ')' => {
+                self.bump();
+                Tok::Close
+            }
+            c if c.is_ascii_digit() || c == '.' => {
+                while matches!(self.peek_char(), Some(c) if c.is_ascii_digit() || c == '.') {
+                    self.bump();
+                }
+                if matches!(self.peek_char(), Some('e' | 'E')) {
+                    let save = (self.i, self.col);
+                    self.bump();
+                    if matches!(self.peek_char(), Some('+' | '-')) {
+                        self.bump();
+                    }
+                    if matches!(self.peek_char(), Some(c) if c.is_ascii_digit()) {
+                        while matches!(self.peek_char(), Some(c) if c.is_ascii_digit()) {
+                            self.bump();
+                        }
+                    } else {
+                        (self.i, self.col) = save;
+                    }
+                }
+                let txt = &self.src[start..self.i];
+                match txt.parse::<f64>() {
+                    Ok(x) if x.is_finite() => Tok::Num(x),
+                    Ok(_) => {
+                        return Err(ExprError {
+                            col,
+                            msg: format!("the number '{txt}' is too large (|x| ≤ {:e})", f64::MAX),
+                        })
+                    }
+                    Err(_) => {
+                        return Err(ExprError {
+                            col,
+                            msg: format!("'{txt}' is not a number"),
+                        })
+                    }
+                }
+            }
+            c if c.is_ascii_alphabetic() || c == '_' => {
+                while matches!(self.peek_char(), Some(c) if c.is_ascii_alphanumeric() || c == '_') {
+                    self.bump();
+                }
+                Tok::Name(&self.src[start..self.i])
+            }
+            c => {
+                let hint = if c.is_alphabetic() {
+                    " (names are ASCII letters, digits and '_'; write w for ω)"
+                } else {
+                    ""
+                };
+                return Err(ExprError {
+                    col,
+                    msg: format!("unexpected character '{c}'{hint}"),
+                });
+            }
+        };
+        Ok(Some((tok, col)))
+    }
+}
+
+/// Builds the tape, folding constant operands as each instruction is emitted.
+struct Emitter {
+    tape: Vec<Op>,
+    cols: Vec<u32>,
+    /// tape index where each value now on the (compile-time) stack begins
+    starts: Vec<usize>,
+    stack: usize,
+}
+
+impl Emitter {
+    fn push_value(&mut self, op: Op, col: u32) {
+        self.starts.push(self.tape.len());
+        self.tape.push(op);
+        self.cols.push(col);
+        self.stack = self.stack.max(self.starts.len());
+    }
+    /// The constant of a stack value that is a single `Const` instruction.
+    fn constant(&self, value: usize) -> Option<f64> {
+        let s = self.starts[value];
+        let end = self.starts.get(value + 1).copied().unwrap_or(self.tape.len());
+        match (end - s, self.tape[s]) {
+            (1, Op::Const(c)) => Some(c),
+            _ => None,
+        }
+    }
+    /// Emit an operator; constant operands fold (as the tree folding did: f64
+    /// arithmetic, `powf`, functions on constant jets). A non-finite result from finite
+    /// constants is a domain error in the source.
+    fn push_op(&mut self, op: Op, col: u32) -> Result<(), ExprError> {
+        let n = self.starts.len();
+        let unary = matches!(op, Op::Neg | Op::Call(_));
+        let (a, b) = if unary { (n - 1, n - 1) } else { (n - 2, n - 1) };
+        let (ka, kb) = (self.constant(a), self.constant(b));
+        let folded = match (unary, ka, kb) {
+            (true, Some(x), _) => Some(match op {
+                Op::Call(f) => f.apply(Jet::constant(x)).v,
+                _ => -x,
+            }),
+            (false, Some(x), Some(y)) => Some(match op {
+                Op::Add => x + y,
+                Op::Sub => x - y,
+                Op::Mul => x * y,
+                Op::Div => x / y,
+                _ => x.powf(y),
+            }),
+            _ => None,
+        };
+        let start = self.starts[a];
+        if let Some(v) = folded {
+            if !v.is_finite() {
+                let what = match op {
+                    Op::Div => "a division by zero".to_string(),
+                    Op::Pow => "a power that is not a real number".to_string(),
+                    Op::Call(f) => format!("{}() outside its domain", f.name()),
+                    _ => "an overflow".to_string(),
+                };
+                return Err(ExprError {
+                    col: col as usize,
+                    msg: format!("the constant part here is {v}: {what}"),
+                });
+            }
+            let c = self.cols[start].min(col);
+            self.tape.truncate(start);
+            self.cols.truncate(start);
+            self.starts.truncate(a);
+            self.push_value(Op::Const(v), c);
+            return Ok(());
+        }
+        self.starts.truncate(a + 1);
+        if let Op::Call(f) = op {
+            if self.tape.len() == start + 1 && self.tape[start] == Op::Var {
+                self.tape[start] = Op::CallVar(f);
+                self.cols[start] = col;
+                return Ok(());
+            }
+        }
+        let fused = match (op, ka, kb) {
+            (Op::Add, _, Some(k)) => Some((Op::AddK(k), false)),
+            (Op::Sub, _, Some(k)) => Some((Op::SubK(k), false)),
+            (Op::Mul, _, Some(k)) => Some((Op::MulK(k), false)),
+            (Op::Div, _, Some(k)) => Some((Op::DivK(k), false)),
+            (Op::Pow, _, Some(k)) => Some((Op::PowK(k), false)),
+            (Op::Add, Some(k), _) => Some((Op::KAdd(k), true)),
+            (Op::Sub, Some(k), _) => Some((Op::KSub(k), true)),
+            (Op::Mul, Some(k), _) => Some((Op::KMul(k), true)),
+            (Op::Div, Some(k), _) => Some((Op::KDiv(k), true)),
+            (Op::Pow, Some(k), _) => Some((Op::KPow(k), true)),
+            _ => None,
+        };
+        match fused {
+            Some((f, left)) => {
+                if left {
+                    // drop the constant in front of the other operand's code
+                    self.tape.remove(start);
+                    self.cols.remove(start);
+                } else {
+                    self.tape.pop();
+                    self.cols.pop();
+                }
+                self.tape.push(f);
+            }
+            None => self.tape.push(op),
+        }
+        self.cols.push(col);
+        Ok(())
+    }
+}
+
+/// A value on which an operation left its domain (see [`Expr::domain_error`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DomainError {
+    /// 1-based character column of the operation in the source.
+    pub col: usize,
+    pub msg: String,
+}
+
 impl Expr {
     /// Parse `src`; `params` are named constants the expression may use.
     pub fn parse(src: &str, params: &BTreeMap<String, f64>) -> Result<Expr, ExprError> {
-        let mut p = Parser {
-            s: src.as_bytes(),
-            i: 0,
-            params,
-            depth: 0,
+        let mut lex = Lexer { src, i: 0, col: 1 };
+        let mut out = Emitter {
+            tape: Vec::new(),
+            cols: Vec::new(),
+            starts: Vec::new(),
+            stack: 0,
         };
-        let root = p.expr()?;
-        p.skip_ws();
-        if p.i < p.s.len() {
-            return Err(p.err(format!("unexpected '{}'", p.s[p.i] as char)));
+        let mut ops: Vec<Pending> = Vec::new();
+        let mut nesting = 0usize;
+        let mut tokens = 0usize;
+        let mut want_operand = true;
+        // the previous token's text, for messages
+        let mut prev = String::new();
+        loop {
+            let next = lex.next()?;
+            if next.is_some() {
+                tokens += 1;
+                if tokens > MAX_TOKENS {
+                    return Err(ExprError {
+                        col: lex.col,
+                        msg: format!(
+                            "the expression has more than {MAX_TOKENS} tokens (numbers, names, operators, parentheses); the limit keeps checking and simulating the path fast: use fewer terms or named params"
+                        ),
+                    });
+                }
+            }
+            let col = next.map_or(lex.col, |t| t.1) as u32;
+            if want_operand {
+                match next {
+                    Some((Tok::Num(x), _)) => {
+                        out.push_value(Op::Const(x), col);
+                        want_operand = false;
+                    }
+                    Some((Tok::Name(name), _)) => {
+                        let save = (lex.i, lex.col);
+                        if let Some((Tok::Open, _)) = lex.next()? {
+                            tokens += 1;
+                            let Some(f) = Func::from_name(name) else {
+                                let hint = if matches!(name, "abs" | "min" | "max" | "floor" | "ceil" | "sign") {
+                                    " (paths must be C²; non-smooth functions are refused)"
+                                } else {
+                                    ""
+                                };
+                                return Err(ExprError {
+                                    col: col as usize,
+                                    msg: format!(
+                                        "unknown function '{name}'{hint}; allowed: sin cos tan sinh cosh tanh exp ln sqrt atan"
+                                    ),
+                                });
+                            };
+                            nesting += 1;
+                            if nesting > MAX_DEPTH {
+                                return Err(ExprError {
+                                    col: col as usize,
+                                    msg: format!("nested deeper than {MAX_DEPTH} levels"),
+                                });
+                            }
+                            ops.push(Pending::Call(f, col));
+                        } else {
+                            (lex.i, lex.col) = save;
+                            let op = match name {
+                                "w" => Op::Var,
+                                "pi" => Op::Const(std::f64::consts::PI),
+                                "e" => Op::Const(std::f64::consts::E),
+                                _ => match params.get(name) {
+                                    Some(v) => Op::Const(*v),
+                                    None => {
+                                        let mut known = vec!["w".to_string(), "pi".into(), "e".into()];
+                                        known.extend(params.keys().cloned());
+                                        return Err(ExprError {
+                                            col: col as usize,
+                                            msg: format!("unknown name '{name}'; known names: {}", known.join(", ")),
+                                        });
+                                    }
+                                },
+                            };
+                            out.push_value(op, col);
+                            want_operand = false;
+                        }
+                    }
+                    Some((Tok::Open, _)) => {
+                        nesting += 1;
+                        if nesting > MAX_DEPTH {
+                            return Err(ExprError {
+                                col: col as usize,
+                                msg: format!("nested deeper than {MAX_DEPTH} levels"),
+                            });
+                        }
+                        ops.push(Pending::Paren(col));
+                    }
+                    Some((Tok::Sym('-'), _)) => ops.push(Pending::Neg(col)),
+                    Some((Tok::Sym('+'), _)) => {}
+                    Some((t, _)) => {
+                        return Err(ExprError {
+                            col: col as usize,
+                            msg: format!("unexpected {} where a number, name or '(' was expected", describe(&t)),
+                        })
+                    }
+                    None => {
+                        return Err(ExprError {
+                            col: col as usize,
+                            msg: if prev.is_empty() {
+                                "the expression is empty".into()
+                            } else {
+                                format!("expression ends after {prev} where a number, name or '(' was expected")
+                            },
+                        })
+                    }
+                }
+            } else {
+                match next {
+                    Some((Tok::Sym(c), _)) => {
+                        let p = prec(c);
+                        while let Some(&top) = ops.last() {
+                            let tp = match top {
+                                Pending::Bin(_, tp, _) => tp,
+                                Pending::Neg(_) => NEG_PREC,
+                                _ => break,
+                            };
+                            // `^` is right-associative: an equal `^` waits
+                            if tp > p || (tp == p && c != '^') {
+                                ops.pop();
+                                pop_into(&mut out, top)?;
+                            } else {
+                                break;
+                            }
+                        }
+                        let op = match c {
+                            '+' => Op::Add,
+                            '-' => Op::Sub,
+                            '*' => Op::Mul,
+                            '/' => Op::Div,
+                            _ => Op::Pow,
+                        };
+                        ops.push(Pending::Bin(op, p, col));
+                        want_operand = true;
+                    }
+                    Some((Tok::Close, _)) => {
+                        loop {
+                            match ops.pop() {
+                                Some(Pending::Paren(_)) => break,
+                                Some(Pending::Call(f, c)) => {
+                                    out.push_op(Op::Call(f), c)?;
+                                    break;
+                                }
+                                Some(top) => pop_into(&mut out, top)?,
+                                None => {
+                                    return Err(ExprError {
+                                        col: col as usize,
+                                        msg: "unmatched ')'".into(),
+                                    })
+                                }
+                            }
+                        }
+                        nesting -= 1;
+                    }
+                    Some((t, _)) => {
+                        return Err(ExprError {
+                            col: col as usize,
+                            msg: format!(
+                                "unexpected {} after {prev}: expected an operator (+ - * / ^) or ')'",
+                                describe(&t)
+                            ),
+                        })
+                    }
+                    None => {
+                        while let Some(top) = ops.pop() {
+                            match top {
+                                Pending::Paren(c) => {
+                                    return Err(ExprError {
+                                        col: col as usize,
+                                        msg: format!("expected ')' closing the '(' at column {c}"),
+                                    })
+                                }
+                                Pending::Call(f, c) => {
+                                    return Err(ExprError {
+                                        col: col as usize,
+                                        msg: format!("expected ')' closing {}( at column {c}", f.name()),
+                                    })
+                                }
+                                top => pop_into(&mut out, top)?,
+                            }
+                        }
+                        break;
+                    }
+                }
+            }
+            if let Some((t, _)) = next {
+                prev = describe(&t);
+            }
         }
-        Ok(Expr { root: fold(root) })
+        debug_assert_eq!(out.starts.len(), 1);
+        Ok(Expr {
+            tape: out.tape,
+            cols: out.cols,
+            stack: out.stack,
+        })
     }
 
     /// (f, f', f'') at ω = w.
     #[inline]
     pub fn eval(&self, w: f64) -> Jet {
-        eval(&self.root, Jet::variable(w))
-    }
-}
-
-fn eval(n: &Node, w: Jet) -> Jet {
-    match n {
-        Node::Const(c) => Jet::constant(*c),
-        Node::Var => w,
-        Node::Neg(a) => -eval(a, w),
-        Node::Add(a, b) => eval(a, w) + eval(b, w),
-        Node::Sub(a, b) => eval(a, w) - eval(b, w),
-        Node::Mul(a, b) => eval(a, w) * eval(b, w),
-        Node::Div(a, b) => eval(a, w) / eval(b, w),
-        Node::Pow(a, b) => eval(a, w).pow(eval(b, w)),
-        Node::Call(f, a) => f.apply(eval(a, w)),
-    }
-}
-
-/// Fold constant sub-trees once, so evaluation only does work that depends on ω.
-fn fold(n: Node) -> Node {
-    let c = |n: &Node| {
-        if let Node::Const(c) = n {
-            Some(*c)
+        if self.stack <= INLINE_STACK {
+            let mut st = [Jet::constant(0.0); INLINE_STACK];
+            run(&self.tape, Jet::variable(w), &mut st, 0)
         } else {
-            None
+            let mut st = vec![Jet::constant(0.0); self.stack];
+            run(&self.tape, Jet::variable(w), &mut st, 0)
         }
+    }
+
+    /// Instructions on the tape after folding (a measure of evaluation cost).
+    pub fn len(&self) -> usize {
+        self.tape.len()
+    }
+
+    /// Always false: an expression has at least one instruction.
+    pub fn is_empty(&self) -> bool {
+        self.tape.is_empty()
+    }
+
+    /// The first operation that turns finite operands into a non-finite value (or
+    /// derivative) at ω = w, named with its column: `None` if every step is finite.
+    pub fn domain_error(&self, w: f64) -> Option<DomainError> {
+        let w = Jet::variable(w);
+        let mut st: Vec<Jet> = Vec::with_capacity(self.stack);
+        let fin = |j: &Jet| j.v.is_finite() && j.d.is_finite() && j.dd.is_finite();
+        for (&op, &col) in self.tape.iter().zip(&self.cols) {
+            let args = st.split_off(st.len() - op.pops());
+            let mut buf = [Jet::constant(0.0); 2];
+            buf[..args.len()].copy_from_slice(&args);
+            let r = run(&[op], w, &mut buf, args.len());
+            let (base, operands) = op.unfuse(&args, w);
+            if operands.iter().all(fin) && !fin(&r) {
+                return Some(DomainError {
+                    col: col as usize,
+                    msg: explain(base, &operands, &r),
+                });
+            }
+            st.push(r);
+        }
+        None
+    }
+}
+
+fn describe(t: &Tok) -> String {
+    match t {
+        Tok::Num(x) => format!("number {x}"),
+        Tok::Name(n) => format!("'{n}'"),
+        Tok::Sym(c) => format!("'{c}'"),
+        Tok::Open => "'('".into(),
+        Tok::Close => "')'".into(),
+    }
+}
+
+fn pop_into(out: &mut Emitter, p: Pending) -> Result<(), ExprError> {
+    match p {
+        Pending::Bin(op, _, c) => out.push_op(op, c),
+        Pending::Neg(c) => out.push_op(Op::Neg, c),
+        // parentheses are matched by the caller
+        Pending::Paren(_) | Pending::Call(..) => Ok(()),
+    }
+}
+
+/// Run `tape` on the value stack `st` whose first `sp` slots are already filled; the
+/// result is the top of the stack.
+#[inline]
+fn run(tape: &[Op], w: Jet, st: &mut [Jet], mut sp: usize) -> Jet {
+    let k = Jet::constant;
+    macro_rules! bin {
+        ($e:expr) => {{
+            sp -= 1;
+            let (a, b) = (st[sp - 1], st[sp]);
+            st[sp - 1] = $e(a, b);
+        }};
+    }
+    macro_rules! un {
+        ($e:expr) => {{
+            let x = st[sp - 1];
+            st[sp - 1] = $e(x);
+        }};
+    }
+    for op in tape {
+        match *op {
+            Op::Const(c) => {
+                st[sp] = k(c);
+                sp += 1;
+            }
+            Op::Var => {
+                st[sp] = w;
+                sp += 1;
+            }
+            Op::CallVar(f) => {
+                st[sp] = f.apply(w);
+                sp += 1;
+            }
+            Op::Add => bin!(|a, b| a + b),
+            Op::Sub => bin!(|a, b| a - b),
+            Op::Mul => bin!(|a, b| a * b),
+            Op::Div => bin!(|a, b| a / b),
+            Op::Pow => bin!(|a: Jet, b| a.pow(b)),
+            Op::Neg => un!(|x: Jet| -x),
+            Op::Call(f) => un!(|x| f.apply(x)),
+            Op::AddK(c) => un!(|x| x + k(c)),
+            Op::SubK(c) => un!(|x| x - k(c)),
+            Op::MulK(c) => un!(|x| x * k(c)),
+            Op::DivK(c) => un!(|x| x / k(c)),
+            Op::PowK(c) => un!(|x: Jet| x.pow(k(c))),
+            Op::KAdd(c) => un!(|x| k(c) + x),
+            Op::KSub(c) => un!(|x| k(c) - x),
+            Op::KMul(c) => un!(|x| k(c) * x),
+            Op::KDiv(c) => un!(|x| k(c) / x),
+            Op::KPow(c) => un!(|x| k(c).pow(x)),
+        }
+    }
+    st[sp - 1]
+}
+
+fn explain(op: Op, a: &[Jet], r: &Jet) -> String {
+    let which = if !r.v.is_finite() {
+        "its value"
+    } else if !r.d.is_finite() {
+        "its first derivative"
+    } else {
+        "its second derivative"
     };
-    match n {
-        Node::Neg(a) => {
-            let a = fold(*a);
-            match c(&a) {
-                Some(x) => Node::Const(-x),
-                None => Node::Neg(Box::new(a)),
-            }
-        }
-        Node::Add(a, b) => bin(fold(*a), fold(*b), Node::Add, |x, y| x + y),
-        Node::Sub(a, b) => bin(fold(*a), fold(*b), Node::Sub, |x, y| x - y),
-        Node::Mul(a, b) => bin(fold(*a), fold(*b), Node::Mul, |x, y| x * y),
-        Node::Div(a, b) => bin(fold(*a), fold(*b), Node::Div, |x, y| x / y),
-        Node::Pow(a, b) => bin(fold(*a), fold(*b), Node::Pow, f64::powf),
-        Node::Call(f, a) => {
-            let a = fold(*a);
-            match c(&a) {
-                Some(x) => Node::Const(f.apply(Jet::constant(x)).v),
-                None => Node::Call(f, Box::new(a)),
-            }
-        }
-        other => other,
-    }
-}
-
-fn bin(a: Node, b: Node, mk: fn(Box<Node>, Box<Node>) -> Node, op: fn(f64, f64) -> f64) -> Node {
-    match (&a, &b) {
-        (Node::Const(x), Node::Const(y)) => Node::Const(op(*x, *y)),
-        _ => mk(Box::new(a), Box::new(b)),
-    }
-}
-
-struct Parser<'a> {
-    s: &'a [u8],
-    i: usize,
-    params: &'a BTreeMap<String, f64>,
-    depth: usize,
-}
-
-/// Deepest nesting accepted (parser, folding and evaluation recurse).
-const MAX_DEPTH: usize = 200;
-
-impl Parser<'_> {
-    fn err(&self, msg: String) -> ExprError {
-        ExprError { col: self.i + 1, msg }
-    }
-    fn skip_ws(&mut self) {
-        while self.i < self.s.len() && self.s[self.i].is_ascii_whitespace() {
-            self.i += 1;
-        }
-    }
-    fn peek(&mut self) -> Option<u8> {
-        self.skip_ws();
-        self.s.get(self.i).copied()
-    }
-    fn expr(&mut self) -> Result<Node, ExprError> {
-        let mut a = self.term()?;
-        while let Some(c @ (b'+' | b'-')) = self.peek() {
-            self.i += 1;
-            let b = self.term()?;
-            a = if c == b'+' {
-                Node::Add(a.into(), b.into())
+    match op {
+        Op::Call(Func::Sqrt) if a[0].v < 0.0 => format!("sqrt of a negative number ({:.4e})", a[0].v),
+        Op::Call(Func::Sqrt) => "sqrt at 0, where its derivative is infinite".into(),
+        Op::Call(Func::Ln) if a[0].v < 0.0 => format!("ln of a negative number ({:.4e})", a[0].v),
+        Op::Call(Func::Ln) => "ln of 0".into(),
+        Op::Call(Func::Tan) => format!("tan at a pole (argument {:.6})", a[0].v),
+        Op::Call(f) => format!("{}({:.4e}) overflows ({which} is not finite)", f.name(), a[0].v),
+        Op::Div if a[1].v == 0.0 => "a division by zero".into(),
+        Op::Pow if a[1].d == 0.0 && a[1].dd == 0.0 => {
+            let (x, p) = (a[0].v, a[1].v);
+            if x < 0.0 && p.fract() != 0.0 {
+                format!("a fractional power ({p}) of a negative base ({x:.4e})")
+            } else if x == 0.0 {
+                format!("the power {p} of 0, where {which} is infinite")
             } else {
-                Node::Sub(a.into(), b.into())
-            };
-        }
-        Ok(a)
-    }
-    fn term(&mut self) -> Result<Node, ExprError> {
-        let mut a = self.unary()?;
-        while let Some(c @ (b'*' | b'/')) = self.peek() {
-            self.i += 1;
-            let b = self.unary()?;
-            a = if c == b'*' {
-                Node::Mul(a.into(), b.into())
-            } else {
-                Node::Div(a.into(), b.into())
-            };
-        }
-        Ok(a)
-    }
-    fn unary(&mut self) -> Result<Node, ExprError> {
-        self.depth += 1;
-        if self.depth > MAX_DEPTH {
-            return Err(self.err(format!("nested deeper than {MAX_DEPTH} levels")));
-        }
-        let r = self.unary_inner();
-        self.depth -= 1;
-        r
-    }
-    fn unary_inner(&mut self) -> Result<Node, ExprError> {
-        match self.peek() {
-            Some(b'-') => {
-                self.i += 1;
-                Ok(Node::Neg(self.unary()?.into()))
+                format!("the power {p} of {x:.4e} overflows")
             }
-            Some(b'+') => {
-                self.i += 1;
-                self.unary()
-            }
-            _ => self.power(),
         }
-    }
-    fn power(&mut self) -> Result<Node, ExprError> {
-        let a = self.atom()?;
-        if self.peek() == Some(b'^') {
-            self.i += 1;
-            let b = self.unary()?;
-            return Ok(Node::Pow(a.into(), b.into()));
-        }
-        Ok(a)
-    }
-    fn atom(&mut self) -> Result<Node, ExprError> {
-        match self.peek() {
-            None => Err(self.err("expression ends where a number, name or '(' was expected".into())),
-            Some(b'(') => {
-                self.i += 1;
-                let e = self.expr()?;
-                if self.peek() != Some(b')') {
-                    return Err(self.err("expected ')'".into()));
-                }
-                self.i += 1;
-                Ok(e)
-            }
-            Some(c) if c.is_ascii_digit() || c == b'.' => {
-                let start = self.i;
-                while self.i < self.s.len() && (self.s[self.i].is_ascii_digit() || self.s[self.i] == b'.') {
-                    self.i += 1;
-                }
-                if self.i < self.s.len() && (self.s[self.i] == b'e' || self.s[self.i] == b'E') {
-                    let save = self.i;
-                    self.i += 1;
-                    if self.i < self.s.len() && (self.s[self.i] == b'+' || self.s[self.i] == b'-') {
-                        self.i += 1;
-                    }
-                    if self.i < self.s.len() && self.s[self.i].is_ascii_digit() {
-                        while self.i < self.s.len() && self.s[self.i].is_ascii_digit() {
-                            self.i += 1;
-                        }
-                    } else {
-                        self.i = save;
-                    }
-                }
-                let txt = std::str::from_utf8(&self.s[start..self.i]).unwrap_or("");
-                txt.parse::<f64>().map(Node::Const).map_err(|_| ExprError {
-                    col: start + 1,
-                    msg: format!("'{txt}' is not a number"),
-                })
-            }
-            Some(c) if c.is_ascii_alphabetic() || c == b'_' => {
-                let start = self.i;
-                while self.i < self.s.len() && (self.s[self.i].is_ascii_alphanumeric() || self.s[self.i] == b'_') {
-                    self.i += 1;
-                }
-                let name = std::str::from_utf8(&self.s[start..self.i]).unwrap_or("");
-                let col = start + 1;
-                if self.peek() == Some(b'(') {
-                    let Some(f) = Func::from_name(name) else {
-                        let hint = if matches!(name, "abs" | "min" | "max" | "floor" | "ceil" | "sign") {
-                            " (paths must be C²; non-smooth functions are refused)"
-                        } else {
-                            ""
-                        };
-                        return Err(ExprError {
-                            col,
-                            msg: format!(
-                                "unknown function '{name}'{hint}; allowed: sin cos tan sinh cosh tanh exp ln sqrt atan"
-                            ),
-                        });
-                    };
-                    self.i += 1;
-                    let a = self.expr()?;
-                    if self.peek() != Some(b')') {
-                        return Err(self.err(format!("expected ')' closing {name}(")));
-                    }
-                    self.i += 1;
-                    return Ok(Node::Call(f, a.into()));
-                }
-                match name {
-                    "w" => Ok(Node::Var),
-                    "pi" => Ok(Node::Const(std::f64::consts::PI)),
-                    "e" => Ok(Node::Const(std::f64::consts::E)),
-                    _ => match self.params.get(name) {
-                        Some(v) => Ok(Node::Const(*v)),
-                        None => {
-                            let mut known = vec!["w".to_string(), "pi".into(), "e".into()];
-                            known.extend(self.params.keys().cloned());
-                            Err(ExprError {
-                                col,
-                                msg: format!("unknown name '{name}'; known names: {}", known.join(", ")),
-                            })
-                        }
-                    },
-                }
-            }
-            Some(c) => Err(self.err(format!("unexpected '{}'", c as char))),
-        }
+        Op::Pow if a[0].v <= 0.0 => format!(
+            "a power with a varying exponent of a base ≤ 0 ({:.4e}); b^x needs b > 0",
+            a[0].v
+        ),
+        _ => format!("an overflow ({which} is not finite)"),
     }
 }
 
