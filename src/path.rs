@@ -10,6 +10,7 @@
 //! cumulative chord length scaled to the period).
 
 use crate::expr::{Expr, Jet};
+use serde::Serialize;
 use std::f64::consts::PI;
 
 /// f, f', f'' at one ω. Unused trailing components (2D) are zero.
@@ -196,25 +197,35 @@ pub struct PeriodicSpline {
 
 impl PeriodicSpline {
     /// `points` are the waypoints (2 or 3 coordinates each, at least 3 points, consecutive
-    /// points distinct); ω runs over [0, period) once around.
+    /// points distinct, not all on one line); ω runs over [0, period) once around.
+    /// Work and memory are O(m): the cyclic tridiagonal system is solved by the Thomas
+    /// algorithm with a Sherman–Morrison correction for the two corner entries.
     pub fn new(points: &[[f64; 3]], dim: usize, period: f64) -> Result<Self, String> {
         let m = points.len();
         if m < 3 {
             return Err(format!("a closed waypoint path needs at least 3 points, got {m}"));
         }
+        let extent = bbox_diagonal(points.iter());
+        if !(extent.is_finite() && extent > 0.0) {
+            return Err("the waypoints all coincide".into());
+        }
         let mut chord = Vec::with_capacity(m);
         for i in 0..m {
-            let a = points[i];
-            let b = points[(i + 1) % m];
-            let d = norm(&[b[0] - a[0], b[1] - a[1], b[2] - a[2]]);
-            if d <= 1e-12 {
+            let d = dist(&points[i], &points[(i + 1) % m]);
+            // relative to the path's size, so tiny and huge waterways are treated alike
+            if d <= 1e-9 * extent {
                 return Err(format!(
-                    "waypoints {} and {} coincide; consecutive waypoints must differ",
+                    "waypoints {} and {} coincide (within 1e-9 of the path's size); consecutive waypoints must differ",
                     i + 1,
                     (i + 1) % m + 1
                 ));
             }
             chord.push(d);
+        }
+        if let Some(off) = collinear(points, extent) {
+            return Err(format!(
+                "the waypoints all lie on one line (the farthest is {off:.3e} m off it): a closed spline through them doubles back on itself, with f' = 0 where it turns; add a waypoint off the line"
+            ));
         }
         let total: f64 = chord.iter().sum();
         let mut knots = Vec::with_capacity(m + 1);
@@ -226,23 +237,23 @@ impl PeriodicSpline {
         }
         knots[m] = period;
         let h: Vec<f64> = (0..m).map(|i| knots[i + 1] - knots[i]).collect();
-        let mut a = nalgebra::DMatrix::<f64>::zeros(m, m);
-        for i in 0..m {
-            let ip = (i + m - 1) % m;
-            a[(i, ip)] += h[ip];
-            a[(i, i)] += 2.0 * (h[ip] + h[i]);
-            a[(i, (i + 1) % m)] += h[i];
+        if h.iter().any(|&x| !(x > 0.0)) {
+            return Err("the waypoints' spacing is too uneven to place the knots in the period".into());
         }
-        let lu = a.lu();
+        let solver = CyclicTridiagonal::new(&h);
         let mut m2 = vec![[0.0; 3]; m];
+        let mut rhs = vec![0.0; m];
         for j in 0..dim {
-            let rhs = nalgebra::DVector::from_fn(m, |i, _| {
+            for i in 0..m {
                 let ip = (i + m - 1) % m;
                 let dn = (points[(i + 1) % m][j] - points[i][j]) / h[i];
                 let dp = (points[i][j] - points[ip][j]) / h[ip];
-                6.0 * (dn - dp)
-            });
-            let sol = lu.solve(&rhs).ok_or("the spline system is singular")?;
+                rhs[i] = 6.0 * (dn - dp);
+            }
+            let sol = solver.solve(&rhs);
+            if sol.iter().any(|x| !x.is_finite()) {
+                return Err("the spline system is singular".into());
+            }
             for i in 0..m {
                 m2[i][j] = sol[i];
             }
@@ -254,6 +265,16 @@ impl PeriodicSpline {
             y: points.to_vec(),
             m2,
         })
+    }
+
+    /// Number of waypoints.
+    pub fn len(&self) -> usize {
+        self.y.len()
+    }
+
+    /// Always false (a spline has at least 3 waypoints).
+    pub fn is_empty(&self) -> bool {
+        self.y.is_empty()
     }
 
     #[inline]
@@ -277,6 +298,586 @@ impl PeriodicSpline {
         }
         p
     }
+}
+
+/// The spline's cyclic system hᵢ₋₁Mᵢ₋₁ + 2(hᵢ₋₁+hᵢ)Mᵢ + hᵢMᵢ₊₁ = rᵢ (indices mod m):
+/// symmetric and strictly diagonally dominant, so elimination without pivoting is stable.
+/// Sherman–Morrison: A = T + u vᵀ with T tridiagonal, u = (γ, 0…0, h_{m−1}),
+/// v = (1, 0…0, h_{m−1}/γ), γ = −b₀; then x = y − z (vᵀy)/(1 + vᵀz), T y = r, T z = u.
+struct CyclicTridiagonal {
+    /// sub-, main and super-diagonal of T
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    gamma: f64,
+    corner: f64,
+    z: Vec<f64>,
+}
+
+impl CyclicTridiagonal {
+    fn new(h: &[f64]) -> Self {
+        let m = h.len();
+        let a: Vec<f64> = (0..m).map(|i| h[(i + m - 1) % m]).collect();
+        let mut b: Vec<f64> = (0..m).map(|i| 2.0 * (h[(i + m - 1) % m] + h[i])).collect();
+        let c: Vec<f64> = h.to_vec();
+        // corners: A[0][m−1] = a₀ = h_{m−1}, A[m−1][0] = c_{m−1} = h_{m−1}
+        let corner = h[m - 1];
+        let gamma = -b[0];
+        b[0] -= gamma;
+        b[m - 1] -= corner * corner / gamma;
+        let mut s = CyclicTridiagonal {
+            a,
+            b,
+            c,
+            gamma,
+            corner,
+            z: Vec::new(),
+        };
+        let mut u = vec![0.0; m];
+        u[0] = gamma;
+        u[m - 1] = corner;
+        s.z = s.thomas(&u);
+        s
+    }
+    fn thomas(&self, r: &[f64]) -> Vec<f64> {
+        let m = r.len();
+        let mut cp = vec![0.0; m];
+        let mut x = vec![0.0; m];
+        let mut beta = self.b[0];
+        x[0] = r[0] / beta;
+        for i in 1..m {
+            cp[i] = self.c[i - 1] / beta;
+            beta = self.b[i] - self.a[i] * cp[i];
+            x[i] = (r[i] - self.a[i] * x[i - 1]) / beta;
+        }
+        for i in (0..m - 1).rev() {
+            let next = x[i + 1];
+            x[i] -= cp[i + 1] * next;
+        }
+        x
+    }
+    fn solve(&self, r: &[f64]) -> Vec<f64> {
+        let m = r.len();
+        let mut y = self.thomas(r);
+        let vy = y[0] + self.corner * y[m - 1] / self.gamma;
+        let vz = self.z[0] + self.corner * self.z[m - 1] / self.gamma;
+        let f = vy / (1.0 + vz);
+        for i in 0..m {
+            y[i] -= f * self.z[i];
+        }
+        y
+    }
+}
+
+fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    // scaled, so huge or tiny coordinates neither overflow nor underflow
+    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let s = d[0].abs().max(d[1].abs()).max(d[2].abs());
+    if s == 0.0 || !s.is_finite() {
+        return s;
+    }
+    s * ((d[0] / s).powi(2) + (d[1] / s).powi(2) + (d[2] / s).powi(2)).sqrt()
+}
+
+/// Diagonal of the bounding box of some points.
+fn bbox_diagonal<'a>(pts: impl Iterator<Item = &'a [f64; 3]>) -> f64 {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in pts {
+        for j in 0..3 {
+            lo[j] = lo[j].min(p[j]);
+            hi[j] = hi[j].max(p[j]);
+        }
+    }
+    dist(&lo, &hi)
+}
+
+/// If every point lies within 1e-9 · `extent` of one line, the largest distance off it.
+fn collinear(pts: &[[f64; 3]], extent: f64) -> Option<f64> {
+    let p0 = pts[0];
+    let far = pts
+        .iter()
+        .copied()
+        .fold(p0, |b, p| if dist(&p0, &p) > dist(&p0, &b) { p } else { b });
+    let len = dist(&p0, &far);
+    if len == 0.0 {
+        return Some(0.0);
+    }
+    let u = [(far[0] - p0[0]) / len, (far[1] - p0[1]) / len, (far[2] - p0[2]) / len];
+    let mut off = 0.0_f64;
+    for p in pts {
+        let d = [p[0] - p0[0], p[1] - p0[1], p[2] - p0[2]];
+        let t = d[0] * u[0] + d[1] * u[1] + d[2] * u[2];
+        let q = [p0[0] + t * u[0], p0[1] + t * u[1], p0[2] + t * u[2]];
+        off = off.max(dist(p, &q));
+    }
+    (off <= 1e-9 * extent).then_some(off)
+}
+
+// ---------------------------------------------------------------------------------
+// Bounds on paths. Every built-in parameter, waypoint and sampled expression value is
+// held to these, so that squares and products stay far from f64 overflow, f32 (hulls,
+// Rapier) keeps millimetre resolution, and the sampled checks below resolve the path.
+
+/// Smallest length (m) of a path's size (radius, scale, semi-axis, bounding box):
+/// below it, f32 hull poses and 1e-9-relative tolerances lose their meaning.
+pub const LENGTH_MIN: f64 = 1e-3;
+/// Largest length (m) of a path's size and largest |coordinate|: squares stay ≤ 1e8 and
+/// f32 positions keep ~1 mm resolution.
+pub const LENGTH_MAX: f64 = 1e4;
+/// Largest |f'| (m per unit of ω): bounds the speed a robot at |ω̇| ~ 1 is asked for,
+/// hence the solver's step count. A circle needs period ≥ 2π radius / DF_MAX.
+pub const DF_MAX: f64 = 1e4;
+/// Largest |f''| (m per unit of ω²); a circle needs period ≥ 2π √(radius / DDF_MAX).
+pub const DDF_MAX: f64 = 1e8;
+/// Period range in ω: below PERIOD_MIN the checks' ω resolution (~1e-12 relative)
+/// degrades; above PERIOD_MAX robots' ω grow past what f64 resolves per step.
+pub const PERIOD_MIN: f64 = 1e-3;
+pub const PERIOD_MAX: f64 = 1e6;
+/// Most waypoints: the checks sample 8 points per segment.
+pub const WAYPOINTS_MAX: usize = 10_000;
+/// Range of the lemniscate's `a`: 1 + a sin²ω stays ≥ 0.01 and its narrowest lobe
+/// (width ~ 1/√a rad) spans ≥ 20 of the checks' samples.
+pub const LEMNISCATE_A: (f64, f64) = (-0.99, 1e3);
+/// ω range sampled for an open path.
+pub const OPEN_SPAN: f64 = 20.0;
+
+/// Which part of the path's description a problem is in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Part {
+    /// the path as a whole
+    Path,
+    /// coordinate 0, 1, 2 (x, y, z) of an expression path
+    Coord(usize),
+    /// the period
+    Period,
+}
+
+/// A path that fails the sampled checks: where and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathIssue {
+    pub part: Part,
+    pub msg: String,
+}
+
+/// What the sampled checks measured.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PathScale {
+    /// bounding-box diagonal of the samples (m)
+    pub extent: f64,
+    pub max_df: f64,
+    pub max_ddf: f64,
+}
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+fn samples_per_period(path: &Path) -> usize {
+    match path {
+        Path::Spline(s) => (8 * s.len()).max(4096),
+        _ => 4096,
+    }
+}
+
+fn issue(part: Part, msg: String) -> PathIssue {
+    PathIssue { part, msg }
+}
+
+/// Sampled checks of a path over one period (or [0, OPEN_SPAN] if open), in this order:
+/// f, f', f'' finite (an expression names the operation that leaves its domain), the
+/// declared period closes the path, coordinates within ±LENGTH_MAX, not a point
+/// (f' ≡ 0) nor smaller than LENGTH_MIN, not on a line, |f'| ≤ DF_MAX, |f''| ≤ DDF_MAX,
+/// and (if `c2`) no jump in f, f' or f'' (see [`c2_check`]). Work: O(samples).
+pub fn check(path: &Path, c2: bool) -> Result<PathScale, PathIssue> {
+    let (lo, hi) = match path.period() {
+        Some(t) => (0.0, t),
+        None => (0.0, OPEN_SPAN),
+    };
+    let m = samples_per_period(path);
+    let at = |k: usize| lo + (hi - lo) * k as f64 / m as f64;
+    let pts: Vec<PathPoint> = (0..=m).map(|k| path.eval(at(k))).collect();
+    let dim = path.dim();
+    let range = format!("[{lo}, {hi}]");
+    for (k, p) in pts.iter().enumerate() {
+        if let Some(e) = non_finite(path, at(k), p, &range) {
+            return Err(e);
+        }
+    }
+    let (mut fmax, mut f1, mut f2) = ((0.0_f64, 0, 0), (0.0_f64, 0), (0.0_f64, 0));
+    for (k, p) in pts.iter().enumerate() {
+        for j in 0..dim {
+            if p.f[j].abs() > fmax.0 {
+                fmax = (p.f[j].abs(), j, k);
+            }
+        }
+        let (a, b) = (dist(&[0.0; 3], &p.df), dist(&[0.0; 3], &p.ddf));
+        if a > f1.0 {
+            f1 = (a, k);
+        }
+        if b > f2.0 {
+            f2 = (b, k);
+        }
+    }
+    if let (Path::Expression { coords, .. }, Some(t)) = (path, path.period()) {
+        let _ = coords;
+        for k in 0..=256 {
+            let w = t * k as f64 / 256.0;
+            let (a, b) = (path.eval(w), path.eval(w + t));
+            let gap = dist(&a.f, &b.f);
+            let tol = 1e-9 * fmax.0 + 8.0 * f64::EPSILON * (w.abs() + t) * f1.0;
+            if !(gap <= tol) {
+                return Err(issue(
+                    Part::Period,
+                    format!("f(w + {t}) differs from f(w) by {gap:.3e} m at w = {w}: the path is not closed with this period"),
+                ));
+            }
+        }
+    }
+    let part = |j: usize| match path {
+        Path::Expression { .. } => Part::Coord(j),
+        _ => Part::Path,
+    };
+    if fmax.0 > LENGTH_MAX {
+        return Err(issue(
+            part(fmax.1),
+            format!(
+                "|{}| reaches {:.3e} m at w = {:.6}; coordinates must stay within ±{LENGTH_MAX:e} m (keeps squares finite and f32 positions at mm resolution)",
+                AXES[fmax.1],
+                fmax.0,
+                at(fmax.2)
+            ),
+        ));
+    }
+    let extent = bbox_diagonal(pts.iter().map(|p| &p.f));
+    if f1.0 == 0.0 {
+        let p = pts[0].f;
+        return Err(issue(
+            Part::Path,
+            format!(
+                "f' ≡ 0 over {range}: the path is the single point ({}), not a path",
+                p[..dim].iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ")
+            ),
+        ));
+    }
+    if extent < LENGTH_MIN {
+        return Err(issue(
+            Part::Path,
+            format!(
+                "the path spans only {extent:.3e} m over {range}; allowed sizes are [{LENGTH_MIN:e}, {LENGTH_MAX:e}] m"
+            ),
+        ));
+    }
+    if !matches!(path, Path::Spline(_)) {
+        let fs: Vec<[f64; 3]> = pts.iter().map(|p| p.f).collect();
+        if let Some(off) = collinear(&fs, extent) {
+            return Err(issue(
+                Part::Path,
+                format!("the path lies on one line (at most {off:.3e} m off it) over {range}: it doubles back on itself, with f' = 0 where it turns; it is not a 2D or 3D path"),
+            ));
+        }
+    }
+    let where_t = match path.period() {
+        Some(_) => Part::Period,
+        None => Part::Path,
+    };
+    if f1.0 > DF_MAX * (1.0 + 1e-9) {
+        return Err(issue(
+            where_t,
+            format!(
+                "max |f'| = {:.3e} m per unit of w (at w = {:.6}) exceeds {DF_MAX:e}: the path is too fast for its period; use a longer period or a smaller path",
+                f1.0,
+                at(f1.1)
+            ),
+        ));
+    }
+    if f2.0 > DDF_MAX * (1.0 + 1e-9) {
+        return Err(issue(
+            where_t,
+            format!(
+                "max |f''| = {:.3e} m per unit of w² (at w = {:.6}) exceeds {DDF_MAX:e}: the path turns too sharply for its period; use a longer period or a smoother path",
+                f2.0,
+                at(f2.1)
+            ),
+        ));
+    }
+    if c2 {
+        c2_check(path, &pts, lo, hi, &range)?;
+    }
+    Ok(PathScale {
+        extent,
+        max_df: f1.0,
+        max_ddf: f2.0,
+    })
+}
+
+fn non_finite(path: &Path, w: f64, p: &PathPoint, range: &str) -> Option<PathIssue> {
+    let bad = |j: usize| !(p.f[j].is_finite() && p.df[j].is_finite() && p.ddf[j].is_finite());
+    let j = (0..path.dim()).find(|&j| bad(j))?;
+    Some(match path {
+        Path::Expression { coords, .. } => {
+            let why = match coords[j].domain_error(w) {
+                Some(d) => format!("{} (at column {})", d.msg, d.col),
+                None => "a value that is not finite".into(),
+            };
+            issue(
+                Part::Coord(j),
+                format!(
+                    "at w = {w:.6} the expression leaves its domain: {why}; f, f' and f'' must be finite over {range}"
+                ),
+            )
+        }
+        _ => issue(Part::Path, format!("f, f' or f'' is not finite at w = {w}")),
+    })
+}
+
+/// No jump in f, f' or f'' (C²), sampled. On each sample interval the change of f and
+/// f' is compared with the trapezoid of the exact next derivative (smooth: error
+/// O(h³)), and f'' with its own change; the 16 worst intervals per coordinate and order
+/// are bisected 40 times, following the half that changes more. A jump keeps its size
+/// as the interval shrinks to ~1e-12 of a sample step; a smooth function's change
+/// vanishes with it. A jump counts if it exceeds 1e-7 of the largest |f|, |f'| or
+/// |f''| and 1000 times the change the largest next derivative could explain.
+fn c2_check(path: &Path, pts: &[PathPoint], lo: f64, hi: f64, range: &str) -> Result<(), PathIssue> {
+    let m = pts.len() - 1;
+    let h = (hi - lo) / m as f64;
+    let at = |k: usize| lo + (hi - lo) * k as f64 / m as f64;
+    let dim = path.dim();
+    let g = |p: &PathPoint, q: usize, j: usize| match q {
+        0 => p.f[j],
+        1 => p.df[j],
+        _ => p.ddf[j],
+    };
+    const ORDER: [&str; 3] = ["f", "f'", "f''"];
+    for q in 0..3 {
+        let scale = pts
+            .iter()
+            .flat_map(|p| (0..dim).map(move |j| g(p, q, j).abs()))
+            .fold(0.0, f64::max);
+        if scale == 0.0 {
+            continue;
+        }
+        let tau = 1e-7 * scale;
+        let slope = match q {
+            0 => pts.iter().map(|p| dist(&[0.0; 3], &p.df)).fold(0.0, f64::max),
+            1 => pts.iter().map(|p| dist(&[0.0; 3], &p.ddf)).fold(0.0, f64::max),
+            _ => (0..m)
+                .flat_map(|k| (0..dim).map(move |j| (g(&pts[k + 1], 2, j) - g(&pts[k], 2, j)).abs() / h))
+                .fold(0.0, f64::max),
+        };
+        for j in 0..dim {
+            let mut worst: Vec<(f64, usize)> = (0..m)
+                .filter_map(|k| {
+                    let (a, b) = (&pts[k], &pts[k + 1]);
+                    let dg = g(b, q, j) - g(a, q, j);
+                    let e = if q < 2 {
+                        (dg - 0.5 * h * (g(a, q + 1, j) + g(b, q + 1, j))).abs()
+                    } else {
+                        dg.abs()
+                    };
+                    (e > tau).then_some((e, k))
+                })
+                .collect();
+            worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+            worst.truncate(16);
+            for &(_, k) in &worst {
+                let (mut a, mut b) = (at(k), at(k + 1));
+                let (mut ga, mut gb) = (g(&pts[k], q, j), g(&pts[k + 1], q, j));
+                for _ in 0..40 {
+                    let mid = 0.5 * (a + b);
+                    if !(mid > a && mid < b) {
+                        break;
+                    }
+                    let p = path.eval(mid);
+                    if let Some(e) = non_finite(path, mid, &p, range) {
+                        return Err(e);
+                    }
+                    let gm = g(&p, q, j);
+                    if (gm - ga).abs() >= (gb - gm).abs() {
+                        (b, gb) = (mid, gm);
+                    } else {
+                        (a, ga) = (mid, gm);
+                    }
+                }
+                let jump = (gb - ga).abs();
+                if jump > tau && jump > 1e3 * (b - a) * slope {
+                    let what = match q {
+                        0 => "the path is discontinuous there (a pole or a branch switch, e.g. of atan(tan(w)))",
+                        1 => "the path has a kink there (e.g. sqrt or a fractional power at 0)",
+                        _ => "the curvature jumps there",
+                    };
+                    return Err(issue(
+                        part_of(path, j),
+                        format!(
+                            "{}{} jumps by {jump:.4e} at w ≈ {:.9}: {what}; paths must be C² (f, f' and f'' continuous over {range})",
+                            ORDER[q],
+                            if dim > 1 { format!(" of {}", AXES[j]) } else { String::new() },
+                            0.5 * (a + b)
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn part_of(path: &Path, j: usize) -> Part {
+    match path {
+        Path::Expression { .. } => Part::Coord(j),
+        _ => Part::Path,
+    }
+}
+
+// ---------------------------------------------------------------------------------
+// Self-intersections.
+
+/// A self-intersection of a closed path: f(ω₁) = f(ω₂), ω₁ < ω₂ in one period.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Crossing {
+    pub omega: (f64, f64),
+    pub position: [f64; 3],
+    /// min(ω₂ − ω₁, T − (ω₂ − ω₁)): the ω-span that puts two robots at the crossing at once.
+    pub span: f64,
+}
+
+/// Most crossings reported (a path that runs over itself would give one per sample).
+pub const MAX_CROSSINGS: usize = 64;
+
+/// Self-intersections of a closed path. The path is sampled (2048 points, or 8 per
+/// waypoint), the samples are sorted into grid cells as wide as twice the longest
+/// polyline segment, and only pairs in neighbouring cells that are far apart along the
+/// curve (more than three cell widths of polyline between them) are candidates:
+/// O(m log m + candidates). Each candidate is refined by Gauss–Newton on
+/// |f(ω₁) − f(ω₂)|²; one within `tol` (m) and 1e-3 of a segment is a crossing.
+/// Candidates near a crossing already found are skipped, so work stays bounded.
+/// Distances are scaled, so they neither overflow nor underflow.
+pub fn crossings(path: &Path, tol: f64) -> Vec<Crossing> {
+    let Some(t) = path.period() else { return vec![] };
+    if !(t.is_finite() && t > 0.0) {
+        return vec![];
+    }
+    let m = match path {
+        Path::Spline(s) => (8 * s.len()).max(2048),
+        _ => 2048,
+    };
+    let pts: Vec<[f64; 3]> = (0..m).map(|k| path.eval(t * k as f64 / m as f64).f).collect();
+    if pts.iter().any(|p| p.iter().any(|x| !x.is_finite())) {
+        return vec![];
+    }
+    let mut cum = vec![0.0; m + 1];
+    let mut seg_max = 0.0_f64;
+    for k in 0..m {
+        let s = dist(&pts[k], &pts[(k + 1) % m]);
+        seg_max = seg_max.max(s);
+        cum[k + 1] = cum[k] + s;
+    }
+    if !(seg_max > 0.0) {
+        return vec![];
+    }
+    let total = cum[m];
+    let reach = 2.0 * seg_max;
+    let lo = pts.iter().fold([f64::INFINITY; 3], |a, p| {
+        [a[0].min(p[0]), a[1].min(p[1]), a[2].min(p[2])]
+    });
+    let cell = |p: &[f64; 3]| -> [i64; 3] {
+        // `as` saturates, so no cell index can overflow
+        [0, 1, 2].map(|j| ((p[j] - lo[j]) / reach).floor() as i64)
+    };
+    let mut order: Vec<([i64; 3], usize)> = pts.iter().enumerate().map(|(k, p)| (cell(p), k)).collect();
+    order.sort_unstable();
+    let mut cand: Vec<(usize, usize)> = Vec::new();
+    for (i, p) in pts.iter().enumerate() {
+        let c = cell(p);
+        for dx in -1..=1i64 {
+            for dy in -1..=1i64 {
+                for dz in -1..=1i64 {
+                    let key = [
+                        c[0].saturating_add(dx),
+                        c[1].saturating_add(dy),
+                        c[2].saturating_add(dz),
+                    ];
+                    let start = order.partition_point(|e| e.0 < key);
+                    for &(k2, j) in &order[start..] {
+                        if k2 != key {
+                            break;
+                        }
+                        if j <= i || dist(p, &pts[j]) > reach {
+                            continue;
+                        }
+                        let along = cum[j] - cum[i];
+                        if along.min(total - along) <= 3.0 * reach {
+                            continue;
+                        }
+                        cand.push((i, j));
+                    }
+                }
+            }
+        }
+    }
+    // lexicographic order (as an all-pairs scan would meet them)
+    cand.sort_unstable();
+    let tol = tol.min(1e-3 * seg_max);
+    let step = t / m as f64;
+    let mut out: Vec<Crossing> = Vec::new();
+    let mut refined = 0usize;
+    for (i, j) in cand {
+        let (u0, v0) = (t * i as f64 / m as f64, t * j as f64 / m as f64);
+        if out.len() >= MAX_CROSSINGS || refined >= 16 * MAX_CROSSINGS {
+            break;
+        }
+        // a start this close to a known crossing converges to it
+        if out.iter().any(|c| {
+            (circ(c.omega.0, u0, t) < 4.0 * step && circ(c.omega.1, v0, t) < 4.0 * step)
+                || (circ(c.omega.1, u0, t) < 4.0 * step && circ(c.omega.0, v0, t) < 4.0 * step)
+        }) {
+            continue;
+        }
+        refined += 1;
+        let (mut u, mut v) = (u0, v0);
+        for _ in 0..30 {
+            let (p, q) = (path.eval(u), path.eval(v));
+            let r = [p.f[0] - q.f[0], p.f[1] - q.f[1], p.f[2] - q.f[2]];
+            // J = [f'(u), −f'(v)]; solve (JᵀJ) δ = −Jᵀ r
+            let (a11, a12, a22) = (dot(&p.df, &p.df), -dot(&p.df, &q.df), dot(&q.df, &q.df));
+            let (b1, b2) = (-dot(&p.df, &r), dot(&q.df, &r));
+            let det = a11 * a22 - a12 * a12;
+            // parallel tangents (relative to their size): no unique nearest pair
+            if !(det.abs() > 1e-14 * (a11 * a22).max(f64::MIN_POSITIVE)) || !det.is_finite() {
+                break;
+            }
+            u += (b1 * a22 - a12 * b2) / det;
+            v += (a11 * b2 - a12 * b1) / det;
+        }
+        let (p, q) = (path.eval(u), path.eval(v));
+        let gap = dist(&p.f, &q.f);
+        let (u, v) = (u.rem_euclid(t), v.rem_euclid(t));
+        let (u, v) = if u <= v { (u, v) } else { (v, u) };
+        let sep = (v - u).min(t - (v - u));
+        if !(gap <= tol) || !(sep >= 1e-6 * t) {
+            continue;
+        }
+        if out
+            .iter()
+            .any(|c| (c.omega.0 - u).abs() < 1e-6 * t && (c.omega.1 - v).abs() < 1e-6 * t)
+        {
+            continue;
+        }
+        out.push(Crossing {
+            omega: (u, v),
+            position: p.f,
+            span: sep,
+        });
+    }
+    out.sort_by(|a, b| a.omega.0.total_cmp(&b.omega.0));
+    out
+}
+
+/// Distance of a and b on the circle of circumference t.
+fn circ(a: f64, b: f64, t: f64) -> f64 {
+    let d = (a - b).rem_euclid(t);
+    d.min(t - d)
+}
+
+fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 #[cfg(test)]

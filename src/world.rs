@@ -664,40 +664,79 @@ impl Validator<'_> {
         })
     }
 
+    /// The path, every parameter within its documented range (bounds and reasons in
+    /// [`crate::path`]: sizes in [LENGTH_MIN, LENGTH_MAX] m, periods in [PERIOD_MIN,
+    /// PERIOD_MAX] and not so short that |f'| > DF_MAX or |f''| > DDF_MAX), then the
+    /// sampled checks of [`crate::path::check`] (finite, closed, bounded, C² for
+    /// expressions, not a point or a line). Work is O(samples), at most ~10⁵ evaluations.
     fn path(&self, spec: &PathSpec) -> Result<Path> {
-        Ok(match spec {
+        use crate::path as p;
+        const TAU: f64 = 2.0 * std::f64::consts::PI;
+        // at most the first 60 characters of an expression, quoted
+        fn quote(src: &str) -> String {
+            let shown: String = src.chars().take(60).collect();
+            let more = if src.chars().count() > 60 { "…" } else { "" };
+            format!("\"{shown}{more}\"")
+        }
+        let len = |field: &str, x: f64, why: &str| self.path_range(field, x, p::LENGTH_MIN, p::LENGTH_MAX, "m", why);
+        let coord = |field: &str, x: f64| {
+            self.path_range(
+                field,
+                x,
+                -p::LENGTH_MAX,
+                p::LENGTH_MAX,
+                "m",
+                "keeps squares finite and f32 positions at mm resolution",
+            )
+        };
+        let period_of = |field: &str, t: Option<f64>, min: f64| -> Result<f64> {
+            match t {
+                Some(t) => self.path_range(
+                    field,
+                    t,
+                    min.max(p::PERIOD_MIN),
+                    p::PERIOD_MAX,
+                    "(in w)",
+                    "a shorter period makes |f'| or |f''| exceed their bounds; a longer one outgrows f64 resolution of w",
+                ),
+                None => Ok(TAU),
+            }
+        };
+        let size_why = "smaller loses f32 resolution, larger overflows squares";
+        let (path, variant, c2) = match spec {
             PathSpec::Circle { radius, center, period } => {
-                let period = match period {
-                    Some(t) => self.positive("path.Circle.period", *t)?,
-                    None => 2.0 * std::f64::consts::PI,
-                };
-                Path::Circle {
-                    radius: self.positive("path.Circle.radius", *radius)?,
-                    center: [
-                        self.finite("path.Circle.center.0", center.0)?,
-                        self.finite("path.Circle.center.1", center.1)?,
-                    ],
-                    period,
-                }
+                let radius = len("path.Circle.radius", *radius, size_why)?;
+                let center = [
+                    coord("path.Circle.center.0", center.0)?,
+                    coord("path.Circle.center.1", center.1)?,
+                ];
+                // |f'| = 2πρ/T ≤ DF_MAX and |f''| = ρ(2π/T)² ≤ DDF_MAX
+                let tmin = (TAU * radius / p::DF_MAX).max(TAU * (radius / p::DDF_MAX).sqrt());
+                let period = period_of("path.Circle.period", *period, tmin)?;
+                (Path::Circle { radius, center, period }, "Circle", false)
             }
             PathSpec::Lemniscate { scale, a } => {
-                let a = self.finite("path.Lemniscate.a", *a)?;
-                if a <= -1.0 {
-                    return Err(self.err(
-                        "path.Lemniscate.a",
-                        format!("{a} must be > −1 (the denominator 1 + a sin²ω vanishes)"),
-                    ));
-                }
-                Path::Lemniscate {
-                    scale: self.positive("path.Lemniscate.scale", *scale)?,
-                    a,
-                }
+                let (alo, ahi) = p::LEMNISCATE_A;
+                let a = self.path_range(
+                    "path.Lemniscate.a",
+                    *a,
+                    alo,
+                    ahi,
+                    "",
+                    "1 + a sin²w must stay ≥ 0.01, and the narrowest lobe (width ~1/√a) must be resolved",
+                )?;
+                let scale = len("path.Lemniscate.scale", *scale, size_why)?;
+                (Path::Lemniscate { scale, a }, "Lemniscate", false)
             }
-            PathSpec::Lissajous3d { ax, ay, az } => Path::Lissajous3d {
-                ax: self.positive("path.Lissajous3d.ax", *ax)?,
-                ay: self.positive("path.Lissajous3d.ay", *ay)?,
-                az: self.positive("path.Lissajous3d.az", *az)?,
-            },
+            PathSpec::Lissajous3d { ax, ay, az } => (
+                Path::Lissajous3d {
+                    ax: len("path.Lissajous3d.ax", *ax, size_why)?,
+                    ay: len("path.Lissajous3d.ay", *ay, size_why)?,
+                    az: len("path.Lissajous3d.az", *az, size_why)?,
+                },
+                "Lissajous3d",
+                false,
+            ),
             PathSpec::Expression {
                 x,
                 y,
@@ -717,64 +756,80 @@ impl Validator<'_> {
                 let mut coords = Vec::new();
                 for (name, src) in [("x", Some(x)), ("y", Some(y)), ("z", z.as_ref())] {
                     if let Some(src) = src {
-                        let e = Expr::parse(src, params).map_err(|e| {
-                            self.err(format!("path.Expression.{name}"), {
-                                let shown: String = src.chars().take(60).collect();
-                                let more = if src.chars().count() > 60 { "…" } else { "" };
-                                format!("\"{shown}{more}\": {e}")
-                            })
-                        })?;
+                        let e = Expr::parse(src, params)
+                            .map_err(|e| self.err(format!("path.Expression.{name}"), format!("{}: {e}", quote(src))))?;
                         coords.push(e);
                     }
                 }
                 let period = match period {
-                    Some(t) => Some(self.positive("path.Expression.period", *t)?),
+                    Some(t) => Some(period_of("path.Expression.period", Some(*t), 0.0)?),
                     None => None,
                 };
-                let p = Path::Expression { coords, period };
-                // Every coordinate must be finite where robots may go; a declared period must hold.
-                let span = period.unwrap_or(20.0);
-                for k in 0..=256 {
-                    let w = span * k as f64 / 256.0;
-                    let a = p.eval(w);
-                    if !(a.f.iter().chain(&a.df).chain(&a.ddf)).all(|v| v.is_finite()) {
-                        return Err(self.err("path.Expression", format!("f, f' or f'' is not finite at w = {w}")));
-                    }
-                    if let Some(t) = period {
-                        let b = p.eval(w + t);
-                        let gap = (0..3).map(|j| (a.f[j] - b.f[j]).abs()).fold(0.0, f64::max);
-                        if gap > 1e-9 * (1.0 + crate::path::norm(&a.f)) {
-                            return Err(self.err(
-                                "path.Expression.period",
-                                format!("f(w + {t}) differs from f(w) by {gap:.3e} at w = {w}: the path is not closed with this period"),
-                            ));
-                        }
-                    }
-                }
-                p
+                (Path::Expression { coords, period }, "Expression", true)
             }
             PathSpec::Waypoints { points, period } => {
-                if points.len() < 3 {
+                let field = "path.Waypoints.points";
+                if points.len() < 3 || points.len() > p::WAYPOINTS_MAX {
                     return Err(self.err(
-                        "path.Waypoints.points",
-                        format!("a closed waypoint path needs at least 3 points, got {}", points.len()),
+                        field,
+                        format!(
+                            "a closed waypoint path needs 3 to {} points (the checks sample 8 per segment), got {}",
+                            p::WAYPOINTS_MAX,
+                            points.len()
+                        ),
                     ));
                 }
                 let dim = points[0].len();
                 if dim != 2 && dim != 3 {
-                    return Err(self.err("path.Waypoints.points", "each waypoint needs 2 or 3 coordinates"));
+                    return Err(self.err(field, "each waypoint needs 2 or 3 coordinates"));
                 }
                 let mut pts = Vec::with_capacity(points.len());
-                for (k, p) in points.iter().enumerate() {
-                    pts.push(self.vector(&format!("path.Waypoints.points[{k}]"), p, dim)?);
+                for (k, q) in points.iter().enumerate() {
+                    let f = format!("{field}[{k}]");
+                    let v = self.vector(&f, q, dim)?;
+                    for j in 0..dim {
+                        coord(&format!("{f}[{j}]"), v[j])?;
+                    }
+                    pts.push(v);
                 }
-                let period = match period {
-                    Some(t) => self.positive("path.Waypoints.period", *t)?,
-                    None => 2.0 * std::f64::consts::PI,
-                };
-                Path::Spline(PeriodicSpline::new(&pts, dim, period).map_err(|m| self.err("path.Waypoints.points", m))?)
+                let period = period_of("path.Waypoints.period", *period, 0.0)?;
+                let s = PeriodicSpline::new(&pts, dim, period).map_err(|m| self.err(field, m))?;
+                (Path::Spline(s), "Waypoints", false)
             }
-        })
+        };
+        p::check(&path, c2).map_err(|e| {
+            let field = match e.part {
+                p::Part::Path => format!("path.{variant}"),
+                p::Part::Period => format!("path.{variant}.period"),
+                p::Part::Coord(j) => format!("path.Expression.{}", ["x", "y", "z"][j]),
+            };
+            let msg = match (e.part, spec) {
+                (p::Part::Coord(j), PathSpec::Expression { x, y, z, .. }) => {
+                    let src = [Some(x), Some(y), z.as_ref()][j].map_or("", |s| s.as_str());
+                    format!("{}: {}", quote(src), e.msg)
+                }
+                _ => e.msg,
+            };
+            self.err(field, msg)
+        })?;
+        Ok(path)
+    }
+
+    /// `x` in [lo, hi] (finite), else an error naming the field, the range and why.
+    fn path_range(&self, field: &str, x: f64, lo: f64, hi: f64, unit: &str, why: &str) -> Result<f64> {
+        self.finite(field, x)?;
+        if x >= lo && x <= hi {
+            return Ok(x);
+        }
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        Err(self.err(
+            field,
+            format!("{x:e} is outside the allowed range [{lo:e}, {hi:e}]{unit} ({why})"),
+        ))
     }
 
     fn world(&self, mut file: WorldFile, seed: Option<u64>) -> Result<World> {
