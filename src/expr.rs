@@ -343,9 +343,9 @@ impl std::fmt::Display for ExprError {
 pub const MAX_DEPTH: usize = 200;
 
 /// Most tokens (numbers, names, operators, parentheses) in one expression. Checking a
-/// path evaluates it some 10⁵–10⁶ times, each costing one step per token: 2 000 tokens
-/// keep `check` within about a second, and leave room for Fourier series of ~100 terms.
-pub const MAX_TOKENS: usize = 2000;
+/// path evaluates it ~10⁵ times at one step per token: 1 000 tokens in each of three
+/// coordinates keep `check` near a second, and leave room for ~100 Fourier terms.
+pub const MAX_TOKENS: usize = 1000;
 
 /// Value-stack slots evaluated without allocating.
 const INLINE_STACK: usize = 8;
@@ -986,5 +986,102 @@ mod tests {
         assert!(Expr::parse("cos(w", &BTreeMap::new()).is_err());
         assert!(Expr::parse("", &BTreeMap::new()).is_err());
         assert!(Expr::parse("w w", &BTreeMap::new()).is_err());
+    }
+
+    #[test]
+    fn long_chains_are_loops_not_recursion() {
+        // the longest left-deep chains the size limit allows, evaluated against closed forms
+        let n = (MAX_TOKENS - 4) / 4;
+        let e = p(&format!("cos(w){}", "+0.5*w".repeat(n)));
+        let w = 0.3_f64;
+        let j = e.eval(w);
+        assert!((j.v - (w.cos() + 0.5 * n as f64 * w)).abs() < 1e-9);
+        assert!((j.d - (-w.sin() + 0.5 * n as f64)).abs() < 1e-9);
+        assert!((j.dd + w.cos()).abs() < 1e-12);
+        let e = p(&format!("cos(w){}", "*1".repeat((MAX_TOKENS - 4) / 2)));
+        assert_eq!(
+            e.eval(w),
+            Jet {
+                v: w.cos(),
+                d: -w.sin(),
+                dd: -w.cos()
+            }
+        );
+        // right-nested: the value stack outgrows the inline slots
+        let k = 150;
+        let e = p(&format!("{}w{}", "1+(".repeat(k), ")".repeat(k)));
+        assert!(e.stack > INLINE_STACK);
+        assert_eq!(
+            e.eval(2.0),
+            Jet {
+                v: 2.0 + k as f64,
+                d: 1.0,
+                dd: 0.0
+            }
+        );
+        let e = p(&format!("{}w", "-".repeat(501)));
+        assert_eq!(e.eval(2.0).v, -2.0);
+    }
+
+    #[test]
+    fn size_limit_is_an_error_naming_the_limit() {
+        let big = format!("cos(w){}", "+0*w".repeat(100_000));
+        let e = Expr::parse(&big, &BTreeMap::new()).unwrap_err();
+        assert!(e.msg.contains(&format!("more than {MAX_TOKENS} tokens")), "{}", e.msg);
+        let big = format!("cos(w){}", "*1".repeat(50_000));
+        assert!(Expr::parse(&big, &BTreeMap::new()).is_err());
+    }
+
+    #[test]
+    fn columns_count_characters() {
+        let e = Expr::parse("cos(ω)", &BTreeMap::new()).unwrap_err();
+        assert_eq!((e.col, e.msg.contains("unexpected character 'ω'")), (5, true), "{e}");
+        let e = Expr::parse("ééé + q", &BTreeMap::new()).unwrap_err();
+        assert_eq!(e.col, 1);
+        let e = Expr::parse("1 + ω*q", &BTreeMap::new()).unwrap_err();
+        assert_eq!(e.col, 5);
+        // after a multi-byte character, later columns still count characters
+        let mut params = BTreeMap::new();
+        params.insert("a".to_string(), 1.0);
+        let e = Expr::parse("a + a + q", &params).unwrap_err();
+        assert_eq!(e.col, 9);
+    }
+
+    #[test]
+    fn folding_and_fused_forms_match_the_plain_formulas() {
+        let w = 1.1_f64;
+        // 2*3 folds; k*x, x*k, k-x, x/k, k^x, x^k use constant operands
+        let j = p("2*3*sin(w) - 1/(4 - cos(w)) + 2^w + w^3/5").eval(w);
+        let v = 6.0 * w.sin() - 1.0 / (4.0 - w.cos()) + 2f64.powf(w) + w.powi(3) / 5.0;
+        let d = 6.0 * w.cos() + w.sin() / (4.0 - w.cos()).powi(2) + 2f64.ln() * 2f64.powf(w) + 0.6 * w * w;
+        assert!((j.v - v).abs() < 1e-13 && (j.d - d).abs() < 1e-12, "{j:?}");
+        assert_eq!(p("2*3").len(), 1);
+        assert!(Expr::parse("1/0 + w", &BTreeMap::new())
+            .unwrap_err()
+            .msg
+            .contains("division by zero"));
+        assert!(Expr::parse("sqrt(-1) + w", &BTreeMap::new()).is_err());
+        assert!(Expr::parse("1e400*w", &BTreeMap::new())
+            .unwrap_err()
+            .msg
+            .contains("too large"));
+    }
+
+    #[test]
+    fn domain_errors_name_the_operation_and_column() {
+        let e = p("(cos(w))^0.5");
+        let d = e.domain_error(2.0).unwrap();
+        assert_eq!(d.col, 9);
+        assert!(d.msg.contains("fractional power (0.5) of a negative base"), "{}", d.msg);
+        assert_eq!(e.domain_error(0.5), None);
+        let d = p("1 + ln(sin(w))").domain_error(-1.0).unwrap();
+        assert_eq!((d.col, d.msg.starts_with("ln of a negative")), (5, true), "{d:?}");
+        assert!(p("sqrt(w)")
+            .domain_error(-1.0)
+            .unwrap()
+            .msg
+            .contains("sqrt of a negative"));
+        assert!(p("1/(w-1)").domain_error(1.0).unwrap().msg.contains("division by zero"));
+        assert!(p("exp(w)").domain_error(1000.0).unwrap().msg.contains("overflows"));
     }
 }

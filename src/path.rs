@@ -930,4 +930,196 @@ mod tests {
         let (a, b) = (s.eval(0.3), s.eval(0.3 + 2.0 * PI));
         assert!((a.f[0] - b.f[0]).abs() < 1e-12);
     }
+
+    #[test]
+    fn cyclic_solve_matches_a_dense_solve() {
+        // independent: nalgebra's dense LU on the same cyclic matrix
+        let h = [0.3, 1.7, 0.2, 0.9, 1.1, 0.5, 2.0];
+        let m = h.len();
+        let mut a = nalgebra::DMatrix::<f64>::zeros(m, m);
+        for i in 0..m {
+            let ip = (i + m - 1) % m;
+            a[(i, ip)] += h[ip];
+            a[(i, i)] += 2.0 * (h[ip] + h[i]);
+            a[(i, (i + 1) % m)] += h[i];
+        }
+        let r: Vec<f64> = (0..m).map(|i| ((i * 7 + 3) % 5) as f64 - 2.0).collect();
+        let dense = a.lu().solve(&nalgebra::DVector::from_vec(r.clone())).unwrap();
+        let fast = CyclicTridiagonal::new(&h).solve(&r);
+        for i in 0..m {
+            assert!((dense[i] - fast[i]).abs() < 1e-12, "{i}: {} vs {}", dense[i], fast[i]);
+        }
+        let three = CyclicTridiagonal::new(&h[..3]).solve(&r[..3]);
+        let mut a3 = nalgebra::DMatrix::<f64>::zeros(3, 3);
+        for i in 0..3 {
+            let ip = (i + 2) % 3;
+            a3[(i, ip)] += h[ip];
+            a3[(i, i)] += 2.0 * (h[ip] + h[i]);
+            a3[(i, (i + 1) % 3)] += h[i];
+        }
+        let d3 = a3.lu().solve(&nalgebra::DVector::from_vec(r[..3].to_vec())).unwrap();
+        assert!((0..3).all(|i| (d3[i] - three[i]).abs() < 1e-12));
+    }
+
+    #[test]
+    fn many_waypoints_on_a_circle_give_the_circle() {
+        let n = WAYPOINTS_MAX;
+        let pts: Vec<[f64; 3]> = (0..n)
+            .map(|k| {
+                let t = 2.0 * PI * k as f64 / n as f64;
+                [t.cos(), t.sin(), 0.0]
+            })
+            .collect();
+        let s = PeriodicSpline::new(&pts, 2, 2.0 * PI).unwrap();
+        for k in 0..100 {
+            let w = 0.0637 * k as f64;
+            let p = s.eval(w);
+            // chord-length knots on a regular polygon: ω is the polar angle
+            assert!(
+                (p.f[0] - w.cos()).abs() < 1e-9 && (p.f[1] - w.sin()).abs() < 1e-9,
+                "{w}"
+            );
+            assert!((p.ddf[0] + w.cos()).abs() < 1e-4, "{w}: {}", p.ddf[0]);
+        }
+        let path = Path::Spline(s);
+        assert!(check(&path, false).is_ok());
+        assert!(crossings(&path, 1e-6).is_empty());
+    }
+
+    #[test]
+    fn collinear_and_coincident_waypoints_are_refused() {
+        let line = [[0.0, 0.0, 0.0], [1.0, 1.0, 0.0], [3.0, 3.0, 0.0], [2.0, 2.0, 0.0]];
+        assert!(PeriodicSpline::new(&line, 2, 2.0 * PI)
+            .unwrap_err()
+            .contains("one line"));
+        let tiny = [[0.0, 0.0, 0.0], [1e-3, 0.0, 0.0], [1e-3, 1e-3, 0.0]];
+        assert!(PeriodicSpline::new(&tiny, 2, 2.0 * PI).is_ok());
+        let dup = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        assert!(PeriodicSpline::new(&dup, 2, 2.0 * PI).unwrap_err().contains("coincide"));
+    }
+
+    fn expr_path(x: &str, y: &str, period: Option<f64>) -> Path {
+        let e = |s: &str| Expr::parse(s, &Default::default()).unwrap();
+        Path::Expression {
+            coords: vec![e(x), e(y)],
+            period,
+        }
+    }
+
+    #[test]
+    fn c2_check_finds_jumps_and_kinks_where_they_are() {
+        let t = Some(2.0 * PI);
+        let e = check(&expr_path("atan(tan(w))", "sin(w)", t), true).unwrap_err();
+        assert_eq!(e.part, Part::Coord(0));
+        assert!(e.msg.starts_with("f of x jumps by 3.1416"), "{}", e.msg);
+        let e = check(&expr_path("cos(w)", "sqrt(cos(w)^2)", t), true).unwrap_err();
+        assert!(e.msg.starts_with("f' of y jumps by 2.0000"), "{}", e.msg);
+        // kinks of |cos| are at π/2 and 3π/2
+        let at: f64 = e
+            .msg
+            .split("w ≈ ")
+            .nth(1)
+            .unwrap()
+            .split(':')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!((at - PI / 2.0).abs() < 1e-6 || (at - 1.5 * PI).abs() < 1e-6, "{at}");
+        // f'' jumps: s|s| (s = sin(w − 0.1)) is C¹ but not C² where s = 0
+        let e = check(&expr_path("cos(w)", "sin(w-0.1)*sqrt(sin(w-0.1)^2)", t), true).unwrap_err();
+        assert!(e.msg.starts_with("f'' of y jumps"), "{}", e.msg);
+        // smooth paths with sharp but resolved features pass
+        for (x, y) in [
+            ("cos(w)", "sin(w)"),
+            ("cos(w)/(1+100*sin(w)^2)", "sin(w)*cos(w)/(1+100*sin(w)^2)"),
+            ("(2+cos(7*w))*cos(w)", "(2+cos(7*w))*sin(w)"),
+            ("sin(w)^3", "cos(w) - cos(w)^4"),
+            ("1e4*cos(w)/2", "1e-3*sin(w)"),
+        ] {
+            assert!(
+                check(&expr_path(x, y, t), true).is_ok(),
+                "{x}, {y}: {:?}",
+                check(&expr_path(x, y, t), true)
+            );
+        }
+    }
+
+    #[test]
+    fn degenerate_and_unbounded_paths_are_named() {
+        let t = Some(2.0 * PI);
+        let e = check(&expr_path("1", "1", t), true).unwrap_err();
+        assert!(e.msg.contains("f' ≡ 0"), "{}", e.msg);
+        let e = check(&expr_path("cos(w)", "2*cos(w)", t), true).unwrap_err();
+        assert!(e.msg.contains("one line"), "{}", e.msg);
+        let e = check(&expr_path("1e308*cos(w)", "sin(w)", t), true).unwrap_err();
+        assert_eq!(e.part, Part::Coord(0));
+        let e = check(&expr_path("cos(w)", "sin(w)", Some(2.0)), true).unwrap_err();
+        assert_eq!(e.part, Part::Period);
+        let e = check(&expr_path("(cos(w))^0.5", "sin(w)", t), true).unwrap_err();
+        assert!(e.msg.contains("fractional power (0.5) of a negative base"), "{}", e.msg);
+        // a circle of period 1e-3: |f'| = 2π·0.8/1e-3 ≈ 5e3 but |f''| ≈ 3e7 — inside the bounds
+        let c = Path::Circle {
+            radius: 0.8,
+            center: [0.0, 0.0],
+            period: 1e-3,
+        };
+        assert!(check(&c, false).is_ok());
+        let c = Path::Circle {
+            radius: 1e4,
+            center: [0.0, 0.0],
+            period: 1.0,
+        };
+        assert_eq!(check(&c, false).unwrap_err().part, Part::Period);
+    }
+
+    #[test]
+    fn crossings_of_the_paper_paths() {
+        let p = Path::Lemniscate { scale: 0.8, a: 0.3 };
+        let c = crossings(&p, 1e-6);
+        assert_eq!(c.len(), 1, "{c:?}");
+        assert!((c[0].omega.0 - PI / 2.0).abs() < 1e-9 && (c[0].omega.1 - 1.5 * PI).abs() < 1e-9);
+        assert!((c[0].span - PI).abs() < 1e-9);
+        assert!(norm(&c[0].position) < 1e-12);
+        // SPEC: Lissajous 3D crosses itself at ω = π and 3π, at (0, 0, −a_z)
+        let p = Path::Lissajous3d {
+            ax: 16.0,
+            ay: 6.0,
+            az: 2.0,
+        };
+        let c = crossings(&p, 1e-6);
+        assert_eq!(c.len(), 1, "{c:?}");
+        assert!((c[0].omega.0 - PI).abs() < 1e-9 && (c[0].omega.1 - 3.0 * PI).abs() < 1e-9);
+        assert!((c[0].span - 2.0 * PI).abs() < 1e-9);
+        let q = c[0].position;
+        assert!(
+            q[0].abs() < 1e-9 && q[1].abs() < 1e-9 && (q[2] + 2.0).abs() < 1e-9,
+            "{q:?}"
+        );
+    }
+
+    #[test]
+    fn circles_of_any_allowed_size_do_not_cross_themselves() {
+        for r in [1e-4, LENGTH_MIN, 0.01, 0.8, 15.0, 198.9, LENGTH_MAX] {
+            for t in [1e-3, 2.0 * PI, 1250.0, PERIOD_MAX] {
+                for tol in [1e-6, 1e-6 * (1.0 + 2.0 * PI * r / t)] {
+                    let c = Path::Circle {
+                        radius: r,
+                        center: [-3.0, 7.0],
+                        period: t,
+                    };
+                    assert!(crossings(&c, tol).is_empty(), "radius {r}, period {t}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn crossing_search_of_a_path_that_runs_over_itself_stays_bounded() {
+        // period 4π for a 2π-periodic circle: every point is a "crossing"
+        let p = expr_path("cos(w)", "sin(w)", Some(4.0 * PI));
+        let c = crossings(&p, 1e-6);
+        assert!(!c.is_empty() && c.len() <= MAX_CROSSINGS);
+        assert!(c.iter().all(|c| (c.span - 2.0 * PI).abs() < 1e-6));
+    }
 }

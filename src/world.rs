@@ -821,6 +821,14 @@ impl Validator<'_> {
         if x >= lo && x <= hi {
             return Ok(x);
         }
+        // plain digits for ordinary magnitudes, exponent form for extreme ones
+        let num = |v: f64| {
+            if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
+                format!("{v}")
+            } else {
+                format!("{v:e}")
+            }
+        };
         let unit = if unit.is_empty() {
             String::new()
         } else {
@@ -828,7 +836,12 @@ impl Validator<'_> {
         };
         Err(self.err(
             field,
-            format!("{x:e} is outside the allowed range [{lo:e}, {hi:e}]{unit} ({why})"),
+            format!(
+                "{} is outside the allowed range [{}, {}]{unit} ({why})",
+                num(x),
+                num(lo),
+                num(hi)
+            ),
         ))
     }
 
