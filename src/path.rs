@@ -574,15 +574,17 @@ pub fn check(path: &Path, c2: bool) -> Result<PathScale, PathIssue> {
             ));
         }
     }
-    let where_t = match path.period() {
-        Some(_) => Part::Period,
-        None => Part::Path,
+    // a built-in with a fixed period is fixed through its size parameters instead
+    let (where_t, hint) = match path {
+        Path::Lemniscate { .. } | Path::Lissajous3d { .. } => (Part::Path, "use a smaller size (or a milder a)"),
+        _ if path.period().is_some() => (Part::Period, "use a longer period or a smaller path"),
+        _ => (Part::Path, "use a slower or smaller path"),
     };
     if f1.0 > DF_MAX * (1.0 + 1e-9) {
         return Err(issue(
             where_t,
             format!(
-                "max |f'| = {:.3e} m per unit of w (at w = {:.6}) exceeds {DF_MAX:e}: the path is too fast for its period; use a longer period or a smaller path",
+                "max |f'| = {:.3e} m per unit of w (at w = {:.6}) exceeds {DF_MAX:e}: the path is too fast for its period; {hint}",
                 f1.0,
                 at(f1.1)
             ),
@@ -592,7 +594,7 @@ pub fn check(path: &Path, c2: bool) -> Result<PathScale, PathIssue> {
         return Err(issue(
             where_t,
             format!(
-                "max |f''| = {:.3e} m per unit of w² (at w = {:.6}) exceeds {DDF_MAX:e}: the path turns too sharply for its period; use a longer period or a smoother path",
+                "max |f''| = {:.3e} m per unit of w² (at w = {:.6}) exceeds {DDF_MAX:e}: the path turns too sharply for its period; {hint}",
                 f2.0,
                 at(f2.1)
             ),
