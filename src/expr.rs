@@ -694,7 +694,8 @@ impl Expr {
                         return Err(ExprError {
                             col: col as usize,
                             msg: if prev.is_empty() {
-                                "the expression is empty".into()
+                                "expression ends where a number, name or '(' was expected (the expression is empty)"
+                                    .into()
                             } else {
                                 format!("expression ends after {prev} where a number, name or '(' was expected")
                             },

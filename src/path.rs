@@ -622,7 +622,7 @@ fn non_finite(path: &Path, w: f64, p: &PathPoint, range: &str) -> Option<PathIss
             issue(
                 Part::Coord(j),
                 format!(
-                    "at w = {w:.6} the expression leaves its domain: {why}; f, f' and f'' must be finite over {range}"
+                    "f, f' or f'' is not finite at w = {w}, where the expression leaves its domain: {why}; they must be finite over {range}"
                 ),
             )
         }

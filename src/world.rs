@@ -717,6 +717,12 @@ impl Validator<'_> {
             }
             PathSpec::Lemniscate { scale, a } => {
                 let (alo, ahi) = p::LEMNISCATE_A;
+                if *a <= -1.0 {
+                    return Err(self.err(
+                        "path.Lemniscate.a",
+                        format!("{a} must be > −1 (the denominator 1 + a sin²ω vanishes); the allowed range is [{alo}, {ahi}]"),
+                    ));
+                }
                 let a = self.path_range(
                     "path.Lemniscate.a",
                     *a,
@@ -769,13 +775,19 @@ impl Validator<'_> {
             }
             PathSpec::Waypoints { points, period } => {
                 let field = "path.Waypoints.points";
-                if points.len() < 3 || points.len() > p::WAYPOINTS_MAX {
+                let n = points.len();
+                if n < 3 {
+                    return Err(self.err(
+                        field,
+                        format!("a closed waypoint path needs at least 3 points, got {n}"),
+                    ));
+                }
+                if n > p::WAYPOINTS_MAX {
                     return Err(self.err(
                         field,
                         format!(
-                            "a closed waypoint path needs 3 to {} points (the checks sample 8 per segment), got {}",
-                            p::WAYPOINTS_MAX,
-                            points.len()
+                            "a closed waypoint path takes at most {} points (the checks sample 8 per segment), got {n}",
+                            p::WAYPOINTS_MAX
                         ),
                     ));
                 }
@@ -834,15 +846,12 @@ impl Validator<'_> {
         } else {
             format!(" {unit}")
         };
-        Err(self.err(
-            field,
-            format!(
-                "{} is outside the allowed range [{}, {}]{unit} ({why})",
-                num(x),
-                num(lo),
-                num(hi)
-            ),
-        ))
+        let what = if lo > 0.0 && x <= 0.0 {
+            format!("{} must be > 0; the allowed range is", num(x))
+        } else {
+            format!("{} is outside the allowed range", num(x))
+        };
+        Err(self.err(field, format!("{what} [{}, {}]{unit} ({why})", num(lo), num(hi))))
     }
 
     fn world(&self, mut file: WorldFile, seed: Option<u64>) -> Result<World> {

@@ -65,7 +65,7 @@ fn built_in_parameters_outside_their_ranges() {
         assert_refused(
             &format!("Circle(radius: {r})"),
             "path.Circle.radius",
-            &["outside the allowed range [0.001, 10000] m"],
+            &["[0.001, 10000] m"],
         );
     }
     assert_refused(
@@ -150,7 +150,7 @@ fn waypoints_out_of_range_or_degenerate() {
     );
     let (e, dt) = refused(&ring(20_000, 1.0));
     assert!(
-        e.contains(f) && e.contains("3 to 10000 points") && e.contains("got 20000"),
+        e.contains(f) && e.contains("at most 10000 points") && e.contains("got 20000"),
         "{e}"
     );
     assert!(dt < Duration::from_secs(2));

@@ -23,7 +23,7 @@ fn the_domain_problem_is_named() {
     let w: f64 = e
         .split("at w = ")
         .nth(1)
-        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.split(',').next())
         .and_then(|s| s.parse().ok())
         .expect("w");
     assert!(w.cos() < 0.0, "{w}");

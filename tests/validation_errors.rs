@@ -519,7 +519,7 @@ fn expression_not_finite_on_the_path() {
     invalid(
         "Circle(radius: 0.8)",
         &EXPR_CIRCLE.replace("0.8 * cos(w)", "ln(w)"),
-        "path.Expression",
+        "path.Expression.x",
         &["not finite at w = 0"],
     );
 }
