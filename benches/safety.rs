@@ -26,7 +26,8 @@ fn layout(n: usize) -> (f64, Vec<[f64; 3]>) {
 
 fn safety(c: &mut Criterion) {
     let vessel = Vessel::load(Path::new("vessels/huster-0.3.ron"), None, Path::new("w.ron")).unwrap();
-    let hull = HullShape::new(&vessel.file.hull).unwrap();
+    // pool worlds measure the tall prism of the outline (in-plane penetration)
+    let hull = HullShape::prism(&vessel.outline, &vessel.file.hull).unwrap();
     let mut g = c.benchmark_group("safety");
     g.sample_size(20)
         .measurement_time(Duration::from_secs(4))
@@ -37,8 +38,9 @@ fn safety(c: &mut Criterion) {
             lo: [-0.5 * size; 2],
             hi: [0.5 * size; 2],
         };
-        let mut mon = SafetyMonitor::new(hull.clone(), Some(walls), 0.7, 0.0, 0.5);
+        let mut mon = SafetyMonitor::new(hull.clone(), Some(walls), 0.7, 0.0, 0.02, 0.5);
         let omegas: Vec<f64> = (0..n).map(|k| k as f64).collect();
+        let vels = vec![[0.3, 0.0, 0.0]; n];
         // 16 precomputed frames of slightly moving hulls: the timed tick sees new poses
         // each iteration without paying for the synthetic motion
         let frames: Vec<Vec<HullPose>> = (0..16)
@@ -57,7 +59,7 @@ fn safety(c: &mut Criterion) {
             b.iter(|| {
                 f = (f + 1) % frames.len();
                 t += 0.1;
-                mon.tick(t, &frames[f], &omegas)
+                mon.tick(t, &frames[f], &vels, &omegas)
             })
         });
         // posing the hulls from (x, y, ψ) is part of a tick too

@@ -37,44 +37,6 @@ pub struct PoolPhysics {
     currents: Vec<Current>,
     pub dt: f64,
     pub t: f64,
-    /// Contact starts reported by Rapier's narrow phase so far.
-    pub contact_starts: u64,
-    events: ContactCounter,
-}
-
-/// Collects collision starts and stops (Rapier calls it from the step).
-#[derive(Default)]
-struct ContactCounter {
-    started: std::sync::atomic::AtomicU64,
-    events: std::sync::Mutex<Vec<(bool, ColliderHandle, ColliderHandle)>>,
-}
-
-/// A contact change reported by Rapier: vessel a with vessel b, or with wall `k`
-/// (0: x = x0, 1: x = x1, 2: y = y0, 3: y = y1).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Touch {
-    Hull { started: bool, a: usize, b: usize },
-    Wall { started: bool, a: usize, wall: usize },
-}
-
-impl EventHandler for ContactCounter {
-    fn handle_collision_event(
-        &self,
-        _b: &RigidBodySet,
-        _c: &ColliderSet,
-        event: CollisionEvent,
-        _p: Option<&ContactPair>,
-    ) {
-        if event.started() {
-            self.started.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        }
-        let (h1, h2) = (event.collider1(), event.collider2());
-        if let Ok(mut v) = self.events.lock() {
-            v.push((event.started(), h1, h2));
-        }
-    }
-    fn handle_contact_force_event(&self, _dt: Real, _b: &RigidBodySet, _c: &ColliderSet, _p: &ContactPair, _f: Real) {}
-    fn handle_soft_body_tear_event(&self, _s: &SoftBodySet, _e: &SoftBodyTearEvent) {}
 }
 
 #[inline]
@@ -117,7 +79,6 @@ impl PoolPhysics {
                 .translation(Vector::new(cx as f32, cy as f32))
                 .friction(0.3)
                 .restitution(0.2)
-                .active_events(ActiveEvents::COLLISION_EVENTS)
                 .build();
             wall_colliders.push(world.colliders.insert(c));
         }
@@ -150,7 +111,6 @@ impl PoolPhysics {
                 .friction(0.3)
                 .restitution(0.2)
                 .user_data(k as u128)
-                .active_events(ActiveEvents::COLLISION_EVENTS)
                 .build();
             let ch = world.colliders.insert_with_parent(c, h, &mut world.bodies);
             bodies.push(h);
@@ -166,8 +126,6 @@ impl PoolPhysics {
             currents,
             dt,
             t: 0.0,
-            contact_starts: 0,
-            events: ContactCounter::default(),
         }
     }
 
@@ -242,38 +200,9 @@ impl PoolPhysics {
             rb.add_force(Vector::new(fw[0] as f32, fw[1] as f32), true);
             rb.add_torque(f[2] as f32, true);
         }
-        self.world.step_with_events(&(), &self.events);
-        self.contact_starts = self.events.started.load(std::sync::atomic::Ordering::Relaxed);
+        // contacts are measured exactly by the safety monitor: Rapier's collision events
+        // start at its prediction distance, not at a touch
+        self.world.step();
         self.t += dt;
-    }
-
-    /// Contact changes of the last step, in Rapier's order.
-    pub fn drain_touches(&mut self, out: &mut Vec<Touch>) {
-        out.clear();
-        let Ok(mut ev) = self.events.events.lock() else { return };
-        // walls were inserted as y = y1, y = y0, x = x1, x = x0
-        const WALL_OF: [usize; 4] = [3, 2, 1, 0];
-        // hull colliders carry their vessel index in user_data; walls are few
-        let colliders = &self.world.colliders;
-        let hull = |h: ColliderHandle| {
-            colliders
-                .get(h)
-                .filter(|_| !self.wall_colliders.contains(&h))
-                .map(|c| c.user_data as usize)
-        };
-        let wall = |h: ColliderHandle| self.wall_colliders.iter().position(|&c| c == h).map(|k| WALL_OF[k]);
-        for (started, h1, h2) in ev.drain(..) {
-            match (hull(h1), hull(h2), wall(h1), wall(h2)) {
-                (Some(a), Some(b), _, _) => out.push(Touch::Hull {
-                    started,
-                    a: a.min(b),
-                    b: a.max(b),
-                }),
-                (Some(a), None, _, Some(k)) | (None, Some(a), Some(k), _) => {
-                    out.push(Touch::Wall { started, a, wall: k })
-                }
-                _ => {}
-            }
-        }
     }
 }

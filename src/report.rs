@@ -203,27 +203,24 @@ pub fn text(world: &World, s: &Summary) -> String {
         let f = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.4} m"));
         let _ = writeln!(
             o,
-            "hull clearance ({}, {} ticks): min hull–hull {}{}, min hull–wall {}",
+            "hull clearance ({}, {} instants): min hull–hull {}{}, min hull–wall {}",
             sf.hull,
             sf.ticks,
             f(sf.min_hull_clearance_m),
             match (sf.min_hull_clearance_pair, sf.min_hull_clearance_t) {
-                (Some(p), Some(t)) => format!(" (robots {} and {} at t = {t:.2} s)", p.0, p.1),
+                (Some(p), Some(t)) => format!(" (robots {} and {} at t = {t:.3} s)", p.0, p.1),
                 _ => String::new(),
             },
             f(sf.min_wall_clearance_m)
         );
         let _ = writeln!(
             o,
-            "contacts: {} hull–hull, {} hull–wall{}; virtually safe but closer than {} m: {} moments",
+            "contacts (clearance ≤ {} m): {} hull–hull, {} hull–wall; near misses (≤ {} m, no touch): {}; virtually safe but in contact: {} moments",
+            sf.margin_m,
             sf.hull_contacts,
             sf.wall_contacts,
-            if sf.rapier_contact_events > 0 || matches!(world.plant, crate::world::Plant::Pool(_)) {
-                format!(" ({} Rapier contact starts)", sf.rapier_contact_events)
-            } else {
-                String::new()
-            },
-            sf.margin_m,
+            sf.near_miss_distance_m,
+            sf.near_misses,
             sf.virtual_safe_physically_unsafe
         );
         for c in sf.contacts.iter().take(10) {
@@ -234,10 +231,11 @@ pub fn text(world: &World, s: &Summary) -> String {
             };
             let _ = writeln!(
                 o,
-                "    contact: {who} from t = {:.2} s to {}, deepest clearance {:.4} m",
+                "    contact: {who} from t = {:.3} s to {}, deepest penetration {:.4} m, impact at {:.3} m/s",
                 c.start,
-                c.end.map_or("the end".to_string(), |e| format!("{e:.2} s")),
-                c.min_clearance_m
+                c.end.map_or("the end".to_string(), |e| format!("{e:.3} s")),
+                c.max_penetration_m,
+                c.impact_speed_m_s
             );
         }
         if sf.contacts.len() > 10 {
@@ -406,7 +404,8 @@ pub fn trajectory_csv(traj: &Trajectory) -> String {
 
 /// Each contact: kind, pair, start, end, deepest clearance, positions at the start.
 pub fn contacts_csv(sf: &crate::safety::SafetyReport) -> String {
-    let mut o = String::from("kind,a,b,start,end,min_clearance_m,x_a,y_a,z_a,x_b,y_b,z_b\n");
+    let mut o =
+        String::from("kind,a,b,start,end,min_clearance_m,x_a,y_a,z_a,x_b,y_b,z_b,max_penetration_m,impact_speed_m_s\n");
     for c in &sf.contacts {
         let _ = write!(o, "{},{},{},", c.kind, c.a, c.b);
         num(&mut o, c.start);
@@ -417,6 +416,7 @@ pub fn contacts_csv(sf: &crate::safety::SafetyReport) -> String {
         for x in std::iter::once(c.min_clearance_m)
             .chain(c.position_a)
             .chain(c.position_b)
+            .chain([c.max_penetration_m, c.impact_speed_m_s])
         {
             o.push(',');
             num(&mut o, x);

@@ -1,42 +1,86 @@
-//! Physical hull clearance (parry3d) against the virtual safety radius.
+//! Physical hull clearance against the virtual safety radius (parry3d, in f64).
 //!
 //! The paper guarantees |ωᵢ − ωₖ| > r, a statement about virtual coordinates; this
-//! module measures what the hulls do. Every tick it poses each hull in 3D (pool
-//! vessels at z = 0 with their yaw; single integrators aligned with their velocity, or
-//! with the path tangent when at rest), keeps the pairs a uniform-grid broad phase
-//! (cells as wide as the reach, robots sorted by cell) finds within `report_distance` of
-//! touching (O(N log N + K), never all pairs),
-//! and measures their exact distance with parry's GJK; walls are half-spaces.
-//! It records per pair the smallest clearance (when, where), contacts (distance ≤ 0)
-//! with start and end, and the moments a pair is virtually safe (|Δω| > r) while its
-//! clearance is below `margin`. Distances in metres; shapes in f32 around a local origin.
+//! module measures what the hulls do. At every monitoring instant (each physics step
+//! of a pool world; `safety.rate_hz` for single integrators, their hulls interpolated
+//! along the integrator's cubic) it poses each hull in 3D (pool vessels at z = 0 with
+//! their yaw; single integrators with the body x axis along their velocity, kept when
+//! at rest), keeps the pairs that a uniform-grid broad phase (cells as wide as the
+//! reach, robots sorted by cell: O(N log N + K), never all pairs) finds within reach,
+//! and measures each pair's **signed clearance**:
+//!
+//! - separated hulls: the exact distance, by GJK on the hulls' support maps in f64
+//!   (`parry3d-f64`); for polytopes GJK ends on the closest features, so the result is
+//!   exact to rounding (tests/clearance.rs checks 20,000 random pose pairs against a
+//!   brute-force vertex–box / edge–edge distance to 1e-9 m);
+//! - overlapping hulls: minus the penetration depth (the smallest translation that
+//!   separates them, by EPA; for two coplanar hulls of height h it is at most h).
+//!
+//! parry's `query::distance` is deliberately not used: for two `Cuboid`s it dispatches
+//! to a box–box routine that overstates the distance by up to 0.145 m in some rotated
+//! poses (tests/regression_cuboid_distance.rs keeps the poses). Walls are half-spaces;
+//! a hull's wall clearance is n·s − d with s its support point along −n, exact.
+//!
+//! What is recorded, all in metres and seconds:
+//! - per pair within `report_distance`, the smallest clearance (when, where);
+//! - **contacts**: intervals in which the clearance is at most `margin` (0 by default:
+//!   the hulls touch or overlap), from the first monitoring instant that touches to
+//!   the first that does not, with the deepest penetration and the relative speed just
+//!   before the touch. Each interval counts once; Rapier's own contact events start at
+//!   its prediction distance (about 2 cm), so they are not used;
+//! - **near misses**: episodes in which a pair came within `near_miss_distance` without
+//!   touching, listed and counted apart from contacts;
+//! - moments a pair is virtually safe (|Δω| > r) while its clearance is at most `margin`.
+//!
+//! It does not know what moves the hulls (kinematics, Rapier): it reads poses only.
 
 use crate::path::Path;
 use crate::vessel::Hull;
-use parry3d::math::{Pose, Vec3};
-use parry3d::query;
-use parry3d::shape::{ConvexPolyhedron, Cuboid, Shape};
+pub use parry3d_f64::math::Rotation;
+use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
+use parry3d_f64::shape::{ConvexPolyhedron, Cuboid, SupportMap};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
-/// The hull of single-integrator robots (pool vessels use their vessel file's hull).
+/// Hull clearance settings of a world (`safety: (..)`).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, rename = "Safety")]
 pub struct SafetySpec {
-    /// A hull given here, or `Vessel("file")` to take it from a vessel file.
+    /// A hull given here, or `Vessel("file")` to take it from a vessel file. Pool worlds
+    /// default to their vessel's hull; single integrators need one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hull: Option<HullSource>,
-    /// Clearance below which a virtually safe pair counts as physically unsafe (m).
+    /// Clearance (m) at or below which two hulls (or a hull and a wall) are in contact,
+    /// and a virtually safe pair counts as physically unsafe. Default 0 (touching);
+    /// range [0, 1] m.
     #[serde(default)]
     pub margin: f64,
-    /// Pairs closer than this (m) are measured and listed with their minimum.
-    #[serde(default = "d_report")]
+    /// Pairs closer than this (m) are listed with their minimum. Default 0.5; range
+    /// [0, 100] m (it sets the broad phase's reach, hence the work per instant).
+    #[serde(default = "default_report_distance")]
     pub report_distance: f64,
+    /// A pair that comes within this clearance (m) without touching is a near miss.
+    /// Default max(0.02, margin) (0.02 m is Rapier's prediction distance at its default
+    /// length unit); range [margin, report_distance].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub near_miss_distance: Option<f64>,
+    /// Monitoring rate (Hz) of single-integrator hulls; pool worlds monitor at their
+    /// physics rate. Default 200; range [1, 10⁴] Hz.
+    #[serde(default = "default_rate_hz")]
+    pub rate_hz: f64,
 }
 
-fn d_report() -> f64 {
+fn default_report_distance() -> f64 {
     0.5
+}
+
+/// The near-miss band when a world gives none (m).
+pub const DEFAULT_NEAR_MISS_DISTANCE: f64 = 0.02;
+
+fn default_rate_hz() -> f64 {
+    200.0
 }
 
 impl Default for SafetySpec {
@@ -44,23 +88,145 @@ impl Default for SafetySpec {
         SafetySpec {
             hull: None,
             margin: 0.0,
-            report_distance: d_report(),
+            report_distance: default_report_distance(),
+            near_miss_distance: None,
+            rate_hz: default_rate_hz(),
         }
     }
 }
 
+/// Where a hull comes from.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub enum HullSource {
+    /// A hull written in the world file.
     Shape(Hull),
     /// Path of a vessel file, relative to the world file.
     Vessel(String),
 }
 
-/// A hull as a parry3d shape, with its bounding radius about the body origin.
+#[derive(Debug)]
+enum Geometry {
+    Cuboid(Cuboid),
+    Polyhedron(ConvexPolyhedron),
+}
+
+/// A hull's features for the separating-axis test (body frame, unit scale): its
+/// vertices, face normals and edge directions, each direction once up to sign.
+#[derive(Debug)]
+struct Features {
+    vertices: Vec<Vector>,
+    normals: Vec<Vector>,
+    edges: Vec<Vector>,
+}
+
+impl Features {
+    fn of(g: &Geometry) -> Features {
+        let axes = [Vector::X, Vector::Y, Vector::Z];
+        match g {
+            Geometry::Cuboid(c) => {
+                let h = c.half_extents;
+                let mut vertices = Vec::with_capacity(8);
+                for sx in [-1.0, 1.0] {
+                    for sy in [-1.0, 1.0] {
+                        for sz in [-1.0, 1.0] {
+                            vertices.push(Vector::new(sx * h.x, sy * h.y, sz * h.z));
+                        }
+                    }
+                }
+                Features {
+                    vertices,
+                    normals: axes.to_vec(),
+                    edges: axes.to_vec(),
+                }
+            }
+            Geometry::Polyhedron(p) => {
+                let mut normals: Vec<Vector> = Vec::new();
+                let mut edges: Vec<Vector> = Vec::new();
+                let push = |set: &mut Vec<Vector>, d: Vector| {
+                    if let Some(d) = d.try_normalize() {
+                        if !set.iter().any(|e| e.dot(d).abs() > 1.0 - 1e-12) {
+                            set.push(d);
+                        }
+                    }
+                };
+                for f in p.faces() {
+                    push(&mut normals, f.normal);
+                }
+                for e in p.edges() {
+                    push(&mut edges, e.dir);
+                }
+                Features {
+                    vertices: p.points().to_vec(),
+                    normals,
+                    edges,
+                }
+            }
+        }
+    }
+
+    /// The projection interval of the hull posed at (`q`, `c`) on the axis `n`.
+    #[inline]
+    fn project(&self, q: Rotation, c: Vector, n: Vector) -> (f64, f64) {
+        let nb = q.inverse() * n;
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for v in &self.vertices {
+            let x = nb.dot(*v);
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+        let o = n.dot(c);
+        (o + lo, o + hi)
+    }
+}
+
+/// Separating-axis test of two posed polytopes (unit scale; `c` the offset of b from a):
+/// `Err(gap)` with the largest separating gap when apart, `Ok(depth)` with the
+/// penetration depth when not. The candidate axes (face normals of both, cross
+/// products of their edges) contain every face normal of the Minkowski difference, so
+/// both numbers are exact for polytopes; the gap is a lower bound on the distance.
+fn separating_axes(f: &Features, qa: Rotation, qb: Rotation, c: Vector) -> Result<f64, f64> {
+    let mut depth = f64::INFINITY;
+    let mut gap = f64::NEG_INFINITY;
+    let mut test = |n: Vector| {
+        let (a0, a1) = f.project(qa, Vector::ZERO, n);
+        let (b0, b1) = f.project(qb, c, n);
+        // the shorter of the two translations along n that separate the intervals
+        let d = (a1 - b0).min(b1 - a0);
+        depth = depth.min(d);
+        gap = gap.max(-d);
+    };
+    for n in &f.normals {
+        test(qa * *n);
+        test(qb * *n);
+    }
+    for ea in &f.edges {
+        for eb in &f.edges {
+            if let Some(n) = (qa * *ea).cross(qb * *eb).try_normalize() {
+                test(n);
+            }
+        }
+    }
+    if gap > 0.0 {
+        Err(gap)
+    } else {
+        Ok(depth.max(0.0))
+    }
+}
+
+/// A hull as a parry shape (f64), with its bounding radius about the body origin.
+///
+/// The geometry is stored in units of the bounding radius: parry's GJK has absolute
+/// tolerances that misjudge millimetre hulls (tests/clearance.rs), so every query runs
+/// at unit scale and its result is scaled back.
 #[derive(Clone)]
 pub struct HullShape {
-    pub shape: Arc<dyn Shape>,
+    geometry: Arc<Geometry>,
+    features: Arc<Features>,
+    /// The length unit of `geometry` (m): the bounding radius.
+    unit: f64,
+    /// Largest distance of a hull point from the body origin (m).
     pub radius: f64,
+    /// Human-readable description, e.g. "box 0.3 × 0.12 × 0.06 m".
     pub describe: String,
 }
 
@@ -71,224 +237,405 @@ impl std::fmt::Debug for HullShape {
 }
 
 impl HullShape {
+    /// The shape of a hull; an error if a points hull spans no 3D polyhedron.
     pub fn new(h: &Hull) -> Result<HullShape, String> {
         match h {
             Hull::Box { length, width, height } => {
                 let (a, b, c) = (0.5 * length, 0.5 * width, 0.5 * height);
+                let radius = (a * a + b * b + c * c).sqrt();
+                let u = unit(radius)?;
+                let g = Geometry::Cuboid(Cuboid::new(Vector::new(a / u, b / u, c / u)));
                 Ok(HullShape {
-                    shape: Arc::new(Cuboid::new(Vec3::new(a as f32, b as f32, c as f32))),
-                    radius: (a * a + b * b + c * c).sqrt(),
+                    features: Arc::new(Features::of(&g)),
+                    geometry: Arc::new(g),
+                    unit: u,
+                    radius,
                     describe: format!("box {length} × {width} × {height} m"),
                 })
             }
             Hull::Points(p) => {
-                let pts: Vec<Vec3> = p
-                    .iter()
-                    .map(|q| Vec3::new(q[0] as f32, q[1] as f32, q[2] as f32))
-                    .collect();
-                let poly = ConvexPolyhedron::from_convex_hull(&pts)
-                    .ok_or("the hull's points do not span a 3D convex polyhedron")?;
                 let radius = p
                     .iter()
                     .map(|q| (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt())
                     .fold(0.0, f64::max);
+                let u = unit(radius)?;
+                let pts: Vec<Vector> = p.iter().map(|q| Vector::new(q[0] / u, q[1] / u, q[2] / u)).collect();
+                let poly = ConvexPolyhedron::from_convex_hull(&pts)
+                    .ok_or("the hull's points do not span a 3D convex polyhedron")?;
+                let g = Geometry::Polyhedron(poly);
                 Ok(HullShape {
-                    shape: Arc::new(poly),
+                    features: Arc::new(Features::of(&g)),
+                    geometry: Arc::new(g),
+                    unit: u,
                     radius,
                     describe: format!("convex hull of {} points", p.len()),
                 })
             }
         }
     }
+
+    /// The prism of a plan-view outline (convex, body frame, m) for hulls posed in a plane:
+    /// its half-height is ten times the outline's radius, so no penetration depth is ever
+    /// measured along z; distances between coplanar prisms are the in-plane distances.
+    pub fn prism(outline: &[[f64; 2]], hull: &Hull) -> Result<HullShape, String> {
+        let radius = outline.iter().map(|p| p[0].hypot(p[1])).fold(0.0, f64::max);
+        let u = unit(radius)?;
+        let h = 10.0;
+        let describe = HullShape::new(hull)?.describe;
+        let geometry = match hull {
+            Hull::Box { length, width, .. } => {
+                Geometry::Cuboid(Cuboid::new(Vector::new(0.5 * length / u, 0.5 * width / u, h)))
+            }
+            Hull::Points(_) => {
+                let pts: Vec<Vector> = outline
+                    .iter()
+                    .flat_map(|p| [Vector::new(p[0] / u, p[1] / u, -h), Vector::new(p[0] / u, p[1] / u, h)])
+                    .collect();
+                Geometry::Polyhedron(
+                    ConvexPolyhedron::from_convex_hull(&pts).ok_or("the hull's outline spans no polygon")?,
+                )
+            }
+        };
+        Ok(HullShape {
+            features: Arc::new(Features::of(&geometry)),
+            geometry: Arc::new(geometry),
+            unit: u,
+            radius,
+            describe,
+        })
+    }
+
+    fn support(&self) -> &dyn SupportMap {
+        match &*self.geometry {
+            Geometry::Cuboid(c) => c,
+            Geometry::Polyhedron(p) => p,
+        }
+    }
+}
+
+/// The length unit of a hull of bounding radius `r` (m).
+fn unit(r: f64) -> Result<f64, String> {
+    if r.is_finite() && r > 0.0 {
+        Ok(r)
+    } else {
+        Err(format!(
+            "the hull's bounding radius is {r:e} m; it must be positive and finite"
+        ))
+    }
 }
 
 /// A hull's pose: position (m) and attitude.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HullPose {
+    /// Position of the body origin (m).
     pub p: [f64; 3],
-    pub q: parry3d::math::Rotation,
+    /// Attitude (body to world).
+    pub q: Rotation,
 }
 
 impl HullPose {
-    /// Planar pose with yaw ψ at z = 0.
+    /// Planar pose with yaw ψ (rad) at z = 0.
     pub fn planar(x: f64, y: f64, psi: f64) -> Self {
         HullPose {
             p: [x, y, 0.0],
-            q: parry3d::math::Rotation::from_rotation_z(psi as f32),
+            q: Rotation::from_rotation_z(psi),
         }
     }
     /// Body x axis along `dir` (3D), keeping the previous attitude if `dir` vanishes.
-    pub fn along(p: [f64; 3], dir: [f64; 3], prev: Option<parry3d::math::Rotation>) -> Self {
+    pub fn along(p: [f64; 3], dir: [f64; 3], prev: Option<Rotation>) -> Self {
         let n = (dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]).sqrt();
         let q = if n > 1e-9 {
-            let d = Vec3::new((dir[0] / n) as f32, (dir[1] / n) as f32, (dir[2] / n) as f32);
-            parry3d::math::Rotation::from_rotation_arc(Vec3::X, d)
+            let d = Vector::new(dir[0] / n, dir[1] / n, dir[2] / n);
+            Rotation::from_rotation_arc(Vector::X, d)
         } else {
-            prev.unwrap_or(parry3d::math::Rotation::IDENTITY)
+            prev.unwrap_or(Rotation::IDENTITY)
         };
         HullPose { p, q }
     }
-    /// Pose relative to `origin` (keeps f32 precision far from the world origin).
-    fn local(&self, origin: [f64; 3]) -> Pose {
+    /// Pose relative to `origin`, lengths in `unit` (m): keeps precision far from the
+    /// world origin, and queries at unit scale.
+    fn local(&self, origin: [f64; 3], unit: f64) -> Pose {
         Pose::from_parts(
-            Vec3::new(
-                (self.p[0] - origin[0]) as f32,
-                (self.p[1] - origin[1]) as f32,
-                (self.p[2] - origin[2]) as f32,
+            Vector::new(
+                (self.p[0] - origin[0]) / unit,
+                (self.p[1] - origin[1]) / unit,
+                (self.p[2] - origin[2]) / unit,
             ),
             self.q,
         )
     }
 }
 
-/// Exact distance between two posed hulls (0 when touching or overlapping).
-pub fn hull_distance(h: &HullShape, a: &HullPose, b: &HullPose) -> f64 {
-    let pa = a.local(a.p);
-    let pb = b.local(a.p);
-    query::distance(&pa, &*h.shape, &pb, &*h.shape)
-        .map(|d| d.distance as f64)
-        .unwrap_or(f64::NAN)
+/// A clearance query that the geometry routines could not answer.
+#[derive(Clone, Debug, PartialEq)]
+pub struct QueryFailure(pub String);
+
+impl std::fmt::Display for QueryFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
 }
 
-/// A contact interval (distance ≤ 0) between two hulls (b = None: a wall, `wall` its index).
+/// Signed clearance (m) between two posed hulls of the same shape: their distance when
+/// apart, minus the penetration depth when they overlap, 0 when they touch.
+///
+/// The separating-axis test decides overlap and gives the depth (exact for polytopes);
+/// GJK gives the distance of separated hulls. parry's EPA is not used: it understated
+/// penetration depths by an order of magnitude in some random 3D poses.
+pub fn hull_clearance(h: &HullShape, a: &HullPose, b: &HullPose) -> Result<f64, QueryFailure> {
+    let finite = |p: &HullPose| p.p.iter().all(|x| x.is_finite()) && p.q.is_finite();
+    if !finite(a) || !finite(b) {
+        return Err(QueryFailure(format!("a hull pose is not finite: {a:?}, {b:?}")));
+    }
+    let u = h.unit;
+    let c = Vector::new((b.p[0] - a.p[0]) / u, (b.p[1] - a.p[1]) / u, (b.p[2] - a.p[2]) / u);
+    let gap = match separating_axes(&h.features, a.q, b.q, c) {
+        Ok(depth) => return Ok(-u * depth),
+        Err(gap) => gap,
+    };
+    let pos12 = a.local(a.p, u).inv_mul(&b.local(a.p, u));
+    let g = h.support();
+    let dir = (-pos12.translation).try_normalize().unwrap_or(Vector::X);
+    let mut simplex = VoronoiSimplex::new();
+    simplex.reset(CsoPoint::from_shapes(&pos12, g, g, dir));
+    match gjk::closest_points(&pos12, g, g, f64::MAX, true, &mut simplex) {
+        GJKResult::ClosestPoints(p1, p2, _) => Ok(u * (p1 - p2).length().max(gap)),
+        // separated by an axis yet too close for GJK to tell: the gap bounds the distance
+        GJKResult::Intersection => Ok(u * gap),
+        GJKResult::NoIntersection(_) | GJKResult::Proximity(_) => Err(QueryFailure(format!(
+            "GJK did not converge for hulls at {:?} and {:?}",
+            a.p, b.p
+        ))),
+    }
+}
+
+/// Signed clearance between two posed hulls, for figures: a failed query (never seen
+/// in the tests) gives NaN, which the figures draw as a gap.
+pub fn hull_distance(h: &HullShape, a: &HullPose, b: &HullPose) -> f64 {
+    hull_clearance(h, a, b).unwrap_or(f64::NAN)
+}
+
+/// A contact: an interval in which a pair's clearance is at most the margin.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Contact {
+    /// "hull" (two hulls) or "wall" (a hull and a pool wall).
     pub kind: &'static str,
     /// 1-based robot ids; `b` is 0 for a wall.
     pub a: usize,
+    /// Second robot (1-based), 0 for a wall.
     pub b: usize,
+    /// First monitoring instant with clearance ≤ margin (s).
     pub start: f64,
+    /// First monitoring instant after it with clearance > margin (s); None: to the end.
     pub end: Option<f64>,
+    /// Smallest signed clearance during the contact (m; negative: penetration).
     pub min_clearance_m: f64,
+    /// Deepest penetration, max(0, −min_clearance_m) (m).
+    pub max_penetration_m: f64,
+    /// |vₐ − v_b| at the last instant before the contact (m/s; a wall is at rest).
+    pub impact_speed_m_s: f64,
+    /// Positions at the start (m): robot a, and robot b or the support point on the wall.
     pub position_a: [f64; 3],
+    /// See `position_a`.
     pub position_b: [f64; 3],
+}
+
+/// A near miss: a pair came within `near_miss_distance` and parted without touching.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct NearMiss {
+    /// "hull" or "wall".
+    pub kind: &'static str,
+    /// 1-based robot ids; `b` is 0 for a wall.
+    pub a: usize,
+    /// Second robot (1-based), 0 for a wall.
+    pub b: usize,
+    /// First instant within the band (s).
+    pub start: f64,
+    /// First instant out of it (s); None: to the end.
+    pub end: Option<f64>,
+    /// Smallest clearance (m), above the margin.
+    pub min_clearance_m: f64,
+    /// When the smallest clearance was seen (s).
+    pub t_min: f64,
 }
 
 /// Smallest clearance seen for one pair.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct PairMin {
+    /// 1-based robot ids.
     pub pair: (usize, usize),
+    /// Smallest signed clearance (m).
     pub min_clearance_m: f64,
+    /// When (s).
     pub t: f64,
+    /// Positions then (m).
     pub position_a: [f64; 3],
+    /// See `position_a`.
     pub position_b: [f64; 3],
 }
 
-/// A moment where |Δω| > r but the hulls are closer than the margin.
+/// A moment where |Δω| > r but the hulls are within the margin.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct VirtualOnly {
+    /// Time (s).
     pub t: f64,
+    /// 1-based robot ids.
     pub pair: (usize, usize),
+    /// |ωₐ − ω_b|.
     pub omega_gap: f64,
+    /// Signed clearance (m).
     pub clearance_m: f64,
 }
 
 /// The `safety` object of the summary.
 #[derive(Clone, Debug, Serialize, PartialEq, Default)]
 pub struct SafetyReport {
+    /// The hull checked.
     pub hull: String,
+    /// Monitoring instants.
     pub ticks: u64,
+    /// Smallest hull–hull signed clearance over the run (m; negative: penetration).
     pub min_hull_clearance_m: Option<f64>,
+    /// Its pair (1-based).
     pub min_hull_clearance_pair: Option<(usize, usize)>,
+    /// Its time (s).
     pub min_hull_clearance_t: Option<f64>,
+    /// Smallest hull–wall signed clearance (m).
     pub min_wall_clearance_m: Option<f64>,
+    /// Hull–hull contact intervals.
     pub hull_contacts: usize,
+    /// Hull–wall contact intervals.
     pub wall_contacts: usize,
-    /// Contact starts reported by Rapier's narrow phase (pool worlds).
-    pub rapier_contact_events: usize,
-    /// Count of (tick, pair) moments virtually safe but physically closer than the margin.
+    /// Near-miss episodes (hull–hull and hull–wall), apart from contacts.
+    pub near_misses: usize,
+    /// The near-miss band (m).
+    pub near_miss_distance_m: f64,
+    /// Count of (instant, pair) moments virtually safe but within the margin.
     pub virtual_safe_physically_unsafe: usize,
     /// The first of those moments (at most 200).
     pub virtual_safe_physically_unsafe_moments: Vec<VirtualOnly>,
+    /// The contact margin (m).
     pub margin_m: f64,
     /// Pairs that came within the report distance, with their minimum.
     pub pairs: Vec<PairMin>,
+    /// Every contact, in order of start.
     pub contacts: Vec<Contact>,
+    /// The first near misses (at most 1000), in order of start.
+    pub near_miss_list: Vec<NearMiss>,
 }
 
 impl SafetyReport {
-    /// Every contact seen: hull–hull, hull–wall, and Rapier's contact starts.
+    /// Every contact interval: hull–hull and hull–wall touches, each counted once.
     pub fn contacts_total(&self) -> usize {
-        self.hull_contacts + self.wall_contacts + self.rapier_contact_events
+        self.hull_contacts + self.wall_contacts
     }
 }
 
 /// Pool walls as the box [x0, x1] × [y0, y1].
 #[derive(Clone, Copy, Debug)]
 pub struct Walls {
+    /// (x0, y0) (m).
     pub lo: [f64; 2],
+    /// (x1, y1) (m).
     pub hi: [f64; 2],
-}
-
-/// Per-tick clearance bookkeeping.
-pub struct SafetyMonitor {
-    hull: HullShape,
-    walls: Option<Walls>,
-    r: f64,
-    margin: f64,
-    report: f64,
-    order: Vec<usize>,
-    pairs: BTreeMap<(usize, usize), PairMin>,
-    /// Open contacts: key (robot, robot) or (robot, WALL + k) → (index, parry says
-    /// touching, Rapier says touching). A contact ends when neither does.
-    open: BTreeMap<(usize, usize), (usize, bool, bool)>,
-    seen: Vec<(usize, usize)>,
-    stale: Vec<(usize, usize)>,
-    keys: Vec<u64>,
-    out: SafetyReport,
 }
 
 /// Keys ≥ WALL name walls (x = x0, x = x1, y = y0, y = y1).
 pub const WALL: usize = usize::MAX - 8;
 
-/// Who reports a contact.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Source {
-    /// parry3d distance at a tick
-    Parry,
-    /// Rapier's narrow phase at a physics step
-    Rapier,
-}
-
 /// Indices of the four walls: x = x0, x = x1, y = y0, y = y1.
 const WALLS: usize = 4;
 
+/// An open episode of a pair within the near-miss band.
+#[derive(Clone, Copy, Debug)]
+struct Episode {
+    start: f64,
+    min: f64,
+    t_min: f64,
+    /// Index of the open contact in the report, if touching now.
+    contact: Option<usize>,
+    /// Whether the episode touched at some point (then it is not a near miss).
+    touched: bool,
+    /// Last monitoring instant that saw the pair within the band.
+    seen: u64,
+}
+
+/// Clearance bookkeeping over a run: call [`SafetyMonitor::tick`] at every monitoring
+/// instant with every hull's pose and velocity.
+pub struct SafetyMonitor {
+    hull: HullShape,
+    walls: Option<Walls>,
+    r: f64,
+    margin: f64,
+    band: f64,
+    report: f64,
+    order: Vec<usize>,
+    pairs: BTreeMap<(usize, usize), PairMin>,
+    open: BTreeMap<(usize, usize), Episode>,
+    stale: Vec<(usize, usize)>,
+    keys: Vec<u64>,
+    /// Velocities at the previous instant (impact speeds).
+    prev_vel: Vec<[f64; 3]>,
+    failure: Option<(f64, QueryFailure)>,
+    out: SafetyReport,
+}
+
 impl SafetyMonitor {
-    pub fn new(hull: HullShape, walls: Option<Walls>, safety_radius: f64, margin: f64, report_distance: f64) -> Self {
+    /// A monitor for hulls of one shape, in a pool (walls) or open space.
+    pub fn new(
+        hull: HullShape,
+        walls: Option<Walls>,
+        safety_radius: f64,
+        margin: f64,
+        near_miss_distance: f64,
+        report_distance: f64,
+    ) -> Self {
         let describe = hull.describe.clone();
+        let band = near_miss_distance.max(margin);
         SafetyMonitor {
             hull,
             walls,
             r: safety_radius,
             margin,
-            report: report_distance,
+            band,
+            report: report_distance.max(band),
             order: Vec::new(),
             pairs: BTreeMap::new(),
             open: BTreeMap::new(),
-            seen: Vec::new(),
             stale: Vec::new(),
             keys: Vec::new(),
+            prev_vel: Vec::new(),
+            failure: None,
             out: SafetyReport {
                 hull: describe,
                 margin_m: margin,
+                near_miss_distance_m: band,
                 ..Default::default()
             },
         }
     }
 
-    /// One tick: hull poses and virtual coordinates of every robot (broken ones too: a
-    /// wreck is still a hull).
-    pub fn tick(&mut self, t: f64, poses: &[HullPose], omegas: &[f64]) {
+    /// The first clearance query that failed, if any (the run should stop there).
+    pub fn failure(&self) -> Option<&(f64, QueryFailure)> {
+        self.failure.as_ref()
+    }
+
+    /// One monitoring instant: every robot's hull pose, velocity (m/s) and virtual
+    /// coordinate (broken robots too: a wreck is still a hull).
+    pub fn tick(&mut self, t: f64, poses: &[HullPose], vels: &[[f64; 3]], omegas: &[f64]) {
         let n = poses.len();
         self.out.ticks += 1;
         if self.order.len() != n {
             self.order = (0..n).collect();
         }
+        if self.prev_vel.len() != n {
+            self.prev_vel = vels.to_vec();
+        }
         // Uniform grid of cells as wide as the reach, robots ordered by cell (ix, iy);
         // insertion sort keeps it O(N) for coherent motion. A pair can only be within
         // reach if its cells touch, so each robot looks at its own cell and the next one
         // up, then the three cells of the next column: two contiguous runs of the order.
-        let reach = 2.0 * self.hull.radius + self.report.max(self.margin);
+        let reach = 2.0 * self.hull.radius + self.report;
         let cell = reach.max(1e-9);
         self.keys.clear();
         // cell (ix, iy) packed as (ix + 2³¹)·2³² + (iy + 2³¹): one integer compare orders them
@@ -305,7 +652,6 @@ impl SafetyMonitor {
             }
             self.order[q] = cur;
         }
-        self.seen.clear();
         let order = std::mem::take(&mut self.order);
         // the next column's run starts at a position that only moves forward with p
         let mut start = 0;
@@ -328,8 +674,12 @@ impl SafetyMonitor {
                     continue;
                 }
                 let (a, b) = (i.min(j), i.max(j));
-                let c = hull_distance(&self.hull, &poses[a], &poses[b]);
-                self.hull_pair(t, a, b, c, &poses[a].p, &poses[b].p, omegas);
+                match hull_clearance(&self.hull, &poses[a], &poses[b]) {
+                    Ok(c) => self.hull_pair(t, a, b, c, &poses[a].p, &poses[b].p, omegas),
+                    Err(e) => {
+                        self.failure.get_or_insert((t, e));
+                    }
+                }
             }
         }
         self.keys = keys;
@@ -337,24 +687,47 @@ impl SafetyMonitor {
         if let Some(w) = self.walls {
             self.walls_tick(t, poses, w);
         }
-        // parry contacts not seen touching this tick have ended
-        self.seen.sort_unstable();
+        self.close_stale(t);
+        self.prev_vel.copy_from_slice(vels);
+    }
+
+    /// Episodes whose pair was not seen within the band this instant have ended.
+    fn close_stale(&mut self, t: f64) {
+        let now = self.out.ticks;
         let mut stale = std::mem::take(&mut self.stale);
         stale.clear();
-        stale.extend(
-            self.open
-                .iter()
-                .filter(|(k, v)| v.1 && self.seen.binary_search(k).is_err())
-                .map(|(k, _)| *k),
-        );
-        for &k in &stale {
-            self.touch(t, k, Source::Parry, false, 0.0, [0.0; 3], [0.0; 3]);
+        stale.extend(self.open.iter().filter(|(_, e)| e.seen != now).map(|(k, _)| *k));
+        for k in &stale {
+            if let Some(e) = self.open.remove(k) {
+                self.end_episode(t, *k, e);
+            }
         }
         self.stale = stale;
     }
 
+    fn end_episode(&mut self, t: f64, key: (usize, usize), e: Episode) {
+        if let Some(idx) = e.contact {
+            self.out.contacts[idx].end = Some(t);
+        }
+        if !e.touched {
+            self.out.near_misses += 1;
+            if self.out.near_miss_list.len() < 1000 {
+                let wall = key.1 >= WALL;
+                self.out.near_miss_list.push(NearMiss {
+                    kind: if wall { "wall" } else { "hull" },
+                    a: key.0 + 1,
+                    b: if wall { 0 } else { key.1 + 1 },
+                    start: e.start,
+                    end: Some(t),
+                    min_clearance_m: e.min,
+                    t_min: e.t_min,
+                });
+            }
+        }
+    }
+
     /// Record a moment at which a pair with |Δω| = `dw` has clearance `c`.
-    pub fn check_virtual(&mut self, t: f64, a: usize, b: usize, dw: f64, c: f64) {
+    fn check_virtual(&mut self, t: f64, a: usize, b: usize, dw: f64, c: f64) {
         if dw > self.r && c <= self.margin {
             self.out.virtual_safe_physically_unsafe += 1;
             if self.out.virtual_safe_physically_unsafe_moments.len() < 200 {
@@ -368,43 +741,46 @@ impl SafetyMonitor {
         }
     }
 
-    /// Update the contact of `key` as seen by `source`.
-    #[allow(clippy::too_many_arguments)]
-    pub fn touch(
-        &mut self,
-        t: f64,
-        key: (usize, usize),
-        source: Source,
-        touching: bool,
-        c: f64,
-        pa: [f64; 3],
-        pb: [f64; 3],
-    ) {
-        match self.open.get_mut(&key) {
-            Some(e) => {
-                match source {
-                    Source::Parry => e.1 = touching,
-                    Source::Rapier => e.2 = touching,
-                }
-                let idx = e.0;
-                if touching {
-                    let ct = &mut self.out.contacts[idx];
-                    ct.min_clearance_m = ct.min_clearance_m.min(c);
-                } else if !e.1 && !e.2 {
-                    self.out.contacts[idx].end = Some(t);
-                    self.open.remove(&key);
-                }
+    /// Update the episode and contact of `key` with clearance `c` at `t`.
+    fn observe(&mut self, t: f64, key: (usize, usize), c: f64, pa: [f64; 3], pb: [f64; 3]) {
+        let now = self.out.ticks;
+        let touching = c <= self.margin;
+        if c > self.band {
+            if let Some(e) = self.open.remove(&key) {
+                self.end_episode(t, key, e);
             }
-            None if touching => {
+            return;
+        }
+        let e = self.open.entry(key).or_insert(Episode {
+            start: t,
+            min: c,
+            t_min: t,
+            contact: None,
+            touched: false,
+            seen: now,
+        });
+        e.seen = now;
+        if c < e.min {
+            e.min = c;
+            e.t_min = t;
+        }
+        match (e.contact, touching) {
+            (Some(idx), true) => {
+                let ct = &mut self.out.contacts[idx];
+                ct.min_clearance_m = ct.min_clearance_m.min(c);
+                ct.max_penetration_m = ct.max_penetration_m.max(-c);
+            }
+            (Some(idx), false) => {
+                self.out.contacts[idx].end = Some(t);
+                e.contact = None;
+            }
+            (None, true) => {
+                e.contact = Some(self.out.contacts.len());
+                e.touched = true;
                 let wall = key.1 >= WALL;
-                self.open.insert(
-                    key,
-                    (
-                        self.out.contacts.len(),
-                        source == Source::Parry,
-                        source == Source::Rapier,
-                    ),
-                );
+                let va = self.prev_vel[key.0];
+                let vb = if wall { [0.0; 3] } else { self.prev_vel[key.1] };
+                let dv = [va[0] - vb[0], va[1] - vb[1], va[2] - vb[2]];
                 if wall {
                     self.out.wall_contacts += 1;
                 } else {
@@ -417,11 +793,13 @@ impl SafetyMonitor {
                     start: t,
                     end: None,
                     min_clearance_m: c,
+                    max_penetration_m: (-c).max(0.0),
+                    impact_speed_m_s: (dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2]).sqrt(),
                     position_a: pa,
                     position_b: pb,
                 });
             }
-            None => {}
+            (None, false) => {}
         }
     }
 
@@ -451,10 +829,7 @@ impl SafetyMonitor {
             }
         }
         self.check_virtual(t, a, b, (omegas[a] - omegas[b]).abs(), c);
-        if c <= 0.0 {
-            self.seen.push((a, b));
-            self.touch(t, (a, b), Source::Parry, true, c, *pa, *pb);
-        }
+        self.observe(t, (a, b), c, *pa, *pb);
     }
 
     fn walls_tick(&mut self, t: f64, poses: &[HullPose], w: Walls) {
@@ -466,48 +841,55 @@ impl SafetyMonitor {
             ([0.0, 1.0, 0.0], w.lo[1]),
             ([0.0, -1.0, 0.0], -w.hi[1]),
         ];
-        let shape = self.hull.shape.clone();
-        let Some(sm) = shape.as_support_map() else { return };
+        let hull = self.hull.clone();
+        let sm = hull.support();
         for (i, pose) in poses.iter().enumerate() {
             // the centre's distance to the nearest wall less the bounding radius bounds the
-            // clearance from below: skip hulls that can neither touch nor beat the minimum
+            // clearance from below: skip hulls that can neither come within the band nor
+            // lower the minimum
             let p = pose.p;
             let lower = (p[0] - w.lo[0])
                 .min(w.hi[0] - p[0])
                 .min(p[1] - w.lo[1])
                 .min(w.hi[1] - p[1])
                 - self.hull.radius;
-            if lower > 0.0 && self.out.min_wall_clearance_m.is_some_and(|m| lower >= m) {
+            if lower > self.band && self.out.min_wall_clearance_m.is_some_and(|m| lower >= m) {
                 continue;
             }
-            let local = pose.local(pose.p);
+            let local = pose.local(pose.p, hull.unit);
             for (k, (n, d)) in planes.iter().enumerate() {
-                let dir = Vec3::new(-n[0] as f32, -n[1] as f32, -n[2] as f32);
-                let sp = sm.support_point(&local, dir);
-                let s = [
-                    pose.p[0] + sp.x as f64,
-                    pose.p[1] + sp.y as f64,
-                    pose.p[2] + sp.z as f64,
-                ];
+                let dir = Vector::new(-n[0], -n[1], -n[2]);
+                let sp = hull.unit * sm.support_point(&local, dir);
+                let s = [pose.p[0] + sp.x, pose.p[1] + sp.y, pose.p[2] + sp.z];
                 let c = n[0] * s[0] + n[1] * s[1] + n[2] * s[2] - d;
                 if self.out.min_wall_clearance_m.is_none_or(|m| c < m) {
                     self.out.min_wall_clearance_m = Some(c);
                 }
-                if c <= 0.0 {
-                    let key = (i, WALL + k);
-                    self.seen.push(key);
-                    self.touch(t, key, Source::Parry, true, c, pose.p, s);
-                }
+                self.observe(t, (i, WALL + k), c, pose.p, s);
             }
         }
     }
 
-    /// The number of contact starts reported by the physics engine.
-    pub fn set_rapier_contacts(&mut self, n: u64) {
-        self.out.rapier_contact_events = n as usize;
-    }
-
+    /// The report; contacts and near misses still open end with the run (end None).
     pub fn finish(mut self) -> SafetyReport {
+        for (key, e) in std::mem::take(&mut self.open) {
+            if !e.touched {
+                self.out.near_misses += 1;
+                if self.out.near_miss_list.len() < 1000 {
+                    let wall = key.1 >= WALL;
+                    self.out.near_miss_list.push(NearMiss {
+                        kind: if wall { "wall" } else { "hull" },
+                        a: key.0 + 1,
+                        b: if wall { 0 } else { key.1 + 1 },
+                        start: e.start,
+                        end: None,
+                        min_clearance_m: e.min,
+                        t_min: e.t_min,
+                    });
+                }
+            }
+        }
+        self.out.near_miss_list.sort_by(|a, b| a.start.total_cmp(&b.start));
         self.out.pairs = self.pairs.into_values().collect();
         self.out
     }
@@ -516,7 +898,9 @@ impl SafetyMonitor {
 /// A self-intersection of a closed path: f(ω₁) = f(ω₂), ω₁ < ω₂ in one period.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Crossing {
+    /// (ω₁, ω₂) in [0, T).
     pub omega: (f64, f64),
+    /// f(ω₁) (m).
     pub position: [f64; 3],
     /// min(ω₂ − ω₁, T − (ω₂ − ω₁)): the ω-span that puts two robots at the crossing at once.
     pub span: f64,
@@ -610,7 +994,8 @@ pub fn guaranteed_clearance(path: &Path, dim: usize, hull: &HullShape, r: f64, s
         let a = pose(w);
         for m in 0..nd {
             let d = r + (hi - r) * m as f64 / nd.max(1) as f64;
-            let c = hull_distance(hull, &a, &pose(w + d));
+            // a failed query claims no clearance: the guarantee is never overstated
+            let c = hull_clearance(hull, &a, &pose(w + d)).unwrap_or(0.0);
             if c < worst.0 {
                 worst = (c, w, d);
             }

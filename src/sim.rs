@@ -57,8 +57,12 @@ struct Recorder<'a> {
     order: Vec<usize>,
     alive: Vec<bool>,
     safety: Option<SafetyMonitor>,
+    /// Single integrators: hull monitoring period (s) and the next instant's index.
+    monitor_dt: f64,
+    next_monitor: u64,
     xdot: Vec<[f64; 3]>,
     poses: Vec<HullPose>,
+    prev_attitude: Vec<crate::safety::Rotation>,
     omegas: Vec<f64>,
 }
 
@@ -92,11 +96,15 @@ impl<'a> Recorder<'a> {
                     walls,
                     world.safety_radius,
                     sf.margin,
+                    sf.near_miss_distance,
                     sf.report_distance,
                 )
             }),
+            monitor_dt: world.safety.as_ref().map_or(f64::INFINITY, |sf| 1.0 / sf.rate_hz),
+            next_monitor: 0,
             xdot: vec![[0.0; 3]; n],
             poses: Vec::with_capacity(n),
+            prev_attitude: Vec::with_capacity(n),
             omegas: Vec::with_capacity(n),
             traj,
         }
@@ -170,41 +178,45 @@ impl<'a> Recorder<'a> {
             }
             let buf = std::mem::take(&mut self.buf);
             self.sample(ts, &buf);
-            if self.safety.is_some() {
-                for i in 0..self.traj.robots {
-                    for j in 0..l.dim {
-                        let q = l.x(i) + j;
-                        self.xdot[i][j] = hermite_dot(t0, y0[q], f0[q], t1, y1[q], f1[q], ts);
-                    }
-                }
-                self.safety_tick(ts, &buf);
-            }
             self.buf = buf;
             self.next += 1;
         }
+        if self.safety.is_some() {
+            self.monitor_hulls(t0, y0, f0, t1, y1, f1);
+        }
     }
 
-    /// Single integrators: hulls along their velocity (kept when at rest).
-    fn safety_tick(&mut self, t: f64, y: &[f64]) {
+    /// Single integrators: hull clearance at every monitoring instant k·Δ in (t0, t1]
+    /// (and at 0), hulls on the step's cubic, body x axis along the velocity (kept at rest).
+    fn monitor_hulls(&mut self, t0: f64, y0: &[f64], f0: &[f64], t1: f64, y1: &[f64], f1: &[f64]) {
         let l = self.l;
-        for i in 0..self.traj.robots {
-            let mut p = [0.0; 3];
-            p[..l.dim].copy_from_slice(&y[l.x(i)..l.x(i) + l.dim]);
-            let prev = self.poses.get(i).map(|q| q.q);
-            let pose = HullPose::along(p, self.xdot[i], prev);
-            if i < self.poses.len() {
-                self.poses[i] = pose;
-            } else {
+        loop {
+            let ts = self.next_monitor as f64 * self.monitor_dt;
+            if ts > t1 + 1e-12 {
+                break;
+            }
+            let ts = ts.min(t1);
+            self.poses.clear();
+            self.omegas.clear();
+            for i in 0..self.traj.robots {
+                let mut p = [0.0; 3];
+                for j in 0..l.dim {
+                    let q = l.x(i) + j;
+                    p[j] = hermite(t0, y0[q], f0[q], t1, y1[q], f1[q], ts);
+                    self.xdot[i][j] = hermite_dot(t0, y0[q], f0[q], t1, y1[q], f1[q], ts);
+                }
+                let prev = self.prev_attitude.get(i).copied();
+                let pose = HullPose::along(p, self.xdot[i], prev);
                 self.poses.push(pose);
+                let q = l.w(i);
+                self.omegas.push(hermite(t0, y0[q], f0[q], t1, y1[q], f1[q], ts));
             }
-            if i < self.omegas.len() {
-                self.omegas[i] = y[l.w(i)];
-            } else {
-                self.omegas.push(y[l.w(i)]);
+            self.prev_attitude.clear();
+            self.prev_attitude.extend(self.poses.iter().map(|p| p.q));
+            if let Some(m) = &mut self.safety {
+                m.tick(ts, &self.poses, &self.xdot, &self.omegas);
             }
-        }
-        if let Some(m) = &mut self.safety {
-            m.tick(t, &self.poses, &self.omegas);
+            self.next_monitor += 1;
         }
     }
 
@@ -335,7 +347,7 @@ pub fn run_kinematic(world: &World, progress: &mut dyn FnMut(f64)) -> Result<Run
         }
         rec.segment(&sys.alive, &sys.order);
     }
-    let safety = rec.safety.take().map(|m| m.finish());
+    let safety = finish_safety(&mut rec)?;
     Ok(Run {
         trajectory: rec.traj,
         stats: ode.stats,
@@ -390,15 +402,14 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
     let mut vd = vec![[0.0; 2]; n];
     let mut r_ff = vec![0.0; n];
     let mut t_tick = 0.0;
+    let mut tick_len = 0.0;
     let mut y_tick = y.clone();
-    let tick = pool.guidance_every as f64 * dt;
     let mut y_rec = y.clone();
     let mut motors = vec![crate::tracker::Motors::default(); n];
     let mut taus = vec![(0.0, 0.0); n];
     let mut sat = vec![0u64; n];
     let mut alive_steps = vec![0u64; n];
     let mut events = world.breakdowns.iter().peekable();
-    let mut touches = Vec::new();
     let mut eso = world.observer.map(|(w0, dt)| crate::observer::Eso::new(n, w0, dt));
     for step in 0..=total {
         let t = step as f64 * dt;
@@ -515,21 +526,39 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
                 }
                 Err(Stop::Failure { t: ts, msg }) => return Err(Error::Simulation { t: ts, msg }),
             }
-            if let Some(m) = &mut rec.safety {
-                rec.poses.clear();
-                rec.omegas.clear();
+            // ω̇ recorded is the tick's mean rate: the recorded ω is linear over the tick
+            // (interpolated below), so this is exactly the rate of the recorded ω
+            tick_len = t_next - t;
+            if tick_len > 0.0 {
                 for i in 0..n {
-                    let s = phys.state(i);
-                    rec.poses.push(HullPose::planar(s.pos[0], s.pos[1], s.psi));
-                    rec.omegas.push(y_tick[l.w(i)]);
+                    rec.wdot[i] = (y[l.w(i)] - y_tick[l.w(i)]) / tick_len;
                 }
-                m.tick(t, &rec.poses, &rec.omegas);
             }
             progress(t);
         }
+        // the virtual state between ticks, interpolated from the tick's integration
+        let a = if tick_len > 0.0 {
+            ((t - t_tick) / tick_len).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        if rec.safety.is_some() {
+            // hull clearance at every physics step, on the poses the trajectory records
+            rec.poses.clear();
+            rec.omegas.clear();
+            rec.xdot.clear();
+            for i in 0..n {
+                let s = phys.state(i);
+                rec.poses.push(HullPose::planar(s.pos[0], s.pos[1], s.psi));
+                rec.xdot.push([s.vel[0], s.vel[1], 0.0]);
+                let q = l.w(i);
+                rec.omegas.push((1.0 - a) * y_tick[q] + a * y[q]);
+            }
+            if let Some(m) = &mut rec.safety {
+                m.tick(t, &rec.poses, &rec.xdot, &rec.omegas);
+            }
+        }
         if rec.next < rec.times.len() && t >= rec.times[rec.next] - 0.5 * dt {
-            // the virtual state between ticks, interpolated from the tick's integration
-            let a = ((t - t_tick) / tick).clamp(0.0, 1.0);
             for q in 0..len {
                 y_rec[q] = (1.0 - a) * y_tick[q] + a * y[q];
             }
@@ -559,32 +588,6 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
             taus[i] = motors[i].wrench(ves);
         }
         phys.step(&taus);
-        if let Some(m) = &mut rec.safety {
-            phys.drain_touches(&mut touches);
-            let te = t + dt;
-            for tc in &touches {
-                let (key, started, a, b) = match *tc {
-                    crate::pool::Touch::Hull { started, a, b } => ((a, b), started, a, Some(b)),
-                    crate::pool::Touch::Wall { started, a, wall } => {
-                        ((a, crate::safety::WALL + wall), started, a, None)
-                    }
-                };
-                let pa = phys.state(a).pos;
-                let pb = b.map_or([0.0; 2], |b| phys.state(b).pos);
-                m.touch(
-                    te,
-                    key,
-                    crate::safety::Source::Rapier,
-                    started,
-                    0.0,
-                    [pa[0], pa[1], 0.0],
-                    [pb[0], pb[1], 0.0],
-                );
-                if let (true, Some(b)) = (started, b) {
-                    m.check_virtual(te, a, b, (y[l.w(a)] - y[l.w(b)]).abs(), 0.0);
-                }
-            }
-        }
     }
     let saturated_fraction = (0..n)
         .map(|i| {
@@ -595,16 +598,25 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
             }
         })
         .collect();
-    let safety = rec.safety.take().map(|mut m| {
-        m.set_rapier_contacts(phys.contact_starts);
-        m.finish()
-    });
+    let safety = finish_safety(&mut rec)?;
     Ok(Run {
         trajectory: rec.traj,
         stats: ode.stats,
         saturated_fraction,
         safety,
     })
+}
+
+/// The safety report, or the first clearance query that failed.
+fn finish_safety(rec: &mut Recorder) -> Result<Option<crate::safety::SafetyReport>> {
+    let Some(m) = rec.safety.take() else { return Ok(None) };
+    if let Some((t, e)) = m.failure() {
+        return Err(Error::Simulation {
+            t: *t,
+            msg: format!("hull clearance could not be measured: {e}"),
+        });
+    }
+    Ok(Some(m.finish()))
 }
 
 /// One pool sample: true positions with the virtual coordinates, and the vessel states.

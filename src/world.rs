@@ -473,6 +473,10 @@ pub struct Safety {
     pub outline: Vec<[f64; 2]>,
     pub margin: f64,
     pub report_distance: f64,
+    /// Near-miss band (m), ≥ margin.
+    pub near_miss_distance: f64,
+    /// Monitoring rate of single-integrator hulls (Hz); pool worlds use the physics rate.
+    pub rate_hz: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -1060,7 +1064,7 @@ impl Validator<'_> {
             }
         };
 
-        let safety = self.safety(&file, &plant)?;
+        let safety = self.safety(&file, &plant, dim)?;
         let observer = match &file.observer {
             None => None,
             Some(o) => {
@@ -1125,15 +1129,52 @@ impl Validator<'_> {
         })
     }
 
-    fn safety(&self, file: &WorldFile, plant: &Plant) -> Result<Option<Safety>> {
+    fn safety(&self, file: &WorldFile, plant: &Plant, dim: usize) -> Result<Option<Safety>> {
         use crate::safety::{HullShape, HullSource, SafetySpec};
         let spec = match (&file.safety, plant) {
             (None, Plant::SingleIntegrator) => return Ok(None),
             (None, Plant::Pool(_)) => SafetySpec::default(),
             (Some(s), _) => s.clone(),
         };
-        let margin = self.finite("safety.margin", spec.margin)?;
-        let report_distance = self.non_negative("safety.report_distance", spec.report_distance)?;
+        let range = |field: &str, x: f64, lo: f64, hi: f64, why: &str| {
+            if x.is_finite() && (lo..=hi).contains(&x) {
+                Ok(x)
+            } else {
+                Err(self.err(
+                    format!("safety.{field}"),
+                    format!("{x:e} is out of range; allowed {lo} ≤ {field} ≤ {hi} ({why})"),
+                ))
+            }
+        };
+        let margin = range(
+            "margin",
+            spec.margin,
+            0.0,
+            1.0,
+            "m; a contact is a clearance at most this",
+        )?;
+        let report_distance = range(
+            "report_distance",
+            spec.report_distance,
+            0.0,
+            100.0,
+            "m; it sets the broad phase's reach and so the work per instant",
+        )?;
+        let near_miss_distance = range(
+            "near_miss_distance",
+            spec.near_miss_distance
+                .unwrap_or(crate::safety::DEFAULT_NEAR_MISS_DISTANCE.max(margin)),
+            margin,
+            report_distance.max(margin),
+            "m; between the margin and the report distance",
+        )?;
+        let rate_hz = range(
+            "rate_hz",
+            spec.rate_hz,
+            1.0,
+            1e4,
+            "Hz; single-integrator hulls are measured at this rate",
+        )?;
         let hull = match (&spec.hull, plant) {
             (Some(HullSource::Shape(h)), _) => h.clone(),
             (Some(HullSource::Vessel(f)), _) => {
@@ -1154,12 +1195,21 @@ impl Validator<'_> {
             }
         }
         let (outline, _) = crate::vessel::outline(&hull).map_err(|m| self.err("safety.hull", m))?;
-        let hull = HullShape::new(&hull).map_err(|m| self.err("safety.hull", m))?;
+        // planar worlds measure in the plane: a tall prism of the outline, so that the
+        // penetration depth is the in-plane one (the height never separates coplanar hulls)
+        let hull = if dim == 2 {
+            HullShape::prism(&outline, &hull)
+        } else {
+            HullShape::new(&hull)
+        }
+        .map_err(|m| self.err("safety.hull", m))?;
         Ok(Some(Safety {
             hull,
             outline,
             margin,
             report_distance,
+            near_miss_distance,
+            rate_hz,
         }))
     }
 

@@ -42,7 +42,9 @@ fn box_distances_match_closed_forms() {
     assert!((d(o, HullPose::planar(dx, dy, 0.0)) - expect).abs() < 1e-6);
     // touching end to end, and overlapping
     assert!(d(o, HullPose::planar(L, 0.0, 0.0)).abs() < 1e-6);
-    assert_eq!(d(o, HullPose::planar(0.1, 0.02, 0.3)), 0.0);
+    // overlapping boxes at one height: lifting one by its height H separates them, and
+    // no in-plane move as short does (the overlap is 0.2 m along x), so the depth is H
+    assert!((d(o, HullPose::planar(0.1, 0.02, 0.3)) + H).abs() < 1e-9);
     // rotated by 90°: the other's end (half-width W/2 across) faces this one's side
     let x = 0.4;
     assert!((d(o, HullPose::planar(x, 0.0, std::f64::consts::FRAC_PI_2)) - (x - L / 2.0 - W / 2.0)).abs() < 1e-6);
@@ -52,7 +54,7 @@ fn box_distances_match_closed_forms() {
     let corner = x - 0.5 * L * th.cos() - 0.5 * W * th.sin();
     assert!((-0.5 * L * th.sin() + 0.5 * W * th.cos()).abs() <= W / 2.0);
     assert!((d(o, HullPose::planar(x, 0.0, th)) - (corner - L / 2.0)).abs() < 1e-6);
-    // far from the origin: f32 shapes are posed relative to one hull
+    // far from the origin: shapes are posed relative to one hull
     let far = 1.0e4;
     assert!((d(HullPose::planar(far, far, 0.0), HullPose::planar(far + 1.0, far, 0.0)) - (1.0 - L)).abs() < 1e-5);
 }
@@ -115,8 +117,32 @@ fn a_world_built_to_be_safe_has_no_contact() {
     assert_eq!(s.virtual_safe_physically_unsafe, 0);
     let m = evaluate(&r.trajectory, &w.metrics, w.safety_radius, w.sensing_radius);
     assert!(m.platoon);
-    // on the path the clearance approaches what r guarantees
     assert!(s.min_hull_clearance_m.unwrap() > 0.05);
+    // at the end the robots sit on the circle, hulls along the tangent, ω-adjacent pairs
+    // Δ apart: the chord less the hull, 2ρ sin(Δ/2) − L cos(Δ/2) − W sin(Δ/2), which at
+    // Δ = r is the 0.2257 m that r guarantees
+    let rho = 0.8;
+    let chord = |g: f64| 2.0 * rho * (g / 2.0).sin() - L * (g / 2.0).cos() - W * (g / 2.0).sin();
+    assert!((chord(0.7) - 0.2257).abs() < 1e-4);
+    let last = r.trajectory.at(r.trajectory.len() - 1);
+    let mut order: Vec<usize> = (0..last.len()).collect();
+    order.sort_by(|&a, &b| last[a].omega.total_cmp(&last[b].omega));
+    let pose = |i: usize| {
+        let p = w.path.eval(last[i].omega);
+        HullPose::planar(last[i].x[0], last[i].x[1], p.df[1].atan2(p.df[0]))
+    };
+    for k in 0..order.len() - 1 {
+        let (a, b) = (order[k], order[k + 1]);
+        let gap = last[b].omega - last[a].omega;
+        let measured = d(pose(a), pose(b));
+        assert!(
+            (measured - chord(gap)).abs() < 2e-3 && measured >= chord(0.7) - 2e-3,
+            "robots {} and {}: gap {gap}, clearance {measured} vs {}",
+            a + 1,
+            b + 1,
+            chord(gap)
+        );
+    }
 }
 
 #[test]
