@@ -12,6 +12,14 @@ use crate::current::Current;
 use crate::vessel::Vessel;
 use rapier2d::prelude::*;
 
+/// Coefficient of restitution of hulls and walls (Rapier combines two by their mean):
+/// the normal relative speed after an impact is this fraction of the speed before.
+/// A light plastic hull bounces little; tests/contact_physics.rs measures it.
+pub const HULL_RESTITUTION: f64 = 0.2;
+
+/// Coulomb friction coefficient of hulls and walls (wet plastic on plastic or tile).
+pub const HULL_FRICTION: f64 = 0.3;
+
 /// One vessel's state read from the physics (f64).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct VesselState {
@@ -77,8 +85,8 @@ impl PoolPhysics {
         ] {
             let c = ColliderBuilder::cuboid(ex as f32, ey as f32)
                 .translation(Vector::new(cx as f32, cy as f32))
-                .friction(0.3)
-                .restitution(0.2)
+                .friction(HULL_FRICTION as f32)
+                .restitution(HULL_RESTITUTION as f32)
                 .build();
             wall_colliders.push(world.colliders.insert(c));
         }
@@ -108,8 +116,8 @@ impl PoolPhysics {
             });
             let c = builder
                 .density(0.0)
-                .friction(0.3)
-                .restitution(0.2)
+                .friction(HULL_FRICTION as f32)
+                .restitution(HULL_RESTITUTION as f32)
                 .user_data(k as u128)
                 .build();
             let ch = world.colliders.insert_with_parent(c, h, &mut world.bodies);
@@ -172,6 +180,14 @@ impl PoolPhysics {
             u: rel[0],
             v: rel[1],
         }
+    }
+
+    /// Set vessel i's velocity over ground (m/s, world frame) and yaw rate (rad/s), e.g.
+    /// to start a trial or an impact test at speed.
+    pub fn set_velocity(&mut self, i: usize, vel: [f64; 2], r: f64) {
+        let rb = &mut self.world.bodies[self.bodies[i]];
+        rb.set_linvel(Vector::new(vel[0] as f32, vel[1] as f32), true);
+        rb.set_angvel(r as f32, true);
     }
 
     /// Apply (τ₁, τ₂) to every vessel for one step and advance the physics by dt.

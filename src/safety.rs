@@ -516,6 +516,8 @@ pub struct SafetyReport {
     pub virtual_safe_physically_unsafe_moments: Vec<VirtualOnly>,
     /// The contact margin (m).
     pub margin_m: f64,
+    /// Position resolution of the plant (m): clearances up to margin + this touch.
+    pub touch_resolution_m: f64,
     /// Pairs that came within the report distance, with their minimum.
     pub pairs: Vec<PairMin>,
     /// Every contact, in order of start.
@@ -567,6 +569,9 @@ pub struct SafetyMonitor {
     walls: Option<Walls>,
     r: f64,
     margin: f64,
+    /// Clearances up to margin + this count as touching: the resolution of the plant's
+    /// positions (0 for f64 plants).
+    resolution: f64,
     band: f64,
     report: f64,
     order: Vec<usize>,
@@ -597,6 +602,7 @@ impl SafetyMonitor {
             walls,
             r: safety_radius,
             margin,
+            resolution: 0.0,
             band,
             report: report_distance.max(band),
             order: Vec::new(),
@@ -613,6 +619,17 @@ impl SafetyMonitor {
                 ..Default::default()
             },
         }
+    }
+
+    /// Count clearances up to `margin + resolution` (m) as touching: a plant whose
+    /// positions are f32 resolves a contact at a clearance of the order of its position
+    /// resolution, not at 0.
+    pub fn with_resolution(mut self, resolution: f64) -> Self {
+        self.resolution = resolution.max(0.0);
+        self.band = self.band.max(self.margin + self.resolution);
+        self.report = self.report.max(self.band);
+        self.out.touch_resolution_m = self.resolution;
+        self
     }
 
     /// The first clearance query that failed, if any (the run should stop there).
@@ -728,7 +745,7 @@ impl SafetyMonitor {
 
     /// Record a moment at which a pair with |Δω| = `dw` has clearance `c`.
     fn check_virtual(&mut self, t: f64, a: usize, b: usize, dw: f64, c: f64) {
-        if dw > self.r && c <= self.margin {
+        if dw > self.r && c <= self.margin + self.resolution {
             self.out.virtual_safe_physically_unsafe += 1;
             if self.out.virtual_safe_physically_unsafe_moments.len() < 200 {
                 self.out.virtual_safe_physically_unsafe_moments.push(VirtualOnly {
@@ -744,7 +761,7 @@ impl SafetyMonitor {
     /// Update the episode and contact of `key` with clearance `c` at `t`.
     fn observe(&mut self, t: f64, key: (usize, usize), c: f64, pa: [f64; 3], pb: [f64; 3]) {
         let now = self.out.ticks;
-        let touching = c <= self.margin;
+        let touching = c <= self.margin + self.resolution;
         if c > self.band {
             if let Some(e) = self.open.remove(&key) {
                 self.end_episode(t, key, e);

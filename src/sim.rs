@@ -91,14 +91,22 @@ impl<'a> Recorder<'a> {
                     }),
                     Plant::SingleIntegrator => None,
                 };
-                SafetyMonitor::new(
+                let monitor = SafetyMonitor::new(
                     sf.hull.clone(),
                     walls,
                     world.safety_radius,
                     sf.margin,
                     sf.near_miss_distance,
                     sf.report_distance,
-                )
+                );
+                match walls {
+                    // Rapier's f32 positions: a few ulps of the largest coordinate in the pool
+                    Some(w) => {
+                        let extent = w.lo.iter().chain(&w.hi).fold(1.0f64, |m, x| m.max(x.abs()));
+                        monitor.with_resolution(4.0 * f32::EPSILON as f64 * extent)
+                    }
+                    None => monitor,
+                }
             }),
             monitor_dt: world.safety.as_ref().map_or(f64::INFINITY, |sf| 1.0 / sf.rate_hz),
             next_monitor: 0,
