@@ -48,7 +48,7 @@ fn head_on_impact_keeps_penetration_small_and_obeys_restitution() {
         let mut touched = false;
         // nothing acts before the contact, so the speeds before it are the initial ones
         // (Rapier's speculative contact starts to act a step or two before the touch)
-        let before = Some((p.state(0).vel[0], p.state(1).vel[0]));
+        let before = (p.state(0).vel[0], p.state(1).vel[0]);
         for _ in 0..800 {
             let c = hull_clearance(&h, &pose(&p, 0), &pose(&p, 1)).unwrap();
             deepest = deepest.min(c);
@@ -57,7 +57,7 @@ fn head_on_impact_keeps_penetration_small_and_obeys_restitution() {
             p.step(&[(0.0, 0.0), (0.0, 0.0)]);
         }
         assert!(touched, "v0 = {v0}: the hulls never touched (closest {deepest})");
-        let (a0, b0) = before.unwrap();
+        let (a0, b0) = before;
         let (a1, b1) = (p.state(0).vel[0], p.state(1).vel[0]);
         let e = (b1 - a1) / (a0 - b0);
         println!(
