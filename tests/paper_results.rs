@@ -88,14 +88,34 @@ fn fixed_ordering_without_breakdown_holds_its_band() {
 
 #[test]
 fn constant_disturbances_small_keeps_medium_offsets_large_breaks() {
-    let (_, _, small) = run("lissajous3d-disturbance-0.1");
+    let (w, small_traj, small) = run("lissajous3d-disturbance-0.1");
     assert!(small.platoon, "{small:?}");
-    let (w, _, medium) = run("lissajous3d-disturbance-1");
+    let (_, medium_traj, medium) = run("lissajous3d-disturbance-1");
     // platoon-like: ordered gaps in band, no overlap, but off the path
     assert!(medium.claims.gaps_in_band && medium.claims.no_overlap);
     assert!(!medium.claims.path_convergence);
-    // the offset is of the order of |d|/k (here 1/0.6 m per axis)
-    assert!(medium.window_max_abs_phi > 0.5 && medium.window_max_abs_phi < 3.0 * 1.0 / w.gains()[0] * 3f64.sqrt());
+    // With f′ frozen, φ̇ = d − kφ − f′(ω̇ − s) and the estimator pins ω̇ to s, so the
+    // offset settles at d/k per axis: |φ| = √3·|d|/k. f′ turns as fast as k relaxes,
+    // so over the last Lissajous period (4π s) each robot's mean |φ| stays within
+    // 0.6–1.25 of it and its maximum within 1.6, for d = 0.1 and d = 1 alike (linear in d).
+    let k = w.gains()[0];
+    for (traj, d) in [(&small_traj, 0.1), (&medium_traj, 1.0)] {
+        let reference = 3f64.sqrt() * d / k;
+        let t_end = traj.times[traj.len() - 1];
+        for i in 0..traj.robots {
+            let norms: Vec<f64> = (0..traj.len())
+                .filter(|&j| traj.times[j] >= t_end - 4.0 * std::f64::consts::PI)
+                .map(|j| traj.at(j)[i].phi.iter().map(|x| x * x).sum::<f64>().sqrt())
+                .collect();
+            let mean = norms.iter().sum::<f64>() / norms.len() as f64 / reference;
+            let max = norms.iter().fold(0.0f64, |m, x| m.max(*x)) / reference;
+            assert!(
+                (0.6..1.25).contains(&mean) && max < 1.6,
+                "d = {d}, robot {}: mean |φ| {mean:.3} and max {max:.3} × √3|d|/k",
+                i + 1
+            );
+        }
+    }
     let (_, _, large) = run("lissajous3d-disturbance-3");
     assert!(!large.claims.path_convergence || !large.claims.common_speed);
     assert!(!large.platoon);

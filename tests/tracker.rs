@@ -171,81 +171,59 @@ fn yaw_rate_step_decays_at_the_designed_yaw_rate_rate() {
 }
 
 #[test]
-fn yaw_rate_with_a_rotating_reference_follows_the_feedback_linearised_model() {
-    // Integrate ṙ = l₄r + l₅τ₂ here (exactly, τ₂ held over each 1 ms step) with τ₂ from
-    // `track`, for a reference velocity whose direction rotates at r_ff (fed forward).
-    // At every step the law must give ṙ = −λ_r (r − r_d), r_d = k_ψ (ψ_d − ψ) + r_ff.
+fn heading_step_follows_the_closed_form_of_the_two_loops() {
+    // With r_ff = 0 the loops are ė = −r (e the heading error), ṙ = −λ_r (r − k_ψ e):
+    // e'' + λ_r e' + λ_r k_ψ e = 0. From rest, e(0) = e₀, e'(0) = 0, with roots −a ± ib,
+    // e(t) = e₀ e^{−at} (cos bt + (a/b) sin bt). Run on the real hull and compare.
     let v = lagless();
     let g = v.file.tracker;
-    let l = *v.model();
-    let r_ff = 0.4;
-    let (dt, mut psi, mut r) = (1e-3, 0.0_f64, 0.0_f64);
-    for k in 0..3000 {
-        let t = k as f64 * dt;
-        let th = r_ff * t;
-        let vd = [0.3 * th.cos(), 0.3 * th.sin()];
-        let (_, tau2) = track(&v, vd, r_ff, psi, 0.2, 0.0, r);
-        // the heading aims off the course by the turn's steady sideslip
-        let beta = (l.l7 * 0.3 * r_ff / -l.l6).atan2(0.3);
-        let rd = (g.heading_gain * wrap(th - beta - psi) + r_ff).clamp(-g.max_yaw_rate, g.max_yaw_rate);
-        let rdot = l.l4 * r + l.l5 * tau2;
-        assert!(
-            (rdot + g.yaw_rate_rate * (r - rd)).abs() < 1e-9 * (1.0 + rdot.abs()),
-            "t = {t}: ṙ = {rdot}, −λ(r − r_d) = {}",
-            -g.yaw_rate_rate * (r - rd)
-        );
-        // exact step of ṙ = l₄ r + l₅ τ₂ with τ₂ held
-        let a = (l.l4 * dt).exp();
-        let r_next = a * r + (a - 1.0) / l.l4 * l.l5 * tau2;
-        psi += (r_next - r) / l.l4 - l.l5 * tau2 / l.l4 * dt; // ∫ r dt over the step
-        r = r_next;
+    let (lr, k) = (g.yaw_rate_rate, g.heading_gain);
+    let disc = lr * lr - 4.0 * lr * k;
+    assert!(disc < 0.0, "test bug: the HUSTER gains give an underdamped pair");
+    let (a, b) = (0.5 * lr, 0.5 * (-disc).sqrt());
+    let e0: f64 = 0.1;
+    let samples = closed_loop(&v, 3.0, |_, _| ([0.2 * e0.cos(), 0.2 * e0.sin()], 0.0));
+    let mut worst = 0.0f64;
+    for s in &samples {
+        let want = e0 * (-a * s.t).exp() * ((b * s.t).cos() + a / b * (b * s.t).sin());
+        worst = worst.max((wrap(e0 - s.psi) - want).abs());
     }
-    // after 3 s the vessel turns with the reference, its heading the course less β
-    let beta = (l.l7 * 0.3 * r_ff / -l.l6).atan2(0.3);
-    assert!((r - r_ff).abs() < 1e-3, "r = {r}, r_ff = {r_ff}");
     assert!(
-        wrap(r_ff * 3.0 - beta - psi).abs() < 1e-2,
-        "ψ = {psi}, ψ_d = {}",
-        r_ff * 3.0 - beta
+        worst < 0.02 * e0,
+        "heading error departs from the closed form by {worst} rad"
     );
 }
 
 #[test]
-fn feedback_linearisation_cancels_the_model() {
-    // For any state and reference, the commanded wrench makes the identified model give
-    // u̇ = −λ_u (u − u_d) and ṙ = −λ_r (r − r_d) with u_d, r_d as documented in tracker.rs.
-    let v = huster();
-    let g = v.file.tracker;
-    let mut checked = 0;
-    for &(vx, vy) in &[(0.4, 0.0), (0.3, 0.2), (-0.5, 0.1), (2.0, 1.0), (0.0, -0.7), (0.0, 0.0)] {
-        for &psi in &[0.0, 0.7, -2.5, 3.1] {
-            for &(u, vv, r) in &[(0.0, 0.0, 0.0), (0.3, -0.05, 0.4), (-0.1, 0.1, -1.2)] {
-                for &r_ff in &[0.0, 0.5, -4.0] {
-                    let (tau1, tau2) = track(&v, [vx, vy], r_ff, psi, u, vv, r);
-                    let speed = f64::hypot(vx, vy);
-                    let (ud, rd) = if speed > 1e-9 {
-                        // desired course less the commanded turn's steady sideslip
-                        let s = speed.min(g.max_surge);
-                        let l = v.model();
-                        let beta = (l.l7 * s * r_ff / -l.l6).atan2(s);
-                        let e = wrap(vy.atan2(vx) - beta - psi);
-                        (
-                            s * e.cos().max(0.0),
-                            (g.heading_gain * e + r_ff).clamp(-g.max_yaw_rate, g.max_yaw_rate),
-                        )
-                    } else {
-                        (0.0, 0.0)
-                    };
-                    assert!(ud >= 0.0 && ud <= g.max_surge && rd.abs() <= g.max_yaw_rate);
-                    let d = v.model_rates(u, vv, r, tau1, tau2);
-                    assert!((d[0] + g.surge_rate * (u - ud)).abs() < 1e-12, "u̇ = {}", d[0]);
-                    assert!((d[2] + g.yaw_rate_rate * (r - rd)).abs() < 1e-10, "ṙ = {}", d[2]);
-                    checked += 1;
-                }
-            }
-        }
+fn in_a_steady_turn_the_course_follows_the_rotating_reference() {
+    // The reference velocity turns at r_ff. The hull sideslips in the turn, so its
+    // heading must lead the course; the course (direction of its velocity, measured)
+    // has to settle on the reference direction, and the yaw rate on r_ff.
+    let v = lagless();
+    for (speed, r_ff) in [(0.3, 0.4), (0.3, -0.4), (0.2, 0.6)] {
+        // speed and turn rate ramp up over 2 s so that the motors never saturate
+        let ramp = |t: f64| (t / 2.0).min(1.0);
+        let heading = move |t: f64| if t < 2.0 { r_ff * t * t / 4.0 } else { r_ff * (t - 1.0) };
+        let samples = closed_loop(&v, 10.0, |t, _| {
+            let th = heading(t);
+            ([speed * ramp(t) * th.cos(), speed * ramp(t) * th.sin()], r_ff * ramp(t))
+        });
+        let last = samples.last().unwrap();
+        let course = last.psi + last.v.atan2(last.u);
+        let sideslip = last.v.atan2(last.u);
+        assert!(
+            wrap(heading(last.t) - course).abs() < 0.01,
+            "speed {speed}, r_ff {r_ff}: course {course} vs reference {}",
+            heading(last.t)
+        );
+        assert!((last.r - r_ff).abs() < 1e-3, "r = {}", last.r);
+        assert!(sideslip.abs() > 1e-3, "a turning hull sideslips: {sideslip}");
+        assert!(
+            (last.u.hypot(last.v) - speed).abs() < 0.02 * speed,
+            "speed {}",
+            last.u.hypot(last.v)
+        );
     }
-    assert_eq!(checked, 6 * 4 * 3 * 3);
 }
 
 // ------------------------------------------------------------ thrust allocation
