@@ -687,10 +687,24 @@ impl SafetyMonitor {
                     poses[j].p[1] - poses[i].p[1],
                     poses[j].p[2] - poses[i].p[2],
                 ];
-                if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > reach * reach {
+                let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                if d2 > reach * reach {
                     continue;
                 }
                 let (a, b) = (i.min(j), i.max(j));
+                // the centres' distance less two bounding radii bounds the clearance from
+                // below: skip the exact query when the pair can neither come within the
+                // near-miss band nor lower a minimum (the results are the same)
+                let lower = d2.sqrt() - 2.0 * self.hull.radius;
+                if lower > self.band
+                    && self.out.min_hull_clearance_m.is_some_and(|m| lower >= m)
+                    && self
+                        .pairs
+                        .get(&(a, b))
+                        .map_or(lower > self.report, |p| lower >= p.min_clearance_m)
+                {
+                    continue;
+                }
                 match hull_clearance(&self.hull, &poses[a], &poses[b]) {
                     Ok(c) => self.hull_pair(t, a, b, c, &poses[a].p, &poses[b].p, omegas),
                     Err(e) => {
