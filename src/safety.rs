@@ -24,10 +24,12 @@
 //! What is recorded, all in metres and seconds:
 //! - per pair within `report_distance`, the smallest clearance (when, where);
 //! - **contacts**: intervals in which the clearance is at most `margin` (0 by default:
-//!   the hulls touch or overlap), from the first monitoring instant that touches to
-//!   the first that does not, with the deepest penetration and the relative speed just
-//!   before the touch. Each interval counts once; Rapier's own contact events start at
-//!   its prediction distance (about 2 cm), so they are not used;
+//!   the hulls touch or overlap; plus the plant's position resolution, a few f32 ulps
+//!   for Rapier), from the first monitoring instant that touches to the first at which
+//!   the hulls have parted by more than [`RELEASE_DISTANCE`] (1 mm, so that a hull
+//!   resting on a wall is one contact), with the deepest penetration and the relative
+//!   speed just before the touch. Each interval counts once; Rapier's own contact
+//!   events start at its prediction distance (about 2 cm), so they are not used;
 //! - **near misses**: episodes in which a pair came within `near_miss_distance` without
 //!   touching, listed and counted apart from contacts;
 //! - moments a pair is virtually safe (|Δω| > r) while its clearance is at most `margin`.
@@ -542,6 +544,12 @@ pub struct Walls {
     pub hi: [f64; 2],
 }
 
+/// A contact ends when the clearance exceeds margin + resolution by this much (m): a
+/// hull resting on a wall or another hull chatters at Rapier's f32 resolution (gaps of
+/// 1e-6 m every few tens of milliseconds under a current), which is one contact, not
+/// thirty. Real impacts part by more within a step or two.
+pub const RELEASE_DISTANCE: f64 = 1e-3;
+
 /// Keys ≥ WALL name walls (x = x0, x = x1, y = y0, y = y1).
 pub const WALL: usize = usize::MAX - 8;
 
@@ -604,7 +612,7 @@ impl SafetyMonitor {
             margin,
             resolution: 0.0,
             band,
-            report: report_distance.max(band),
+            report: report_distance.max(band).max(margin + RELEASE_DISTANCE),
             order: Vec::new(),
             pairs: BTreeMap::new(),
             open: BTreeMap::new(),
@@ -627,7 +635,10 @@ impl SafetyMonitor {
     pub fn with_resolution(mut self, resolution: f64) -> Self {
         self.resolution = resolution.max(0.0);
         self.band = self.band.max(self.margin + self.resolution);
-        self.report = self.report.max(self.band);
+        self.report = self
+            .report
+            .max(self.band)
+            .max(self.margin + self.resolution + RELEASE_DISTANCE);
         self.out.touch_resolution_m = self.resolution;
         self
     }
@@ -696,7 +707,7 @@ impl SafetyMonitor {
                 // below: skip the exact query when the pair can neither come within the
                 // near-miss band nor lower a minimum (the results are the same)
                 let lower = d2.sqrt() - 2.0 * self.hull.radius;
-                if lower > self.band
+                if lower > self.band.max(self.margin + self.resolution + RELEASE_DISTANCE)
                     && self.out.min_hull_clearance_m.is_some_and(|m| lower >= m)
                     && self
                         .pairs
@@ -776,7 +787,8 @@ impl SafetyMonitor {
     fn observe(&mut self, t: f64, key: (usize, usize), c: f64, pa: [f64; 3], pb: [f64; 3]) {
         let now = self.out.ticks;
         let touching = c <= self.margin + self.resolution;
-        if c > self.band {
+        let released = c > self.margin + self.resolution + RELEASE_DISTANCE;
+        if c > self.band && released {
             if let Some(e) = self.open.remove(&key) {
                 self.end_episode(t, key, e);
             }
@@ -801,6 +813,7 @@ impl SafetyMonitor {
                 ct.min_clearance_m = ct.min_clearance_m.min(c);
                 ct.max_penetration_m = ct.max_penetration_m.max(-c);
             }
+            (Some(_), false) if !released => {}
             (Some(idx), false) => {
                 self.out.contacts[idx].end = Some(t);
                 e.contact = None;
@@ -884,7 +897,9 @@ impl SafetyMonitor {
                 .min(p[1] - w.lo[1])
                 .min(w.hi[1] - p[1])
                 - self.hull.radius;
-            if lower > self.band && self.out.min_wall_clearance_m.is_some_and(|m| lower >= m) {
+            if lower > self.band.max(self.margin + self.resolution + RELEASE_DISTANCE)
+                && self.out.min_wall_clearance_m.is_some_and(|m| lower >= m)
+            {
                 continue;
             }
             let local = pose.local(pose.p, hull.unit);

@@ -5,7 +5,7 @@
 
 use platoon::current::Current;
 use platoon::pool::{PoolPhysics, HULL_RESTITUTION};
-use platoon::safety::{hull_clearance, HullPose, HullShape};
+use platoon::safety::{hull_clearance, HullPose, HullShape, SafetyMonitor, Walls};
 use platoon::vessel::Vessel;
 use std::path::Path;
 
@@ -94,8 +94,23 @@ fn a_current_presses_a_hull_against_a_wall_for_a_minute() {
     let mut min_wall = f64::INFINITY;
     let mut pressed = 0.0;
     let steps = (60.0 / dt) as usize;
-    for _ in 0..steps {
+    // the monitor as pool runs use it: f32 resolution of a 4 m pool
+    let mut monitor = SafetyMonitor::new(
+        h.clone(),
+        Some(Walls {
+            lo: [-2.0; 2],
+            hi: [2.0; 2],
+        }),
+        0.7,
+        0.0,
+        0.02,
+        0.5,
+    )
+    .with_resolution(4.0 * f32::EPSILON as f64 * 2.0);
+    for k in 0..steps {
         p.step(&[(0.0, 0.0)]);
+        let st = p.state(0);
+        monitor.tick(k as f64 * dt, &[pose(&p, 0)], &[[st.vel[0], st.vel[1], 0.0]], &[0.0]);
         // exact clearance to the wall x = 2 from the hull's corners (its outline)
         let s = p.state(0);
         let (sn, cs) = s.psi.sin_cos();
