@@ -60,7 +60,7 @@ pub enum Command {
         /// Run only part K of N of the jobs (1-based), e.g. 2/8; join with `merge`
         #[arg(long, value_name = "K/N")]
         shard: Option<String>,
-        /// Worker threads (default: all cores)
+        /// Worker threads (default: all cores; at most 4 × cores, and 256)
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
         /// No progress bar
@@ -98,16 +98,62 @@ fn parse_shard(s: &str) -> Option<(usize, usize)> {
 }
 
 fn write_sweep(out: &std::path::Path, sw: &crate::sweep::Sweep, res: &crate::sweep::Results) -> Result<()> {
-    std::fs::create_dir_all(out).map_err(|source| crate::Error::Write {
-        path: out.to_path_buf(),
-        source,
-    })?;
+    let mut st = crate::outdir::Staging::new(out, "sweep")?;
     let (cases, thresholds, timing) = crate::sweep::csv(res);
-    crate::report::write_atomic(&out.join("results.csv"), &cases)?;
-    crate::report::write_atomic(&out.join("thresholds.csv"), &thresholds)?;
-    crate::report::write_atomic(&out.join("timing.csv"), &timing)?;
-    crate::report::write_atomic(&out.join("table.txt"), &crate::sweep::table(sw, res))?;
-    crate::report::write_atomic(&out.join("sweep.id"), &(sw.fingerprint() + "\n"))?;
+    st.write("results.csv", "sweep", cases.as_bytes())?;
+    st.write("thresholds.csv", "sweep", thresholds.as_bytes())?;
+    st.write("timing.csv", "sweep", timing.as_bytes())?;
+    st.write("table.txt", "sweep", crate::sweep::table(sw, res).as_bytes())?;
+    st.write("sweep.id", "sweep", (sw.fingerprint() + "\n").as_bytes())?;
+    st.commit()
+}
+
+/// The worker threads `--threads` asks for: 1..=min(MAX_THREADS, 4 × cores); 0 for rayon's default.
+fn thread_count(sweep: &std::path::Path, n: Option<usize>) -> Result<usize> {
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let cap = crate::sweep::MAX_THREADS.min(4 * cores);
+    match n {
+        None => Ok(0), // rayon's default: all cores (or RAYON_NUM_THREADS)
+        Some(n) if (1..=cap).contains(&n) => Ok(n),
+        Some(n) => Err(crate::Error::invalid(
+            sweep,
+            "--threads",
+            format!(
+                "{n}: 1 to {cap} worker threads are allowed (4 × the {cores} cores, at most {})",
+                crate::sweep::MAX_THREADS
+            ),
+        )),
+    }
+}
+
+/// Refuse an output directory that is, contains or lies inside one of the inputs.
+fn out_apart_from_inputs(out: &std::path::Path, inputs: &[PathBuf]) -> Result<()> {
+    let abs = |p: &std::path::Path| p.canonicalize().or_else(|_| std::path::absolute(p));
+    let Ok(o) = abs(out) else {
+        return Ok(());
+    };
+    for d in inputs {
+        let Ok(i) = abs(d) else {
+            continue;
+        };
+        if o == i || o.starts_with(&i) || i.starts_with(&o) {
+            return Err(crate::Error::invalid(
+                out,
+                "--out",
+                format!(
+                    "is {} shard directory {}: merge would replace what it reads; give another directory",
+                    if o == i {
+                        "the"
+                    } else if o.starts_with(&i) {
+                        "inside the"
+                    } else {
+                        "a parent of the"
+                    },
+                    d.display()
+                ),
+            ));
+        }
+    }
     Ok(())
 }
 
@@ -120,6 +166,7 @@ fn say(s: &str) {
 /// Parse arguments, run, and return the process exit code.
 pub fn main() -> i32 {
     let cli = Cli::parse();
+    crate::outdir::install_signal_cleanup();
     match dispatch(cli) {
         Ok(code) => code,
         Err(e) => {
@@ -172,8 +219,16 @@ fn dispatch(cli: Cli) -> Result<i32> {
             }
             let metrics = crate::metrics::evaluate(&run.trajectory, &w.metrics, w.safety_radius, w.sensing_radius);
             let s = crate::report::summary(&w, &run, metrics);
+            // the run's files and figures are staged and put in place together
+            let mut figures = 0;
             if let Some(dir) = &out {
-                crate::report::write_outputs(dir, &w, &run.trajectory, &s)?;
+                let mut st = crate::outdir::Staging::new(dir, "run")?;
+                crate::report::stage_outputs(&mut st, &w, &run.trajectory, &s)?;
+                if plot {
+                    let d = crate::rundir::RunData::load_unverified(st.dir())?;
+                    figures = crate::plot::render_run(&d, &mut st)?.len();
+                }
+                st.commit()?;
             }
             if json {
                 say(&(crate::report::to_json(&s) + "\n"));
@@ -185,8 +240,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
                 }
             }
             if let (true, Some(dir)) = (plot, &out) {
-                let files = crate::plot::plot_run(dir)?;
-                say(&format!("{} figures in {}\n", files.len(), dir.display()));
+                say(&format!("{figures} figures in {}\n", dir.display()));
             }
             let touched = s.safety.as_ref().is_some_and(|sf| sf.contacts_total() > 0);
             Ok(if fail_on_contact && touched { 3 } else { 0 })
@@ -209,6 +263,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
                     )
                 })?,
             };
+            let threads_n = thread_count(&sweep, threads)?;
             let mine = sw.jobs(shard).len() as u64;
             let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
                 let pb = indicatif::ProgressBar::new(mine);
@@ -227,7 +282,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
                 }
             };
             let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads.unwrap_or(0))
+                .num_threads(threads_n)
                 .build()
                 .map_err(|e| crate::Error::Simulation {
                     t: 0.0,
@@ -251,27 +306,32 @@ fn dispatch(cli: Cli) -> Result<i32> {
         }
         Command::Merge { sweep, shards, out } => {
             let sw = crate::sweep::load(&sweep)?;
+            out_apart_from_inputs(&out, &shards)?;
             let mut all = crate::sweep::Results::default();
-            for d in &shards {
+            let mut owner: std::collections::HashMap<usize, usize> = Default::default();
+            for (k, d) in shards.iter().enumerate() {
                 let r = crate::sweep::read(d, &sw)?;
+                for &(j, _) in r.cases.iter().chain(&r.thresholds) {
+                    if let Some(o) = owner.insert(j, k) {
+                        return Err(crate::Error::invalid(
+                            &sweep,
+                            "shards",
+                            format!(
+                                "job {j} appears in two shards: {} and {}",
+                                shards[o].display(),
+                                d.display()
+                            ),
+                        ));
+                    }
+                }
                 all.cases.extend(r.cases);
                 all.thresholds.extend(r.thresholds);
                 all.timing.extend(r.timing);
             }
-            let mut seen: Vec<usize> = all.cases.iter().chain(&all.thresholds).map(|r| r.0).collect();
-            seen.sort_unstable();
             let total = sw.cases.len() + sw.bisections.len();
-            let dup = seen.windows(2).find(|w| w[0] == w[1]).map(|w| w[0]);
-            if let Some(j) = dup {
-                return Err(crate::Error::invalid(
-                    &sweep,
-                    "shards",
-                    format!("job {j} appears in more than one shard"),
-                ));
-            }
-            if seen.len() != total || seen.iter().enumerate().any(|(k, &j)| k != j) {
+            if owner.len() != total {
                 let missing: Vec<String> = (0..total)
-                    .filter(|j| seen.binary_search(j).is_err())
+                    .filter(|j| !owner.contains_key(j))
                     .take(10)
                     .map(|j| j.to_string())
                     .collect();
@@ -280,7 +340,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
                     "shards",
                     format!(
                         "{} of {total} jobs present; missing e.g. {}",
-                        seen.len(),
+                        owner.len(),
                         missing.join(", ")
                     ),
                 ));
@@ -290,7 +350,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
             Ok(0)
         }
         Command::Plot { dir } => {
-            let files = if dir.join("results.csv").exists() {
+            let files = if crate::outdir::verify(&dir, None)?.kind == "sweep" {
                 crate::plot::plot_sweep(&dir)?
             } else {
                 crate::plot::plot_run(&dir)?

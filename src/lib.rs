@@ -29,6 +29,7 @@ pub mod integrator;
 pub mod kinematic;
 pub mod metrics;
 pub mod observer;
+pub mod outdir;
 pub mod path;
 pub mod plot;
 pub mod pool;

@@ -64,30 +64,30 @@ fn err<E: std::fmt::Debug>(p: &Path) -> impl Fn(E) -> Error + '_ {
     }
 }
 
-/// Render `draw` to `<name>.svg` and `<name>.png` in `dir` (each through a temporary file).
+/// Render `draw` to `<name>.svg` and `<name>.png` in the staging directory `$st`.
 macro_rules! render {
-    ($dir:expr, $name:expr, $out:expr, |$root:ident| $body:expr) => {{
-        let svg = $dir.join(format!("{}.svg", $name));
+    ($st:expr, $name:expr, $out:expr, |$root:ident| $body:expr) => {{
+        let svg = format!("{}.svg", $name);
+        let spath = $st.target().join(&svg);
         let mut s = String::new();
         {
             let $root = SVGBackend::with_string(&mut s, (W, H)).into_drawing_area();
-            $root.fill(&WHITE).map_err(err(&svg))?;
-            $body.map_err(err(&svg))?;
-            $root.present().map_err(err(&svg))?;
+            $root.fill(&WHITE).map_err(err(&spath))?;
+            $body.map_err(err(&spath))?;
+            $root.present().map_err(err(&spath))?;
         }
-        crate::report::write_atomic(&svg, &s)?;
-        let png = $dir.join(format!("{}.png", $name));
-        let tmp = $dir.join(format!(".{}.tmp.png", $name));
+        $st.write(&svg, "plot", s.as_bytes())?;
+        let png = format!("{}.png", $name);
+        let ppath = $st.target().join(&png);
         {
-            let $root = BitMapBackend::new(&tmp, (W, H)).into_drawing_area();
-            $root.fill(&WHITE).map_err(err(&png))?;
-            $body.map_err(err(&png))?;
-            $root.present().map_err(err(&png))?;
+            let file = $st.dir().join(&png);
+            let $root = BitMapBackend::new(&file, (W, H)).into_drawing_area();
+            $root.fill(&WHITE).map_err(err(&ppath))?;
+            $body.map_err(err(&ppath))?;
+            let _g = crate::outdir::io_lock();
+            $root.present().map_err(err(&ppath))?;
         }
-        std::fs::rename(&tmp, &png).map_err(|source| Error::Write {
-            path: png.clone(),
-            source,
-        })?;
+        $st.adopt(&png, "plot")?;
         $out.push(svg);
         $out.push(png);
     }};
@@ -258,10 +258,20 @@ fn plane<DB: DrawingBackend>(
     Ok(())
 }
 
-/// All figures of a run directory; returns the files written.
+/// All figures of a complete run directory (replacing earlier figures); returns the
+/// files written.
 pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
-    fonts();
     let d = RunData::load(dir)?;
+    let mut st = crate::outdir::Staging::update(dir, "plot")?;
+    let names = render_run(&d, &mut st)?;
+    st.commit()?;
+    Ok(names.iter().map(|n| dir.join(n)).collect())
+}
+
+/// Draw the figures of `d` into the staging directory `st`; returns their names.
+pub fn render_run(d: &RunData, st: &mut crate::outdir::Staging) -> Result<Vec<String>> {
+    fonts();
+    let dir = &d.dir;
     let mut out = Vec::new();
     let title = d.title();
     let views: Vec<View> = if d.dim == 3 {
@@ -281,7 +291,7 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
     };
     for (name, proj, labels) in &views {
         let t = format!("{title}: {}", name.replace('_', " "));
-        render!(dir, name, out, |root| plane(&root, &d, &t, proj.as_ref(), *labels));
+        render!(st, name, out, |root| plane(&root, d, &t, proj.as_ref(), *labels));
     }
     let ts = |v: &Vec<Vec<f64>>, i: usize| -> Vec<(f64, f64)> {
         d.times
@@ -296,7 +306,7 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
         .collect();
     let tol = d.world.metrics.tol_phi;
     let hl = vec![(format!("tol_φ = {tol} m"), tol, BLACK)];
-    render!(dir, "phi", out, |root| series(
+    render!(st, "phi", out, |root| series(
         &root,
         &format!("{title}: path-following error"),
         "max_j |φ_ij| (m)",
@@ -307,7 +317,7 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
     let wd: Vec<_> = (0..d.robots)
         .map(|i| (format!("robot {}", i + 1), ts(&d.omega_dot, i), color(i)))
         .collect();
-    render!(dir, "omega_dot", out, |root| series(
+    render!(st, "omega_dot", out, |root| series(
         &root,
         &format!("{title}: ω̇"),
         "dω/dt (1/s)",
@@ -334,7 +344,7 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
         .collect();
     let (r, big_r) = (d.world.safety_radius, d.world.sensing_radius);
     let rl = vec![(format!("r = {r}"), r, RED), (format!("R = {big_r}"), big_r, BLUE)];
-    render!(dir, "gaps", out, |root| series(
+    render!(st, "gaps", out, |root| series(
         &root,
         &format!("{title}: adjacent ω gaps"),
         "ω_s[k+1] − ω_s[k]",
@@ -388,7 +398,7 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
             .collect();
         let lines = vec![(format!("robots {} and {}", a + 1, b + 1), c, color(0))];
         let hl = vec![("contact (0 m)".to_string(), 0.0, RED)];
-        render!(dir, "clearance", out, |root| series(
+        render!(st, "clearance", out, |root| series(
             &root,
             &format!("{title}: closest pair's hull clearance (contacts shaded)"),
             "clearance (m)",
@@ -400,21 +410,26 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
     Ok(out)
 }
 
-/// Figures of a sweep output directory (results.csv, thresholds.csv).
+/// Figures of a complete sweep output directory (results.csv, thresholds.csv), every
+/// row checked as `sweep` writes it.
 pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
     fonts();
+    crate::outdir::verify(dir, Some("sweep"))?;
+    let read = |name: &str| {
+        let p = dir.join(name);
+        std::fs::read_to_string(&p).map_err(|source| Error::Read { path: p, source })
+    };
     let p = dir.join("results.csv");
-    let text = std::fs::read_to_string(&p).map_err(|source| Error::Read {
-        path: p.clone(),
-        source,
-    })?;
+    let text = read("results.csv")?;
     let mut rate: std::collections::BTreeMap<String, std::collections::BTreeMap<u64, (usize, usize)>> =
         Default::default();
-    for l in text.lines().skip(1) {
-        let c: Vec<&str> = l.split(',').collect();
-        if c.len() < 14 {
-            continue;
-        }
+    for (line, c) in crate::sweep::csv_rows(&p, &text, crate::sweep::CASES_HEADER)? {
+        crate::sweep::check_case_row(&c).map_err(|msg| Error::Parse {
+            path: p.clone(),
+            line,
+            col: 1,
+            msg,
+        })?;
         let speed: f64 = c[3].parse().unwrap_or(0.0);
         let e = rate
             .entry(c[1].to_string())
@@ -437,26 +452,32 @@ pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
             )
         })
         .collect();
+    let tp = dir.join("thresholds.csv");
+    let t = read("thresholds.csv")?;
+    let mut th: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
+    for (line, c) in crate::sweep::csv_rows(&tp, &t, crate::sweep::THRESHOLDS_HEADER)? {
+        crate::sweep::check_threshold_row(&c).map_err(|msg| Error::Parse {
+            path: tp.clone(),
+            line,
+            col: 1,
+            msg,
+        })?;
+        th.entry(c[1].to_string())
+            .or_default()
+            .push(c[5].parse().unwrap_or(0.0));
+    }
+    let mut st = crate::outdir::Staging::update(dir, "plot")?;
     let mut out = Vec::new();
-    render!(dir, "success", out, |root| sweep_chart(
+    render!(st, "success", out, |root| sweep_chart(
         &root,
         "success rate against current speed",
         &lines
     ));
-    let tp = dir.join("thresholds.csv");
-    if let Ok(t) = std::fs::read_to_string(&tp) {
-        let mut th: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
-        for l in t.lines().skip(1) {
-            let c: Vec<&str> = l.split(',').collect();
-            if let (Some(name), Some(v)) = (c.get(1), c.get(5).and_then(|v| v.parse::<f64>().ok())) {
-                th.entry(name.to_string()).or_default().push(v);
-            }
-        }
-        if !th.is_empty() {
-            render!(dir, "thresholds", out, |root| threshold_chart(&root, &th));
-        }
+    if !th.is_empty() {
+        render!(st, "thresholds", out, |root| threshold_chart(&root, &th));
     }
-    Ok(out)
+    st.commit()?;
+    Ok(out.iter().map(|n| dir.join(n)).collect())
 }
 
 fn sweep_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str, lines: &[Series]) -> DResult<DB> {

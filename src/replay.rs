@@ -15,28 +15,37 @@ fn arr(o: &mut String, v: impl Iterator<Item = f64>) {
         if k > 0 {
             o.push(',');
         }
-        if x.is_finite() {
-            let r = (x * 1e4).round() / 1e4;
-            let _ = write!(o, "{r}");
-        } else {
-            o.push_str("null");
-        }
+        num(o, x);
     }
     o.push(']');
 }
 
-/// Write `dir/replay.html`; returns its path.
+/// A JSON number: 4 decimals where that stays finite, else the shortest form (ryu, e.g.
+/// `1e308`); `null` for a non-finite value (never bare `inf` or `NaN`, invalid JSON).
+fn num(o: &mut String, x: f64) {
+    let r = (x * 1e4).round() / 1e4;
+    if r.is_finite() {
+        let _ = write!(o, "{r}");
+    } else if x.is_finite() {
+        o.push_str(ryu::Buffer::new().format_finite(x));
+    } else {
+        o.push_str("null");
+    }
+}
+
+/// Write `dir/replay.html` (the directory's manifest checked first, and updated);
+/// returns its path.
 pub fn write(dir: &Path) -> Result<PathBuf> {
     let d = RunData::load(dir)?;
     let w = &d.world;
     let n = d.robots;
     let mut j = String::with_capacity(64 * d.times.len() * n);
     let title = serde_json::to_string(&d.title()).unwrap_or_else(|_| "\"\"".into());
-    let _ = write!(
-        j,
-        "{{\"title\":{title},\"n\":{n},\"dim\":{},\"r\":{},\"R\":{},",
-        d.dim, w.safety_radius, w.sensing_radius
-    );
+    let _ = write!(j, "{{\"title\":{title},\"n\":{n},\"dim\":{},\"r\":", d.dim);
+    num(&mut j, w.safety_radius);
+    j.push_str(",\"R\":");
+    num(&mut j, w.sensing_radius);
+    j.push(',');
     j.push_str("\"t\":");
     arr(&mut j, d.times.iter().copied());
     let axes: &[(&str, usize)] = if d.dim == 3 {
@@ -113,9 +122,10 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
     let html = TEMPLATE
         .replace("__DATA__", &j)
         .replace("__TITLE__", &html_escape(&d.title()));
-    let out = dir.join("replay.html");
-    crate::report::write_atomic(&out, &html)?;
-    Ok(out)
+    let mut st = crate::outdir::Staging::update(dir, "replay")?;
+    st.write("replay.html", "replay", html.as_bytes())?;
+    st.commit()?;
+    Ok(dir.join("replay.html"))
 }
 
 fn html_escape(s: &str) -> String {

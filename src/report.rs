@@ -3,7 +3,7 @@
 //! and renamed, so an output is whole or absent.
 
 use crate::conditions::Assessment;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::integrator::Stats;
 use crate::metrics::Metrics;
 use crate::trajectory::Trajectory;
@@ -426,39 +426,25 @@ pub fn contacts_csv(sf: &crate::safety::SafetyReport) -> String {
     o
 }
 
-/// Write `contents` to `path` through a temporary file in the same directory.
+/// Write `contents` to `path` through a temporary file and a rename (see
+/// [`crate::outdir::write_atomic`]).
 pub fn write_atomic(path: &Path, contents: &str) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let werr = |source| Error::Write {
-        path: path.to_path_buf(),
-        source,
-    };
-    std::fs::write(&tmp, contents).map_err(werr)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        werr(e)
-    })
+    crate::outdir::write_atomic(path, contents)
 }
 
-/// Write the run's outputs into `dir` (created if missing).
+/// Write the run's outputs into `dir`, whole (see [`crate::outdir`]).
 pub fn write_outputs(dir: &Path, world: &World, traj: &Trajectory, s: &Summary) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Write {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    write_atomic(&dir.join("trajectory.csv"), &trajectory_csv(traj))?;
-    write_atomic(&dir.join("world.ron"), &crate::world::to_ron(&world.file))?;
+    let mut st = crate::outdir::Staging::new(dir, "run")?;
+    stage_outputs(&mut st, world, traj, s)?;
+    st.commit()
+}
+
+/// Stage the run's files (trajectory.csv, world.ron, contacts.csv, summary.json).
+pub fn stage_outputs(st: &mut crate::outdir::Staging, world: &World, traj: &Trajectory, s: &Summary) -> Result<()> {
+    st.write("trajectory.csv", "run", trajectory_csv(traj).as_bytes())?;
+    st.write("world.ron", "run", crate::world::to_ron(&world.file).as_bytes())?;
     if let Some(sf) = &s.safety {
-        write_atomic(&dir.join("contacts.csv"), &contacts_csv(sf))?;
+        st.write("contacts.csv", "run", contacts_csv(sf).as_bytes())?;
     }
-    write_atomic(&dir.join("summary.json"), &(to_json(s) + "\n"))?;
-    Ok(())
+    st.write("summary.json", "run", (to_json(s) + "\n").as_bytes())
 }

@@ -40,7 +40,14 @@ fn read(p: &Path) -> Result<String> {
 }
 
 impl RunData {
+    /// Load a complete run directory: its manifest is checked first.
     pub fn load(dir: &Path) -> Result<RunData> {
+        crate::outdir::verify(dir, Some("run"))?;
+        RunData::load_unverified(dir)
+    }
+
+    /// Load run files without a manifest (a directory being staged).
+    pub fn load_unverified(dir: &Path) -> Result<RunData> {
         let world = crate::world::load_unchecked(&dir.join("world.ron"), None)?;
         let sp = dir.join("summary.json");
         let summary: serde_json::Value = serde_json::from_str(&read(&sp)?).map_err(|e| Error::Parse {
@@ -99,10 +106,30 @@ impl RunData {
                 col: 1,
                 msg: m.to_string(),
             };
+            if c.len() != header.len() {
+                return Err(bad(&format!(
+                    "{} columns, the header has {} (a row cut short or with extra fields)",
+                    c.len(),
+                    header.len()
+                )));
+            }
             let f = |i: usize| {
-                c.get(i)
-                    .and_then(|v| v.parse::<f64>().ok())
-                    .ok_or_else(|| bad("malformed number"))
+                let v = c.get(i).copied().unwrap_or("");
+                match v.parse::<f64>() {
+                    Ok(x) if x.is_finite() => Ok(x),
+                    Ok(_) => Err(Error::Parse {
+                        path: tp.clone(),
+                        line: k + 2,
+                        col: 1,
+                        msg: format!("column `{}`: `{v}` is not a finite number", header[i]),
+                    }),
+                    Err(_) => Err(Error::Parse {
+                        path: tp.clone(),
+                        line: k + 2,
+                        col: 1,
+                        msg: format!("column `{}`: `{v}` is not a number", header[i]),
+                    }),
+                }
             };
             let robot = c
                 .get(cr)
@@ -110,7 +137,11 @@ impl RunData {
                 .filter(|r| (1..=n).contains(r))
                 .ok_or_else(|| bad("robot id"))?;
             if robot == 1 {
-                d.times.push(f(ct)?);
+                let t = f(ct)?;
+                if d.times.last().is_some_and(|&p| t <= p) {
+                    return Err(bad(&format!("time {t} s does not follow the previous sample's")));
+                }
+                d.times.push(t);
                 for v in [&mut d.omega, &mut d.phi, &mut d.omega_dot, &mut d.heading] {
                     v.push(vec![0.0; n]);
                 }
@@ -140,7 +171,11 @@ impl RunData {
             ];
             d.omega[s][i] = f(cw)?;
             d.omega_dot[s][i] = f(cd)?;
-            d.alive[s][i] = c.get(ca) == Some(&"1");
+            d.alive[s][i] = match c.get(ca).copied() {
+                Some("1") => true,
+                Some("0") => false,
+                v => return Err(bad(&format!("column `alive`: {v:?} must be 0 or 1"))),
+            };
             let mut m = 0.0_f64;
             for &p in &phis {
                 m = m.max(f(p)?.abs());
@@ -187,26 +222,45 @@ impl RunData {
                 }
             }
         }
-        if let Ok(text) = read(&dir.join("contacts.csv")) {
-            for l in text.lines().skip(1) {
+        let cp = dir.join("contacts.csv");
+        if cp.exists() {
+            let text = read(&cp)?;
+            for (k, l) in text.lines().enumerate().skip(1) {
                 let c: Vec<&str> = l.split(',').collect();
-                if c.len() < 5 {
-                    continue;
-                }
-                let (Ok(a), Ok(b), Ok(start)) = (c[1].parse(), c[2].parse(), c[3].parse()) else {
-                    return Err(Error::Parse {
-                        path: dir.join("contacts.csv"),
-                        line: 0,
-                        col: 1,
-                        msg: format!("malformed row `{l}`"),
-                    });
+                let bad = |m: String| Error::Parse {
+                    path: cp.clone(),
+                    line: k + 1,
+                    col: 1,
+                    msg: m,
                 };
+                if c.len() != 12 {
+                    return Err(bad(format!("{} columns, expected 12", c.len())));
+                }
+                let wall = c[0] == "wall";
+                if !wall && c[0] != "hull" {
+                    return Err(bad(format!("kind `{}` must be hull or wall", c[0])));
+                }
+                // a wall contact has b = 0
+                let id = |v: &str, zero: bool| {
+                    v.parse::<usize>()
+                        .ok()
+                        .filter(|r| (1..=n).contains(r) || (zero && *r == 0))
+                        .ok_or_else(|| bad(format!("`{v}` is not a robot id in 1..={n}")))
+                };
+                let time = |v: &str| {
+                    v.parse::<f64>()
+                        .ok()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| bad(format!("`{v}` is not a finite time")))
+                };
+                let (a, b, start) = (id(c[1], false)?, id(c[2], wall)?, time(c[3])?);
+                let end = if c[4].is_empty() { None } else { Some(time(c[4])?) };
                 d.contacts.push(ContactRow {
                     kind: c[0].to_string(),
                     a,
                     b,
                     start,
-                    end: c[4].parse().ok(),
+                    end,
                 });
             }
         }

@@ -9,6 +9,13 @@
 //! Cases and bisections form one job list; `--shard K/N` runs jobs with index ≡ K−1
 //! (mod N) and `merge` joins shards into the bytes one whole run writes: rows are keyed
 //! by job index and every number is a pure function of the sweep file.
+//!
+//! Limits (checked at load, naming the field): at most [`MAX_VALUES`] speeds, directions
+//! or seeds, [`MAX_ENTRIES`] controllers, kinds or perturbations, and [`MAX_JOBS`] jobs in
+//! all; speeds in [0, [`MAX_SPEED`]] m/s, directions in ±[`MAX_DIRECTION_DEG`]°,
+//! perturbations up to [`MAX_PERCENT`] %, a bisection tolerance of at least max_speed /
+//! 2^[`MAX_BISECTION_STEPS`]. Every world a sweep builds goes through the world
+//! validator; what it refuses is reported against the sweep field that made the value.
 
 use crate::error::{Error, Result};
 use crate::world::{ControllerSpec, GraphSpec, ObserverSpec, PlantSpec, WorldFile};
@@ -17,6 +24,33 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
+/// Values per axis (speeds, directions, seeds): a finer grid is a mistake, not a study.
+pub const MAX_VALUES: usize = 10_000;
+/// Controllers, current kinds, perturbations: each list.
+pub const MAX_ENTRIES: usize = 100;
+/// Cases plus bisections: about a day of pool runs on one core.
+pub const MAX_JOBS: usize = 20_000;
+/// Current speed (m/s): 50× the fastest vessel; the validator bounds the rest.
+pub const MAX_SPEED: f64 = 100.0;
+/// |direction| (degrees).
+pub const MAX_DIRECTION_DEG: f64 = 360.0;
+/// Perturbation percentages: factors stay ≥ 0.1.
+pub const MAX_PERCENT: f64 = 90.0;
+/// Halvings of a bisection bracket (2⁻⁴⁰ of it is far below any tolerance that matters,
+/// and well above float precision).
+pub const MAX_BISECTION_STEPS: u32 = 40;
+/// Upper bound of `--threads`.
+pub const MAX_THREADS: usize = 256;
+
+/// A number for messages: 1e308 as `1e308`, not 309 digits.
+pub fn show(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e7).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, rename = "Sweep")]
@@ -223,36 +257,138 @@ pub fn load(path: &Path) -> Result<Sweep> {
     let bad = |f: &str, m: String| Error::invalid(path, f, m);
     let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
     let world = crate::world::load(&base_path, None)?;
-    let speeds = file.current_speed.values();
-    let dirs = file.current_direction_deg.values();
-    for (f, v) in [("current_speed", &speeds), ("current_direction_deg", &dirs)] {
-        if v.is_empty() {
-            return Err(bad(f, "needs at least one value".into()));
+    // each bound names the field and the allowed range
+    let within = |f: &str, v: f64, lo: f64, hi: f64, open_lo: bool, unit: &str| -> Result<()> {
+        let ok = v.is_finite() && v <= hi && if open_lo { v > lo } else { v >= lo };
+        if ok {
+            Ok(())
+        } else {
+            let l = if open_lo { "(" } else { "[" };
+            Err(bad(
+                f,
+                format!(
+                    "{} is outside the allowed {l}{}, {}]{unit}",
+                    show(v),
+                    show(lo),
+                    show(hi)
+                ),
+            ))
         }
-        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-            return Err(bad(f, format!("{x} is not a finite number")));
+    };
+    let axis = |f: &str, v: &Values, lo: f64, hi: f64, unit: &str| -> Result<Vec<f64>> {
+        match v {
+            Values::List(x) => {
+                if x.is_empty() {
+                    return Err(bad(f, "needs at least one value".into()));
+                }
+                if x.len() > MAX_VALUES {
+                    return Err(bad(
+                        &format!("{f}.List"),
+                        format!("{} values; at most {MAX_VALUES} are allowed", x.len()),
+                    ));
+                }
+                for (k, &e) in x.iter().enumerate() {
+                    within(&format!("{f}.List[{k}]"), e, lo, hi, false, unit)?;
+                }
+            }
+            Values::Range { start, stop, steps } => {
+                if !(1..=MAX_VALUES).contains(steps) {
+                    return Err(bad(
+                        &format!("{f}.Range.steps"),
+                        format!("{steps} is outside the allowed [1, {MAX_VALUES}] values"),
+                    ));
+                }
+                within(&format!("{f}.Range.start"), *start, lo, hi, false, unit)?;
+                within(&format!("{f}.Range.stop"), *stop, lo, hi, false, unit)?;
+            }
         }
-    }
-    if let Some(x) = speeds.iter().find(|x| **x < 0.0) {
+        Ok(v.values())
+    };
+    let speeds = axis(
+        "current_speed",
+        &file.current_speed,
+        0.0,
+        MAX_SPEED,
+        " m/s (the direction axis sets the sign)",
+    )?;
+    let dirs = axis(
+        "current_direction_deg",
+        &file.current_direction_deg,
+        -MAX_DIRECTION_DEG,
+        MAX_DIRECTION_DEG,
+        " degrees",
+    )?;
+    if file.seeds.len() > MAX_VALUES {
         return Err(bad(
-            "current_speed",
-            format!("{x} must be ≥ 0 (the direction axis sets the sign)"),
+            "seeds",
+            format!("{} seeds; at most {MAX_VALUES} are allowed", file.seeds.len()),
         ));
     }
-    if file.controllers.is_empty() || file.current_kind.is_empty() || file.perturbations.is_empty() {
-        return Err(bad(
-            "controllers",
-            "controllers, current_kind and perturbations need at least one entry each".into(),
-        ));
+    for (f, n) in [
+        ("controllers", file.controllers.len()),
+        ("current_kind", file.current_kind.len()),
+        ("perturbations", file.perturbations.len()),
+    ] {
+        if n == 0 {
+            return Err(bad(f, "needs at least one entry".into()));
+        }
+        if n > MAX_ENTRIES {
+            return Err(bad(f, format!("{n} entries; at most {MAX_ENTRIES} are allowed")));
+        }
     }
     for (k, v) in file.controllers.iter().enumerate() {
-        if let Variant::DgvfObserver { bandwidth } = v {
-            if !(bandwidth.is_finite() && *bandwidth > 0.0) {
-                return Err(bad(
-                    &format!("controllers[{k}].DgvfObserver.bandwidth"),
-                    format!("{bandwidth} must be > 0"),
-                ));
+        match v {
+            Variant::Dgvf => {}
+            Variant::DgvfObserver { bandwidth } => within(
+                &format!("controllers[{k}].DgvfObserver.bandwidth"),
+                *bandwidth,
+                0.0,
+                1e3,
+                true,
+                " 1/s",
+            )?,
+            Variant::FixedOrdering { kc, spacing, .. } => {
+                within(&format!("controllers[{k}].FixedOrdering.kc"), *kc, 0.0, 1e3, true, "")?;
+                within(
+                    &format!("controllers[{k}].FixedOrdering.spacing"),
+                    *spacing,
+                    0.0,
+                    1e3,
+                    true,
+                    "",
+                )?;
             }
+        }
+    }
+    for (k, c) in file.current_kind.iter().enumerate() {
+        match c {
+            CurrentKind::Uniform => {}
+            CurrentKind::Gust { frequency_hz, fraction } => {
+                within(
+                    &format!("current_kind[{k}].Gust.frequency_hz"),
+                    *frequency_hz,
+                    0.0,
+                    100.0,
+                    false,
+                    " Hz",
+                )?;
+                within(
+                    &format!("current_kind[{k}].Gust.fraction"),
+                    *fraction,
+                    0.0,
+                    10.0,
+                    false,
+                    "",
+                )?;
+            }
+            CurrentKind::Vortex { core_radius } => within(
+                &format!("current_kind[{k}].Vortex.core_radius"),
+                *core_radius,
+                0.0,
+                1e4,
+                true,
+                " m",
+            )?,
         }
     }
     for (k, p) in file.perturbations.iter().enumerate() {
@@ -270,20 +406,22 @@ pub fn load(path: &Path) -> Result<Sweep> {
             ("mass_percent", p.mass_percent),
             ("thrust_percent", p.thrust_percent),
         ] {
-            if !(v.is_finite() && (0.0..100.0).contains(&v)) {
-                return Err(bad(
-                    &format!("perturbations[{k}].{f}"),
-                    format!("{v} must be in [0, 100)"),
-                ));
-            }
+            within(&format!("perturbations[{k}].{f}"), v, 0.0, MAX_PERCENT, false, " %")?;
         }
     }
     if let Some(t) = &file.thresholds {
-        if !(t.max_speed.is_finite() && t.max_speed > 0.0) {
-            return Err(bad("thresholds.max_speed", format!("{} must be > 0", t.max_speed)));
-        }
-        if !(t.tolerance.is_finite() && t.tolerance > 0.0) {
-            return Err(bad("thresholds.tolerance", format!("{} must be > 0", t.tolerance)));
+        within("thresholds.max_speed", t.max_speed, 0.0, MAX_SPEED, true, " m/s")?;
+        let least = t.max_speed / 2f64.powi(MAX_BISECTION_STEPS as i32);
+        if !(t.tolerance.is_finite() && t.tolerance >= least) {
+            return Err(bad(
+                "thresholds.tolerance",
+                format!(
+                    "{} m/s is finer than {MAX_BISECTION_STEPS} halvings of the bracket [0, {}] can reach; at least {} m/s is allowed",
+                    show(t.tolerance),
+                    show(t.max_speed),
+                    show(least)
+                ),
+            ));
         }
     }
     let pool = matches!(world.file.plant, PlantSpec::Pool(_));
@@ -294,11 +432,14 @@ pub fn load(path: &Path) -> Result<Sweep> {
                 "only for single-integrator worlds; pool worlds get a current".into(),
             ));
         }
-        if d.len() != world.dim || d.iter().any(|x| !x.is_finite()) || d.iter().all(|x| *x == 0.0) {
+        if d.len() != world.dim || d.iter().all(|x| *x == 0.0) {
             return Err(bad(
                 "si_direction",
-                format!("needs {} finite components, not all zero", world.dim),
+                format!("needs {} components, not all zero", world.dim),
             ));
+        }
+        for (k, &x) in d.iter().enumerate() {
+            within(&format!("si_direction[{k}]"), x, -1e3, 1e3, false, "")?;
         }
     }
     if !pool && file.current_kind.iter().any(|k| *k != CurrentKind::Uniform) {
@@ -312,6 +453,37 @@ pub fn load(path: &Path) -> Result<Sweep> {
     } else {
         file.seeds.clone()
     };
+    // count before allocating
+    let n_cases = [
+        file.controllers.len(),
+        file.current_kind.len(),
+        speeds.len(),
+        dirs.len(),
+        seeds.len(),
+        file.perturbations.len(),
+    ]
+    .iter()
+    .fold(1u128, |a, &b| a * b as u128);
+    let n_bis = if file.thresholds.is_some() {
+        (file.controllers.len() * seeds.len() * dirs.len()) as u128
+    } else {
+        0
+    };
+    if n_cases + n_bis > MAX_JOBS as u128 {
+        return Err(bad(
+            "cases",
+            format!(
+                "controllers ({}) × current_kind ({}) × current_speed ({}) × current_direction_deg ({}) × seeds ({}) × perturbations ({}) = {n_cases} cases{}; at most {MAX_JOBS} jobs are allowed: use fewer values or split the study",
+                file.controllers.len(),
+                file.current_kind.len(),
+                speeds.len(),
+                dirs.len(),
+                seeds.len(),
+                file.perturbations.len(),
+                if n_bis > 0 { format!(" and {n_bis} bisections") } else { String::new() },
+            ),
+        ));
+    }
     let mut cases = Vec::new();
     for c in 0..file.controllers.len() {
         for kind in 0..file.current_kind.len() {
@@ -345,17 +517,115 @@ pub fn load(path: &Path) -> Result<Sweep> {
             }
         }
     }
-    Ok(Sweep {
+    let sw = Sweep {
         base: world.file.clone(),
         base_path,
         source: path.to_path_buf(),
         file,
         cases,
         bisections,
-    })
+    };
+    sw.validate_corners(&speeds, &dirs, &seeds)?;
+    Ok(sw)
 }
 
 impl Sweep {
+    /// Build (and so validate) the worlds at the extremes: every controller, kind and
+    /// perturbation at the largest speed, the bisection's upper end, and every seed.
+    fn validate_corners(&self, speeds: &[f64], dirs: &[f64], seeds: &[u64]) -> Result<()> {
+        let vmax = speeds.iter().copied().fold(0.0, f64::max);
+        let (d0, s0) = (dirs[0], seeds[0]);
+        for c in 0..self.file.controllers.len() {
+            for k in 0..self.file.current_kind.len() {
+                for p in 0..self.file.perturbations.len() {
+                    self.world(c, k, vmax, d0, s0, p)?;
+                }
+            }
+            if let Some(t) = &self.file.thresholds {
+                self.world(c, 0, t.max_speed, d0, s0, 0)?;
+            }
+        }
+        for &seed in seeds.iter().skip(1) {
+            self.world(0, 0, speeds[0], d0, seed, 0)?;
+        }
+        Ok(())
+    }
+
+    /// The sweep field that produced `speed`.
+    fn speed_field(&self, speed: f64) -> String {
+        match &self.file.current_speed {
+            Values::List(v) => match v.iter().position(|x| *x == speed) {
+                Some(i) => format!("current_speed.List[{i}]"),
+                None => "thresholds.max_speed".into(),
+            },
+            Values::Range { start, stop, .. } => {
+                if speed == *stop {
+                    "current_speed.Range.stop".into()
+                } else if speed == *start {
+                    "current_speed.Range.start".into()
+                } else if self.file.thresholds.as_ref().is_some_and(|t| t.max_speed == speed) {
+                    "thresholds.max_speed".into()
+                } else {
+                    "current_speed.Range".into()
+                }
+            }
+        }
+    }
+
+    /// An error of the world validator on a world this sweep built, blamed on the sweep
+    /// field that made the offending value (the base world itself was valid).
+    #[allow(clippy::too_many_arguments)]
+    fn blame(&self, e: Error, controller: usize, kind: usize, speed: f64, seed: u64, pert: usize) -> Error {
+        let Error::Invalid { path, field, msg } = e else {
+            return e;
+        };
+        let (n_cur, n_dist) = (
+            match &self.base.plant {
+                PlantSpec::Pool(p) => p.currents.len(),
+                PlantSpec::SingleIntegrator => 0,
+            },
+            self.base.disturbances.len(),
+        );
+        let cur = format!("plant.Pool.currents[{n_cur}]");
+        let sf = if let Some(rest) = field.strip_prefix(&cur) {
+            match &self.file.current_kind[kind] {
+                CurrentKind::Gust { .. } if rest.contains("frequency_hz") => {
+                    format!("current_kind[{kind}].Gust.frequency_hz")
+                }
+                CurrentKind::Gust { .. } if rest.contains("amplitude") => format!("current_kind[{kind}].Gust.fraction"),
+                CurrentKind::Vortex { .. } if rest.contains("core_radius") => {
+                    format!("current_kind[{kind}].Vortex.core_radius")
+                }
+                _ => self.speed_field(speed),
+            }
+        } else if field.starts_with(&format!("disturbances[{n_dist}]")) {
+            self.speed_field(speed)
+        } else if field.starts_with("observer") {
+            format!("controllers[{controller}].DgvfObserver.bandwidth")
+        } else if let Some(rest) = field.strip_prefix("controller.FixedOrdering") {
+            format!("controllers[{controller}].FixedOrdering{rest}")
+        } else if field.contains("vessel") && pert > 0 {
+            format!("perturbations[{pert}]")
+        } else if let Some(i) = self.file.seeds.iter().position(|s| *s == seed) {
+            format!("seeds[{i}]")
+        } else {
+            "base".into()
+        };
+        let base = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        Error::invalid(
+            &self.source,
+            sf,
+            format!(
+                "the world built for {} (speed {} m/s, seed {seed}) is refused by the world validator: {base}: {field}: {msg}",
+                self.file.controllers[controller].label(),
+                show(speed)
+            ),
+        )
+    }
+
     /// Job indices of shard (k, n), k in 1..=n: those ≡ k − 1 (mod n).
     pub fn jobs(&self, shard: (usize, usize)) -> Vec<usize> {
         let total = self.cases.len() + self.bisections.len();
@@ -455,11 +725,9 @@ impl Sweep {
                 let pt = &self.file.perturbations[pert];
                 if pt.model_percent > 0.0 || pt.mass_percent > 0.0 || pt.thrust_percent > 0.0 {
                     let dir = self.base_path.parent().unwrap_or(Path::new("."));
-                    let vessel = crate::vessel::Vessel::load(
-                        &dir.join(&p.vessel),
-                        p.vessel_overrides.as_ref(),
-                        &self.base_path,
-                    )?;
+                    let vessel =
+                        crate::vessel::Vessel::load(&dir.join(&p.vessel), p.vessel_overrides.as_ref(), &self.base_path)
+                            .map_err(|e| self.blame(e, controller, kind, speed, seed, pert))?;
                     let mut v = vessel.file;
                     let mut rng =
                         rand_chacha::ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ pert as u64);
@@ -507,6 +775,7 @@ impl Sweep {
             }
         }
         crate::world::from_file(f, &self.base_path, None)
+            .map_err(|e| self.blame(e, controller, kind, speed, seed, pert))
     }
 
     /// Simulate one world and judge it.
@@ -572,8 +841,13 @@ impl Sweep {
             return Ok((t.0, runs));
         }
         let (mut lo, mut hi) = (0.0, t.0);
-        while hi - lo > t.1 {
+        let mut halvings = 0;
+        while hi - lo > t.1 && halvings < MAX_BISECTION_STEPS {
+            halvings += 1;
             let mid = 0.5 * (lo + hi);
+            if !(lo < mid && mid < hi) {
+                break; // float precision reached
+            }
             runs += 1;
             if ok(mid)? {
                 lo = mid;
@@ -604,8 +878,146 @@ fn kind_label(k: &CurrentKind) -> String {
     }
 }
 
+/// A number, or an empty field when there is none (or it is not finite: a case that
+/// could not finish).
 fn opt(v: Option<f64>) -> String {
-    v.map_or(String::new(), |x| format!("{x}"))
+    v.filter(|x| x.is_finite()).map_or(String::new(), |x| format!("{x}"))
+}
+
+impl Sweep {
+    /// The first seven columns of case `c`'s row: a pure function of the sweep file.
+    pub fn case_prefix(&self, c: &Case) -> String {
+        let f = &self.file;
+        format!(
+            "{},{},{},{},{},{},{}",
+            c.index,
+            f.controllers[c.controller].label(),
+            kind_label(&f.current_kind[c.kind]),
+            c.speed,
+            c.direction_deg,
+            c.seed,
+            f.perturbations[c.perturbation].name
+        )
+    }
+
+    /// The first five columns of bisection job `j`'s row.
+    pub fn threshold_prefix(&self, j: usize) -> String {
+        let (c, seed, dir) = self.bisections[j - self.cases.len()];
+        format!(
+            "{j},{},{seed},{dir},{}",
+            self.file.controllers[c].label(),
+            kind_label(&self.file.current_kind[0])
+        )
+    }
+}
+
+/// Lines of a CSV file as this crate writes them: the exact header, then rows of the
+/// header's width, each ending in a newline (a file cut mid-row is refused). Returns
+/// (line number, fields).
+pub fn csv_rows<'a>(path: &Path, text: &'a str, header: &str) -> Result<Vec<(usize, Vec<&'a str>)>> {
+    let bad = |line: usize, msg: String| Error::Parse {
+        path: path.to_path_buf(),
+        line,
+        col: 1,
+        msg,
+    };
+    let mut lines = text.split_inclusive('\n');
+    if lines.next().map(|l| l.trim_end_matches('\n')) != Some(header) {
+        return Err(bad(1, format!("not a platoon file: the header must be `{header}`")));
+    }
+    let width = header.split(',').count();
+    let mut rows = Vec::new();
+    for (k, l) in lines.enumerate() {
+        let line = k + 2;
+        let Some(l) = l.strip_suffix('\n') else {
+            return Err(bad(line, "the file ends mid-row (no newline): cut short?".into()));
+        };
+        let c: Vec<&str> = l.split(',').collect();
+        if c.len() != width {
+            return Err(bad(line, format!("{} fields, the header has {width}", c.len())));
+        }
+        rows.push((line, c));
+    }
+    Ok(rows)
+}
+
+/// Check the fields of a results.csv row as [`run`] writes them.
+pub fn check_case_row(c: &[&str]) -> std::result::Result<(), String> {
+    let h: Vec<&str> = CASES_HEADER.split(',').collect();
+    let flag = |i: usize| match c[i] {
+        "0" => Ok(false),
+        "1" => Ok(true),
+        v => Err(format!("`{}`: `{v}` must be 0 or 1", h[i])),
+    };
+    let num = |i: usize, empty: bool, nonneg: bool| -> std::result::Result<(), String> {
+        if c[i].is_empty() && empty {
+            return Ok(());
+        }
+        match c[i].parse::<f64>() {
+            Ok(x) if x.is_finite() && (!nonneg || x >= 0.0) => Ok(()),
+            _ => Err(format!(
+                "`{}`: `{}` must be a finite number{}{}",
+                h[i],
+                c[i],
+                if nonneg { " ≥ 0" } else { "" },
+                if empty { " or empty" } else { "" }
+            )),
+        }
+    };
+    c[0].parse::<usize>()
+        .map_err(|_| format!("`case`: `{}` is not a job index", c[0]))?;
+    for i in [1, 2, 6] {
+        if c[i].is_empty() {
+            return Err(format!("`{}` is empty", h[i]));
+        }
+    }
+    num(3, false, true)?;
+    num(4, false, false)?;
+    c[5].parse::<u64>()
+        .map_err(|_| format!("`seed`: `{}` is not a seed", c[5]))?;
+    let claims = [flag(7)?, flag(8)?, flag(9)?, flag(10)?];
+    let platoon = flag(11)?;
+    let contacts = c[12]
+        .parse::<usize>()
+        .map_err(|_| format!("`contacts`: `{}` is not a count", c[12]))?;
+    let success = flag(13)?;
+    num(14, true, true)?;
+    num(15, true, true)?;
+    num(16, true, true)?;
+    num(17, true, false)?;
+    flag(18)?;
+    if platoon != claims.iter().all(|x| *x) {
+        return Err("`platoon` must be 1 exactly when the four claims are".into());
+    }
+    if success != (platoon && contacts == 0) {
+        return Err("`success` must be 1 exactly when `platoon` is and `contacts` is 0".into());
+    }
+    Ok(())
+}
+
+/// Check the fields of a thresholds.csv row as [`run`] writes them.
+pub fn check_threshold_row(c: &[&str]) -> std::result::Result<(), String> {
+    c[0].parse::<usize>()
+        .map_err(|_| format!("`job`: `{}` is not a job index", c[0]))?;
+    c[2].parse::<u64>()
+        .map_err(|_| format!("`seed`: `{}` is not a seed", c[2]))?;
+    if !c[3].parse::<f64>().is_ok_and(f64::is_finite) {
+        return Err(format!("`direction_deg`: `{}` must be a finite number", c[3]));
+    }
+    if !c[5].parse::<f64>().is_ok_and(|x| x.is_finite() && x >= 0.0) {
+        return Err(format!("`threshold_m_s`: `{}` must be a finite number ≥ 0", c[5]));
+    }
+    if !c[6]
+        .parse::<u32>()
+        .is_ok_and(|r| (1..=MAX_BISECTION_STEPS + 2).contains(&r))
+    {
+        return Err(format!(
+            "`runs`: `{}` must be a count in 1..={}",
+            c[6],
+            MAX_BISECTION_STEPS + 2
+        ));
+    }
+    Ok(())
 }
 
 /// Run the jobs of shard (k, n) (k in 1..=n); `progress` after each job.
@@ -627,17 +1039,10 @@ pub fn run(sweep: &Sweep, shard: (usize, usize), progress: &(dyn Fn() + Sync)) -
                     Err(Error::Simulation { .. }) => Outcome::failed(),
                     Err(e) => return Err(e),
                 };
-                let f = &sweep.file;
                 let b = |x: bool| u8::from(x);
                 let row = format!(
-                    "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                    c.index,
-                    f.controllers[c.controller].label(),
-                    kind_label(&f.current_kind[c.kind]),
-                    c.speed,
-                    c.direction_deg,
-                    c.seed,
-                    f.perturbations[c.perturbation].name,
+                    "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                    sweep.case_prefix(c),
                     b(o.claims.path_convergence),
                     b(o.claims.common_speed),
                     b(o.claims.gaps_in_band),
@@ -646,8 +1051,8 @@ pub fn run(sweep: &Sweep, shard: (usize, usize), progress: &(dyn Fn() + Sync)) -
                     o.contacts,
                     b(o.success),
                     opt(o.convergence_time_s),
-                    o.final_max_abs_phi,
-                    o.final_rms_phi,
+                    opt(Some(o.final_max_abs_phi)),
+                    opt(Some(o.final_rms_phi)),
                     opt(o.min_hull_clearance_m),
                     b(o.stopped)
                 );
@@ -655,11 +1060,7 @@ pub fn run(sweep: &Sweep, shard: (usize, usize), progress: &(dyn Fn() + Sync)) -
             } else {
                 let (c, seed, dir) = sweep.bisections[j - sweep.cases.len()];
                 let (v, runs) = sweep.threshold(c, seed, dir)?;
-                let row = format!(
-                    "{j},{},{seed},{dir},{},{v},{runs}",
-                    sweep.file.controllers[c].label(),
-                    kind_label(&sweep.file.current_kind[0])
-                );
+                let row = format!("{},{v},{runs}", sweep.threshold_prefix(j));
                 (j, None, Some(row))
             };
             progress();
@@ -704,8 +1105,12 @@ pub fn csv(res: &Results) -> (String, String, String) {
     (join(CASES_HEADER, &c), join(THRESHOLDS_HEADER, &t), timing)
 }
 
-/// Read back rows written by [`csv`] (for `merge`).
+/// Read back rows written by [`csv`] (for `merge`), checking each as [`run`] would
+/// have written it for this sweep: the directory's manifest, the header, the width,
+/// every field's type and range, that the identifying columns match the job, and that
+/// no job appears twice.
 pub fn read(dir: &Path, sweep: &Sweep) -> Result<Results> {
+    crate::outdir::verify(dir, Some("sweep"))?;
     let idp = dir.join("sweep.id");
     let id = std::fs::read_to_string(&idp).map_err(|source| Error::Read {
         path: idp.clone(),
@@ -728,56 +1133,87 @@ pub fn read(dir: &Path, sweep: &Sweep) -> Result<Results> {
         let p = dir.join(name);
         std::fs::read_to_string(&p).map_err(|source| Error::Read { path: p, source })
     };
+    let total = sweep.cases.len() + sweep.bisections.len();
+    let mut first_line = std::collections::HashMap::new();
     for (name, header, dest) in [
         ("results.csv", CASES_HEADER, 0),
         ("thresholds.csv", THRESHOLDS_HEADER, 1),
     ] {
         let text = rd(name)?;
-        let mut lines = text.lines();
         let path = dir.join(name);
-        if lines.next() != Some(header) {
-            return Err(Error::Parse {
-                path,
-                line: 1,
+        for (line, c) in csv_rows(&path, &text, header)? {
+            let bad = |msg: String| Error::Parse {
+                path: path.clone(),
+                line,
                 col: 1,
-                msg: "not a platoon sweep file (header differs)".into(),
-            });
-        }
-        for (k, l) in lines.enumerate() {
-            let j = l
-                .split(',')
-                .next()
-                .and_then(|x| x.parse::<usize>().ok())
-                .ok_or_else(|| Error::Parse {
-                    path: dir.join(name),
-                    line: k + 2,
-                    col: 1,
-                    msg: "row does not start with a job index".into(),
-                })?;
+                msg,
+            };
+            let j = c[0]
+                .parse::<usize>()
+                .map_err(|_| bad("row does not start with a job index".into()))?;
             let is_case = j < sweep.cases.len();
-            let total = sweep.cases.len() + sweep.bisections.len();
             if j >= total || is_case != (dest == 0) {
-                return Err(Error::Parse {
-                    path: dir.join(name),
-                    line: k + 2,
-                    col: 1,
-                    msg: format!("job {j} does not belong in {name} of this sweep"),
-                });
+                return Err(bad(format!("job {j} does not belong in {name} of this sweep")));
             }
-            if dest == 0 {
-                res.cases.push((j, l.to_string()));
+            if let Some(first) = first_line.insert(j, line) {
+                return Err(bad(format!(
+                    "job {j} appears twice in this shard (first on line {first})"
+                )));
+            }
+            let (prefix, width) = if dest == 0 {
+                check_case_row(&c).map_err(bad)?;
+                (sweep.case_prefix(&sweep.cases[j]), 7)
             } else {
-                res.thresholds.push((j, l.to_string()));
+                check_threshold_row(&c).map_err(bad)?;
+                if let Some(t) = &sweep.file.thresholds {
+                    let v: f64 = c[5].parse().unwrap_or(f64::NAN);
+                    if v > t.max_speed {
+                        return Err(bad(format!(
+                            "threshold {} m/s above the sweep's max_speed {}",
+                            c[5], t.max_speed
+                        )));
+                    }
+                }
+                (sweep.threshold_prefix(j), 5)
+            };
+            let got = c[..width].join(",");
+            if got != prefix {
+                return Err(bad(format!(
+                    "`{got}` does not match job {j} of this sweep (`{prefix}`)"
+                )));
+            }
+            let row = c.join(",");
+            if dest == 0 {
+                res.cases.push((j, row));
+            } else {
+                res.thresholds.push((j, row));
             }
         }
     }
-    if let Ok(text) = rd("timing.csv") {
-        for l in text.lines().skip(1) {
-            let mut it = l.split(',');
-            if let (Some(Ok(j)), Some(Ok(w))) = (it.next().map(str::parse), it.next().map(str::parse)) {
-                res.timing.push((j, w));
-            }
+    let tp = dir.join("timing.csv");
+    let text = rd("timing.csv")?;
+    let mut timed = std::collections::HashSet::new();
+    for (line, c) in csv_rows(&tp, &text, "job,wall_s")? {
+        let bad = |msg: String| Error::Parse {
+            path: tp.clone(),
+            line,
+            col: 1,
+            msg,
+        };
+        let j = c[0]
+            .parse::<usize>()
+            .ok()
+            .filter(|j| first_line.contains_key(j))
+            .ok_or_else(|| bad(format!("`{}` is not a job of this shard", c[0])))?;
+        let w = c[1]
+            .parse::<f64>()
+            .ok()
+            .filter(|w| w.is_finite() && *w >= 0.0)
+            .ok_or_else(|| bad(format!("`{}` must be a finite number of seconds ≥ 0", c[1])))?;
+        if !timed.insert(j) {
+            return Err(bad(format!("job {j} appears twice")));
         }
+        res.timing.push((j, w));
     }
     Ok(res)
 }
