@@ -97,10 +97,15 @@ fn trajectory_csv_has_one_row_per_sample_and_robot() {
     );
     // 60 s at 20 Hz: samples 0..=1200, 3 robots
     assert_eq!(lines.count(), 1201 * 3);
-    // no temporary files left behind
-    let names: Vec<_> = std::fs::read_dir(d.path())
+    // no temporary files left behind: the three outputs and their manifest
+    let mut names: Vec<_> = std::fs::read_dir(d.path())
         .unwrap()
-        .map(|e| e.unwrap().file_name())
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(names.len(), 3, "{names:?}");
+    names.sort();
+    assert_eq!(
+        names,
+        ["manifest.json", "summary.json", "trajectory.csv", "world.ron"],
+        "{names:?}"
+    );
 }

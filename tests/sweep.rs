@@ -237,3 +237,161 @@ fn vessel_perturbations_are_seeded_and_change_the_vessel() {
         assert!((x / y - 1.0).abs() <= 0.2 + 1e-12 && x != y, "{x} vs {y}");
     }
 }
+
+/// Run `sweep` on `body`; (exit code, stderr, seconds).
+fn sweep_err(dir: &Path, body: &str, extra: &[&str]) -> (Option<i32>, String, f64) {
+    let s = write_sweep(dir, body);
+    let out = dir.join("o");
+    let mut a = vec!["sweep", s.to_str().unwrap(), "--quiet", "--out", out.to_str().unwrap()];
+    a.extend_from_slice(extra);
+    let t = std::time::Instant::now();
+    let o = platoon(&a);
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        t.elapsed().as_secs_f64(),
+    )
+}
+
+#[test]
+fn every_unbounded_sweep_field_is_refused_within_two_seconds_naming_the_sweep_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let pool = worlds().join("pool-circle.ron");
+    let si = worlds().join("si-circle.ron");
+    let (p, k) = (pool.to_str().unwrap(), si.to_str().unwrap());
+    let cases: Vec<(String, Vec<&str>, &str)> = vec![
+        (
+            format!("Sweep(name: \"t\", base: {p:?}, current_direction_deg: Range(start: 0.0, stop: 315.0, steps: 2147483648))"),
+            vec![],
+            "current_direction_deg.Range.steps: 2147483648",
+        ),
+        (
+            format!("Sweep(name: \"t\", base: {p:?}, current_direction_deg: Range(start: 0.0, stop: 315.0, steps: 1000000))"),
+            vec![],
+            "current_direction_deg.Range.steps: 1000000",
+        ),
+        (
+            format!("Sweep(name: \"t\", base: {p:?}, current_speed: Range(start: 0.0, stop: 0.5, steps: 1000), current_direction_deg: Range(start: 0.0, stop: 315.0, steps: 100))"),
+            vec![],
+            "cases: controllers (1) × current_kind (1) × current_speed (1000) × current_direction_deg (100)",
+        ),
+        (format!("Sweep(name: \"t\", base: {k:?})"), vec!["--threads", "1000000"], "--threads: 1000000"),
+        (format!("Sweep(name: \"t\", base: {k:?})"), vec!["--threads", "0"], "--threads: 0"),
+        (
+            format!("Sweep(name: \"t\", base: {p:?}, thresholds: (max_speed: 0.6, tolerance: 1e-300))"),
+            vec![],
+            "thresholds.tolerance: 1e-300",
+        ),
+        (
+            format!("Sweep(name: \"t\", base: {p:?}, thresholds: (max_speed: 1e308))"),
+            vec![],
+            "thresholds.max_speed: 1e308",
+        ),
+        (
+            format!("Sweep(name: \"t\", base: {p:?}, current_speed: List([0.1, 1e20]))"),
+            vec![],
+            "current_speed.List[1]: 1e20",
+        ),
+        (
+            format!("Sweep(name: \"t\", base: {p:?}, current_speed: Range(start: 0.0, stop: 1e308, steps: 3))"),
+            vec![],
+            "current_speed.Range.stop: 1e308",
+        ),
+        (
+            format!("Sweep(name: \"t\", base: {p:?}, current_direction_deg: List([1e300]))"),
+            vec![],
+            "current_direction_deg.List[0]: 1e300",
+        ),
+        (
+            format!("Sweep(name: \"t\", base: {p:?}, current_kind: [Gust(frequency_hz: -0.2, fraction: 0.5)])"),
+            vec![],
+            "current_kind[0].Gust.frequency_hz: -0.2",
+        ),
+        (
+            format!("Sweep(name: \"t\", base: {p:?}, current_kind: [Gust(frequency_hz: 0.2, fraction: 1e308)])"),
+            vec![],
+            "current_kind[0].Gust.fraction: 1e308",
+        ),
+        (
+            format!("Sweep(name: \"t\", base: {p:?}, current_speed: List([0.3]), current_kind: [Vortex(core_radius: 1e308)])"),
+            vec![],
+            "current_kind[0].Vortex.core_radius: 1e308",
+        ),
+        (
+            format!("Sweep(name: \"t\", base: {p:?}, perturbations: [(name: \"x\", model_percent: 1e308)])"),
+            vec![],
+            "perturbations[0].model_percent: 1e308",
+        ),
+        (
+            format!("Sweep(name: \"t\", base: {p:?}, controllers: [DgvfObserver(bandwidth: 1e308)])"),
+            vec![],
+            "controllers[0].DgvfObserver.bandwidth: 1e308",
+        ),
+        (
+            format!("Sweep(name: \"t\", base: {k:?}, controllers: [FixedOrdering(kc: 1e300, spacing: 0.9, graph: Chain)])"),
+            vec![],
+            "controllers[0].FixedOrdering.kc: 1e300",
+        ),
+        (
+            format!("Sweep(name: \"t\", base: {k:?}, si_direction: [1e300, 0.0])"),
+            vec![],
+            "si_direction[0]: 1e300",
+        ),
+        (
+            format!("Sweep(name: \"t\", base: {k:?}, seeds: [{}])", vec!["0"; 10_001].join(",")),
+            vec![],
+            "seeds: 10001 seeds",
+        ),
+        // the validator's refusal of a built world is blamed on the sweep field
+        (
+            format!("Sweep(name: \"t\", base: {k:?}, controllers: [FixedOrdering(kc: 1.0, spacing: 0.9, graph: Edges([(1, 9)]))])"),
+            vec![],
+            "controllers[0].FixedOrdering.graph.Edges[0]",
+        ),
+    ];
+    for (body, extra, want) in &cases {
+        let (code, err, secs) = sweep_err(dir.path(), body, extra);
+        println!("{secs:.3} s: {}", err.trim());
+        assert_eq!(code, Some(2), "{want}: {err}");
+        assert!(
+            err.starts_with("error: ") && err.contains("s.ron: ") && err.contains(want),
+            "{want}: {err}"
+        );
+        assert!(
+            !err.contains("pool-circle.ron: plant") && !err.contains("panicked"),
+            "{err}"
+        );
+        assert!(secs < 2.0, "{want}: {secs} s");
+    }
+}
+
+#[test]
+fn results_csv_never_holds_nan_or_inf_and_the_largest_speed_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let si = worlds().join("si-circle.ron");
+    let s = write_sweep(
+        dir.path(),
+        &format!(
+            "Sweep(name: \"t\", base: {:?}, current_speed: List([0.0, 100.0]), seeds: [0, 1], thresholds: (max_speed: 100.0, tolerance: 1e-9))",
+            si.to_str().unwrap()
+        ),
+    );
+    let out = dir.path().join("o");
+    let t = std::time::Instant::now();
+    let o = platoon(&["sweep", s.to_str().unwrap(), "--quiet", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    println!(
+        "sweep with 100 m/s and tolerance 1e-9: {:.2} s",
+        t.elapsed().as_secs_f64()
+    );
+    for f in ["results.csv", "thresholds.csv", "table.txt"] {
+        let text = std::fs::read_to_string(out.join(f)).unwrap().to_lowercase();
+        assert!(!text.contains("nan") && !text.contains("inf"), "{f}:\n{text}");
+    }
+    // the bisection stops after at most 40 halvings (plus the two end points)
+    let th = std::fs::read_to_string(out.join("thresholds.csv")).unwrap();
+    for l in th.lines().skip(1) {
+        let runs: u32 = l.rsplit(',').next().unwrap().parse().unwrap();
+        assert!((1..=42).contains(&runs), "{l}");
+    }
+}

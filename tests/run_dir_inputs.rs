@@ -1,0 +1,142 @@
+//! `plot` and `replay` read run and sweep directories back: non-finite numbers in
+//! trajectory.csv are refused with file and line, a results.csv cut mid-row is refused,
+//! and the data embedded in replay.html is always valid JSON (parsed here with serde_json).
+
+mod common;
+mod outdir_util;
+use common::platoon;
+use outdir_util::{edit_line, reseal, set_field};
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+fn run_into(world: &str, out: &Path) {
+    let o = platoon(&["run", world, "--quiet", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// The JSON object replay.html embeds (`const D=…;`), parsed.
+fn embedded(dir: &Path) -> serde_json::Value {
+    let html = std::fs::read_to_string(dir.join("replay.html")).unwrap();
+    let a = html.find("const D=").expect("const D=") + "const D=".len();
+    let b = a + html[a..].find(";\nconst K=").expect("end of the data");
+    serde_json::from_str(&html[a..b]).unwrap_or_else(|e| panic!("embedded data is not JSON: {e}"))
+}
+
+#[test]
+fn plot_and_replay_refuse_nan_and_inf_in_trajectory_csv_with_file_and_line() {
+    let d = tempfile::tempdir().unwrap();
+    // header: t,robot,alive,x,y,omega,omega_hat,phi_x,phi_y,omega_dot
+    for (line, col, bad) in [(5, 3, "NaN"), (9, 5, "inf"), (2, 0, "-inf"), (7, 9, "nan")] {
+        let out = d.path().join(format!("o{line}"));
+        run_into("worlds/si-circle.ron", &out);
+        edit_line(&out.join("trajectory.csv"), line, |l| set_field(l, col, bad));
+        reseal(&out);
+        for cmd in ["plot", "replay"] {
+            let t = Instant::now();
+            let o = platoon(&[cmd, out.to_str().unwrap()]);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{cmd} {bad}: {err}");
+            assert!(
+                err.contains(&format!("trajectory.csv:{line}:")) && err.contains("not a finite number"),
+                "{cmd} {bad}: {err}"
+            );
+            assert!(!err.contains("panicked"));
+            println!(
+                "{cmd} refuses {bad} on line {line} in {:.3} s",
+                t.elapsed().as_secs_f64()
+            );
+            assert!(t.elapsed() < Duration::from_secs(2), "{cmd}: {:?}", t.elapsed());
+        }
+        assert!(!out.join("replay.html").exists() && !out.join("top.svg").exists());
+    }
+}
+
+#[test]
+fn replay_embeds_valid_json_for_extreme_finite_values() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("o");
+    run_into("worlds/si-circle.ron", &out);
+    // ±1e308 used to become bare `inf` after the 4-decimal rounding (x·1e4 overflows)
+    edit_line(&out.join("trajectory.csv"), 2, |l| set_field(l, 3, "1e308"));
+    edit_line(&out.join("trajectory.csv"), 3, |l| {
+        set_field(l, 4, "-1.7976931348623157e308")
+    });
+    edit_line(&out.join("trajectory.csv"), 4, |l| set_field(l, 5, "5e-324"));
+    reseal(&out);
+    let o = platoon(&["replay", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let html = std::fs::read_to_string(out.join("replay.html")).unwrap();
+    for bad in ["inf", "NaN"] {
+        assert!(
+            !html.contains(&format!(",{bad}")) && !html.contains(&format!("[{bad}")),
+            "bare {bad}"
+        );
+    }
+    let v = embedded(&out);
+    let x = v["x"].as_array().unwrap();
+    let y = v["y"].as_array().unwrap();
+    assert_eq!(x[0].as_f64(), Some(1e308));
+    assert_eq!(y[1].as_f64(), Some(-f64::MAX));
+    assert_eq!(x.len(), 1201 * 3);
+    assert!(x.iter().chain(y).all(|n| n.as_f64().is_some_and(f64::is_finite)));
+}
+
+#[test]
+fn replay_data_of_shipped_worlds_parses_as_json() {
+    let d = tempfile::tempdir().unwrap();
+    for w in ["worlds/pool-breakdown.ron", "worlds/lissajous3d.ron"] {
+        let out = d.path().join(Path::new(w).file_stem().unwrap());
+        run_into(w, &out);
+        assert!(platoon(&["replay", out.to_str().unwrap()]).status.success());
+        let v = embedded(&out);
+        let n = v["n"].as_u64().unwrap() as usize;
+        assert_eq!(v["t"].as_array().unwrap().len() * n, v["x"].as_array().unwrap().len());
+        assert!(v["r"].as_f64().unwrap() < v["R"].as_f64().unwrap());
+    }
+}
+
+#[test]
+fn plot_refuses_a_results_csv_cut_mid_row_and_malformed_rows() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("s");
+    let o = platoon(&[
+        "sweep",
+        "worlds/sweep-si-disturbance.ron",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rp = out.join("results.csv");
+    let good = std::fs::read_to_string(&rp).unwrap();
+    let rows = good.lines().count();
+    // cut in the middle of the last row
+    let cut = &good[..good.len() - 9];
+    let mut cases: Vec<(String, String)> = vec![(cut.to_string(), format!("results.csv:{rows}:"))];
+    // a NaN in a number column, an extra column, a claim that is not 0/1
+    let lines: Vec<&str> = good.lines().collect();
+    let with = |k: usize, l: String| {
+        let mut v: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
+        v[k] = l;
+        v.join("\n") + "\n"
+    };
+    cases.push((with(2, set_field(lines[2], 15, "NaN")), "results.csv:3:".into()));
+    cases.push((with(3, format!("{},1", lines[3])), "results.csv:4:".into()));
+    cases.push((with(4, set_field(lines[4], 7, "yes")), "results.csv:5:".into()));
+    for (text, want) in cases {
+        std::fs::write(&rp, &text).unwrap();
+        reseal(&out);
+        let t = Instant::now();
+        let o = platoon(&["plot", out.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{want}: {err}");
+        assert!(err.contains(&want), "{want}: {err}");
+        assert!(t.elapsed() < Duration::from_secs(2));
+        assert!(!out.join("success.svg").exists(), "a partial figure was drawn");
+    }
+    std::fs::write(&rp, &good).unwrap();
+    reseal(&out);
+    let o = platoon(&["plot", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
