@@ -185,7 +185,14 @@ pub fn verify(dir: &Path, kind: Option<&str>) -> Result<Manifest> {
     if !dir.is_dir() {
         return Err(Error::Read {
             path: dir.to_path_buf(),
-            source: std::io::Error::new(std::io::ErrorKind::NotFound, "not a directory"),
+            source: std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                if dir.exists() {
+                    "not a directory"
+                } else {
+                    "no such directory"
+                },
+            ),
         });
     }
     let mp = dir.join(MANIFEST);

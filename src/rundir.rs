@@ -225,6 +225,16 @@ impl RunData {
         let cp = dir.join("contacts.csv");
         if cp.exists() {
             let text = read(&cp)?;
+            // the first five columns are what figures use; later ones may grow
+            let width = text.lines().next().map_or(0, |h| h.split(',').count());
+            if !text.starts_with("kind,a,b,start,end") {
+                return Err(Error::Parse {
+                    path: cp.clone(),
+                    line: 1,
+                    col: 1,
+                    msg: "the header must start with `kind,a,b,start,end`".into(),
+                });
+            }
             for (k, l) in text.lines().enumerate().skip(1) {
                 let c: Vec<&str> = l.split(',').collect();
                 let bad = |m: String| Error::Parse {
@@ -233,8 +243,8 @@ impl RunData {
                     col: 1,
                     msg: m,
                 };
-                if c.len() != 12 {
-                    return Err(bad(format!("{} columns, expected 12", c.len())));
+                if c.len() != width {
+                    return Err(bad(format!("{} columns, the header has {width}", c.len())));
                 }
                 let wall = c[0] == "wall";
                 if !wall && c[0] != "hull" {
