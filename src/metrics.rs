@@ -47,9 +47,10 @@ pub struct Metrics {
     /// Largest |ω̇ᵢ − ω̇ₖ| and smallest |ω̇ᵢ| over the final window.
     pub window_omega_dot_spread: f64,
     pub window_min_abs_omega_dot: f64,
-    /// Smallest and largest adjacent gap over the final window.
-    pub window_min_gap: f64,
-    pub window_max_gap: f64,
+    /// Smallest adjacent gap over the final window; None with fewer than two alive robots.
+    pub window_min_gap: Option<f64>,
+    /// Largest adjacent gap over the final window; None with fewer than two alive robots.
+    pub window_max_gap: Option<f64>,
     /// Smallest |ωᵢ − ωₖ| between alive robots over the run.
     pub min_virtual_gap: Option<f64>,
     /// 1-based ids alive at the end.
@@ -168,8 +169,8 @@ pub fn evaluate(traj: &Trajectory, spec: &MetricsSpec, r: f64, big_r: f64) -> Me
         window_max_abs_phi: wphi,
         window_omega_dot_spread: spread,
         window_min_abs_omega_dot: if wmin_speed.is_finite() { wmin_speed } else { 0.0 },
-        window_min_gap: wmin_gap,
-        window_max_gap: wmax_gap,
+        window_min_gap: wmin_gap.is_finite().then_some(wmin_gap),
+        window_max_gap: wmax_gap.is_finite().then_some(wmax_gap),
         min_virtual_gap: min_gap.is_finite().then_some(min_gap),
         alive: alive_end.iter().map(|i| i + 1).collect(),
         overlaps: traj.overlaps.clone(),

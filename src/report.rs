@@ -157,14 +157,16 @@ pub fn text(world: &World, s: &Summary) -> String {
         m.window_min_abs_omega_dot,
         ms.min_speed
     );
+    let gaps = match (m.window_min_gap, m.window_max_gap) {
+        (Some(lo), Some(hi)) => format!("adjacent gaps in [{lo:.4}, {hi:.4}]"),
+        _ => "no gaps: fewer than two robots alive".to_string(),
+    };
     let _ = writeln!(
         o,
-        "  3 gaps in ({}, {})  {}  adjacent gaps in [{:.4}, {:.4}]",
+        "  3 gaps in ({}, {})  {}  {gaps}",
         s.safety_radius,
         s.sensing_radius,
         yes(m.claims.gaps_in_band),
-        m.window_min_gap,
-        m.window_max_gap
     );
     let _ = writeln!(
         o,
