@@ -6,7 +6,43 @@
 //! and a gridded field read from CSV (`x,y,vx,vy`, a regular grid) with bilinear
 //! interpolation, clamped at the edges. Several currents add up.
 
-use crate::error::{Error, Result};
+use crate::error::{num, Bound, Error, Result};
+
+/// Largest current speed anywhere in the pool (m/s): the identified vessel model and
+/// Rapier's f32 forces mean nothing far beyond it (pool currents are below 1 m/s).
+pub const SPEED: Bound = Bound::closed(
+    0.0,
+    100.0,
+    "|V|",
+    "m/s; the vessel model and Rapier's f32 forces are meaningless far beyond the vessel's own speed",
+);
+/// A velocity component (m/s) of a Uniform, Shear base, Gust or Grid current.
+pub const VELOCITY: Bound = Bound::sym(100.0, "v", "m/s, at most the largest current speed");
+/// A Shear gradient component (1/s).
+pub const GRADIENT: Bound = Bound::sym(
+    100.0,
+    "∂V/∂p",
+    "1/s; the material acceleration G·ṗ and the speed over the pool must stay representable",
+);
+/// A Vortex circulation Γ (m²/s).
+pub const CIRCULATION: Bound = Bound::sym(1e4, "Γ", "m²/s; the peak speed ≈ 0.64·Γ/(2πρ_c) must stay ≤ 100 m/s");
+/// A Vortex core radius ρ_c (m).
+pub const CORE_RADIUS: Bound = Bound::closed(
+    1e-2,
+    1e4,
+    "ρ_c",
+    "m; a thinner core makes the velocity gradient Γ/(2πρ_c²) explode",
+);
+/// A Gust frequency (Hz).
+pub const FREQUENCY: Bound = Bound::closed(0.0, 100.0, "frequency_hz", "Hz; at most a tenth of physics_hz");
+/// A Gust phase (rad).
+pub const PHASE: Bound = Bound::sym(1e6, "phase", "rad; sin loses precision beyond");
+/// Coordinates of a Grid current's points (m), as the pool's walls.
+pub const GRID_COORD: Bound = Bound::sym(1e3, "x", "m, within the pool's ±1000 m");
+/// Smallest spacing of a Grid current's points (m).
+pub const GRID_MIN_SPACING: f64 = 1e-3;
+/// Largest number of Grid current points.
+pub const GRID_MAX_POINTS: usize = 1_000_000;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -150,13 +186,8 @@ impl Current {
     /// Validate a spec; `world` names the file in messages, `field` the entry.
     pub fn from_spec(spec: &CurrentSpec, world: &Path, field: &str) -> Result<Current> {
         let bad = |f: &str, m: String| Error::invalid(world, format!("{field}.{f}"), m);
-        let fin = |f: &str, x: f64| {
-            if x.is_finite() {
-                Ok(x)
-            } else {
-                Err(bad(f, format!("{x} is not a finite number")))
-            }
-        };
+        let within = |f: &str, x: f64, b: &Bound| b.check(world, &format!("{field}.{f}"), x);
+        let fin = |f: &str, x: f64| within(f, x, &VELOCITY);
         Ok(match spec {
             CurrentSpec::Uniform { velocity } => Current::Uniform([
                 fin("Uniform.velocity.0", velocity.0)?,
@@ -166,12 +197,12 @@ impl Current {
                 base: [fin("Shear.base.0", base.0)?, fin("Shear.base.1", base.1)?],
                 g: [
                     [
-                        fin("Shear.gradient.0.0", gradient.0 .0)?,
-                        fin("Shear.gradient.0.1", gradient.0 .1)?,
+                        within("Shear.gradient.0.0", gradient.0 .0, &GRADIENT)?,
+                        within("Shear.gradient.0.1", gradient.0 .1, &GRADIENT)?,
                     ],
                     [
-                        fin("Shear.gradient.1.0", gradient.1 .0)?,
-                        fin("Shear.gradient.1.1", gradient.1 .1)?,
+                        within("Shear.gradient.1.0", gradient.1 .0, &GRADIENT)?,
+                        within("Shear.gradient.1.1", gradient.1 .1, &GRADIENT)?,
                     ],
                 ],
             },
@@ -180,13 +211,25 @@ impl Current {
                 circulation,
                 core_radius,
             } => {
-                let rc = fin("Vortex.core_radius", *core_radius)?;
-                if rc <= 0.0 {
-                    return Err(bad("Vortex.core_radius", format!("{rc} must be > 0")));
+                if core_radius.is_finite() && *core_radius <= 0.0 {
+                    return Err(bad("Vortex.core_radius", format!("{} must be > 0", num(*core_radius))));
+                }
+                let rc = within("Vortex.core_radius", *core_radius, &CORE_RADIUS)?;
+                let gamma = within("Vortex.circulation", *circulation, &CIRCULATION)?;
+                // peak of Γ/(2πρ)(1 − e^{−ρ²/ρc²}) is 0.6382·Γ/(2πρc), at ρ = 1.1209 ρc
+                let peak = 0.6382 * gamma.abs() / (2.0 * std::f64::consts::PI * rc);
+                if let Some(m) = SPEED.complaint(peak) {
+                    return Err(bad(
+                        "Vortex.circulation",
+                        format!("the vortex's peak speed 0.64·Γ/(2πρ_c): {m}"),
+                    ));
                 }
                 Current::Vortex {
-                    c: [fin("Vortex.center.0", center.0)?, fin("Vortex.center.1", center.1)?],
-                    gamma: fin("Vortex.circulation", *circulation)?,
+                    c: [
+                        within("Vortex.center.0", center.0, &GRID_COORD.named("center"))?,
+                        within("Vortex.center.1", center.1, &GRID_COORD.named("center"))?,
+                    ],
+                    gamma,
                     rc,
                 }
             }
@@ -196,10 +239,10 @@ impl Current {
                 frequency_hz,
                 phase,
             } => {
-                let f = fin("Gust.frequency_hz", *frequency_hz)?;
-                if f < 0.0 {
-                    return Err(bad("Gust.frequency_hz", format!("{f} must be ≥ 0")));
+                if frequency_hz.is_finite() && *frequency_hz < 0.0 {
+                    return Err(bad("Gust.frequency_hz", format!("{} must be ≥ 0", num(*frequency_hz))));
                 }
+                let f = within("Gust.frequency_hz", *frequency_hz, &FREQUENCY)?;
                 Current::Gust {
                     base: [fin("Gust.base.0", base.0)?, fin("Gust.base.1", base.1)?],
                     amp: [
@@ -207,7 +250,7 @@ impl Current {
                         fin("Gust.amplitude.1", amplitude.1)?,
                     ],
                     w: 2.0 * std::f64::consts::PI * f,
-                    phase: fin("Gust.phase", *phase)?,
+                    phase: within("Gust.phase", *phase, &PHASE)?,
                 }
             }
             CurrentSpec::Grid { file } => {
@@ -265,6 +308,16 @@ impl Grid {
                     .ok()
                     .filter(|v| v.is_finite())
                     .ok_or_else(|| perr(line, format!("column {} (`{c}`) is not a finite number", j + 1)))?;
+                let b = if j < 2 { GRID_COORD } else { VELOCITY };
+                if let Some(m) = b.complaint(r[j]) {
+                    return Err(perr(
+                        line,
+                        format!("column {} ({}): {m}", j + 1, ["x", "y", "vx", "vy"][j]),
+                    ));
+                }
+            }
+            if rows.len() >= GRID_MAX_POINTS {
+                return Err(perr(line, format!("more than {GRID_MAX_POINTS} grid points")));
             }
             rows.push(r);
         }
@@ -288,6 +341,19 @@ impl Grid {
                     rows.len()
                 ),
             ));
+        }
+        for (a, name) in [(&xs, "x"), (&ys, "y")] {
+            if let Some(w) = a.windows(2).find(|w| w[1] - w[0] < GRID_MIN_SPACING) {
+                return Err(perr(
+                    1,
+                    format!(
+                        "grid {name} values {} and {} are closer than {} m; the velocity gradient between them would explode",
+                        num(w[0]),
+                        num(w[1]),
+                        num(GRID_MIN_SPACING)
+                    ),
+                ));
+            }
         }
         let mut v = vec![[f64::NAN; 2]; rows.len()];
         for r in &rows {

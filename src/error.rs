@@ -42,3 +42,141 @@ impl Error {
         }
     }
 }
+
+/// A number as messages print it: plain for everyday magnitudes, scientific notation
+/// for very large or very small ones (never a 309-digit `1e308`).
+pub fn num(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() || (1e-4..1e6).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// The documented range of a numeric field, with the reason for its limits.
+///
+/// `lo` / `hi` are inclusive unless `lo_open` / `hi_open`; `sym` is the name used in
+/// "allowed 0 < c ≤ 1000"; `why` says what breaks outside the range.
+#[derive(Clone, Copy, Debug)]
+pub struct Bound {
+    pub lo: f64,
+    pub lo_open: bool,
+    pub hi: f64,
+    pub hi_open: bool,
+    pub sym: &'static str,
+    pub why: &'static str,
+}
+
+impl Bound {
+    /// lo ≤ x ≤ hi
+    pub const fn closed(lo: f64, hi: f64, sym: &'static str, why: &'static str) -> Bound {
+        Bound {
+            lo,
+            lo_open: false,
+            hi,
+            hi_open: false,
+            sym,
+            why,
+        }
+    }
+    /// lo < x ≤ hi
+    pub const fn above(lo: f64, hi: f64, sym: &'static str, why: &'static str) -> Bound {
+        Bound {
+            lo,
+            lo_open: true,
+            hi,
+            hi_open: false,
+            sym,
+            why,
+        }
+    }
+    /// lo ≤ x < hi
+    pub const fn below(lo: f64, hi: f64, sym: &'static str, why: &'static str) -> Bound {
+        Bound {
+            lo,
+            lo_open: false,
+            hi,
+            hi_open: true,
+            sym,
+            why,
+        }
+    }
+    /// −m ≤ x ≤ m
+    pub const fn sym(m: f64, sym: &'static str, why: &'static str) -> Bound {
+        Bound::closed(-m, m, sym, why)
+    }
+    /// The same range under another symbol.
+    pub const fn named(self, sym: &'static str) -> Bound {
+        Bound { sym, ..self }
+    }
+
+    pub fn contains(&self, x: f64) -> bool {
+        let lo = if self.lo_open { x > self.lo } else { x >= self.lo };
+        let hi = if self.hi_open { x < self.hi } else { x <= self.hi };
+        lo && hi
+    }
+
+    /// "0 < c ≤ 1000", or "|ω| ≤ 1e6" for a symmetric closed range.
+    pub fn describe(&self) -> String {
+        if !self.lo_open && !self.hi_open && self.lo == -self.hi && self.hi > 0.0 {
+            return format!("|{}| ≤ {}", self.sym, num(self.hi));
+        }
+        format!(
+            "{} {} {} {} {}",
+            num(self.lo),
+            if self.lo_open { "<" } else { "≤" },
+            self.sym,
+            if self.hi_open { "<" } else { "≤" },
+            num(self.hi)
+        )
+    }
+
+    /// Why `x` is refused ("1e308 is out of range; allowed 0 < c ≤ 1000 (why)"), or None.
+    pub fn complaint(&self, x: f64) -> Option<String> {
+        if self.contains(x) {
+            return None;
+        }
+        let what = if x.is_finite() {
+            format!("{} is out of range", num(x))
+        } else {
+            format!("{x} is not a finite number")
+        };
+        Some(format!("{what}; allowed {} ({})", self.describe(), self.why))
+    }
+
+    /// `x` if inside the range, else an [`Error::Invalid`] for `field` of `path`.
+    pub fn check(&self, path: &std::path::Path, field: &str, x: f64) -> Result<f64> {
+        match self.complaint(x) {
+            None => Ok(x),
+            Some(m) => Err(Error::invalid(path, field, m)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_print_short() {
+        assert_eq!(num(1e308), "1e308");
+        assert_eq!(num(-2.5e-300), "-2.5e-300");
+        assert_eq!(num(0.7), "0.7");
+        assert_eq!(num(1000.0), "1000");
+        assert_eq!(num(0.0), "0");
+    }
+
+    #[test]
+    fn bounds_describe_and_refuse() {
+        let b = Bound::above(0.0, 1e3, "c", "why");
+        assert!(b.contains(1e3) && !b.contains(0.0) && !b.contains(f64::NAN));
+        let m = b.complaint(1e308).unwrap();
+        assert_eq!(m, "1e308 is out of range; allowed 0 < c ≤ 1000 (why)");
+        assert_eq!(Bound::sym(1e6, "ω", "w").describe(), "|ω| ≤ 1e6");
+        assert!(b
+            .complaint(f64::INFINITY)
+            .unwrap()
+            .starts_with("inf is not a finite number"));
+    }
+}

@@ -6,7 +6,7 @@
 //! [`Error::Invalid`] naming the file and field. The commented example
 //! `worlds/example.ron` documents every field.
 
-use crate::error::{Error, Result};
+use crate::error::{num, Bound, Error, Result};
 use crate::expr::Expr;
 use crate::graph::Graph;
 use crate::path::{Path, PeriodicSpline};
@@ -14,6 +14,177 @@ use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path as FsPath, PathBuf};
+
+// ------------------------------------------------------------------ bounds
+
+/// Documented ranges of the world file's numeric fields, checked at load (the error
+/// names the field, the allowed range and the reason). They keep every product and
+/// square finite, keep Rapier's f32 meaningful in pool worlds, and keep the work
+/// bounded; `worlds/example.ron` repeats them beside each field.
+pub mod bounds {
+    use crate::error::Bound;
+
+    /// Largest number of robots (Explicit or Random): state, sorting and the
+    /// per-step work grow with N.
+    pub const MAX_ROBOTS: usize = 100_000;
+    /// Largest platoon span N·R (in ω): `check` integrates arc lengths over it.
+    pub const MAX_PLATOON_SPAN: f64 = 1e4;
+    /// Tries per robot of the random start before the box counts as too small.
+    pub const RANDOM_TRIES: usize = 1000;
+
+    pub const POSITION: Bound = Bound::sym(
+        1e6,
+        "x",
+        "metres; beyond 10⁶ m squared distances and path errors lose the precision the controller needs",
+    );
+    pub const OMEGA: Bound = Bound::sym(
+        1e6,
+        "ω",
+        "the virtual coordinate; beyond 10⁶ its rounding error grows past what the integrator's tolerances resolve and the step size collapses",
+    );
+    pub const GAIN_K: Bound = Bound::closed(
+        1e-6,
+        1e3,
+        "k",
+        "1/s, the path-convergence gain; below 10⁻⁶ 1/s convergence takes longer than any run, above 10³ 1/s the system is too stiff to integrate",
+    );
+    pub const GAIN_C: Bound = Bound::closed(
+        1e-6,
+        1e3,
+        "c",
+        "1/s, the coordination gain multiplies ω errors; larger values make the system too stiff to integrate",
+    );
+    pub const GAIN_KC: Bound = GAIN_C.named("kc");
+    pub const SPACING: Bound = Bound::sym(
+        1e3,
+        "spacing",
+        "ω offset between consecutive ids; offsets (i − j)·spacing must stay in the ω range",
+    );
+    pub const SENSING_RADIUS: Bound = Bound::above(
+        0.0,
+        1e3,
+        "R",
+        "in ω; the platoon span N·R must stay at most 10⁴ for check's arc lengths",
+    );
+    pub const SAFETY_RADIUS: Bound = Bound::closed(
+        1e-6,
+        1e3,
+        "r",
+        "in ω; below 10⁻⁶ the band (r, R) around a robot is finer than the integrator resolves",
+    );
+    pub const GAMMA1: Bound = Bound::closed(
+        1e-6,
+        1e3,
+        "γ₁",
+        "1/s, estimator gain; γ₁·λ(L+B) sets the fastest mode, larger values make the system too stiff to integrate",
+    );
+    pub const GAMMA2: Bound = GAMMA1.named("γ₂");
+    pub const VARSIGMA: Bound = Bound::sym(1e3, "ς̂₀", "1/s, the initial estimate of dω*/dt (which is ±1)");
+    pub const DISTURBANCE: Bound = Bound::sym(
+        1e3,
+        "d",
+        "m/s; a drift of more than 10³ m/s leaves any path within a fraction of a second",
+    );
+    pub const FREQUENCY: Bound = Bound::closed(0.0, 1e3, "f", "Hz; each period costs the integrator several steps");
+    pub const PHASE: Bound = Bound::sym(1e6, "phase", "rad; sin loses precision beyond");
+    pub const T_END: Bound = Bound::closed(
+        1e-3,
+        1e5,
+        "t_end",
+        "s; the run's work grows with it (see also --max-steps)",
+    );
+    pub const RTOL: Bound = Bound::closed(
+        1e-10,
+        0.1,
+        "rtol",
+        "below 10⁻¹⁰ rounding errors dominate the error estimate and the step size collapses; above 0.1 the solution is not resolved",
+    );
+    pub const ATOL: Bound = Bound::closed(
+        1e-12,
+        1.0,
+        "atol",
+        "below 10⁻¹² rounding errors dominate the error estimate and the step size underflows; above 1 small states are not resolved",
+    );
+    pub const SAMPLE_RATE: Bound = Bound::closed(1e-3, 1e4, "sample_rate_hz", "Hz; the trajectory is kept in memory");
+    pub const MAX_STEP: Bound = Bound::closed(1e-6, 1e5, "max_step", "s; each step costs work (see also --max-steps)");
+    pub const WINDOW: Bound = Bound::above(0.0, 1e5, "final_window_s", "s; at most time.t_end");
+    pub const TOLERANCE: Bound = Bound::closed(1e-9, 1e6, "tol", "a tolerance of the platoon test");
+    pub const MIN_SPEED: Bound = Bound::closed(0.0, 1e6, "min_speed", "1/s, the smallest |ω̇| counted as moving");
+    pub const BREAKDOWN_T: Bound = Bound::closed(0.0, 1e5, "t", "s, within the largest t_end");
+    pub const OBSERVER_BANDWIDTH: Bound = Bound::closed(1e-6, 1e4, "ω₀", "1/s, the observer's error poles");
+    pub const OBSERVER_RATE: Bound = Bound::closed(1e-3, 1e4, "rate_hz", "Hz; each tick restarts the integrator");
+    pub const POOL_SIZE: Bound = Bound::closed(
+        0.1,
+        2e3,
+        "size",
+        "m; the walls must lie within ±1000 m of the origin, where Rapier's f32 still resolves 0.1 mm",
+    );
+    pub const POOL_CENTER: Bound = Bound::sym(
+        1e3,
+        "center",
+        "m; the walls must lie within ±1000 m of the origin (f32 resolution)",
+    );
+    /// Largest |coordinate| of a pool wall (m).
+    pub const POOL_EXTENT: f64 = 1e3;
+    pub const PHYSICS_HZ: Bound = Bound::closed(
+        1.0,
+        2000.0,
+        "physics_hz",
+        "Hz; above 2 kHz a hull moves less per step than Rapier's f32 resolves across the pool, and the work grows with the rate",
+    );
+    pub const GUIDANCE_HZ: Bound = Bound::closed(0.01, 2000.0, "guidance_hz", "Hz, at most physics_hz");
+    pub const POSITION_NOISE: Bound = Bound::closed(
+        0.0,
+        10.0,
+        "position_noise_m",
+        "m; larger noise makes −Kφ command speeds far beyond any vessel and collapses the guidance step size",
+    );
+    pub const HEADING_NOISE: Bound = Bound::closed(
+        0.0,
+        std::f64::consts::PI,
+        "heading_noise_rad",
+        "rad; at most a half turn",
+    );
+    pub const LATENCY: Bound = Bound::closed(0.0, 10.0, "latency_s", "s; the fixes of the latency are kept in memory");
+    pub const HEADING: Bound = Bound::sym(100.0, "ψ", "rad; Rapier's f32 rotation loses precision beyond");
+}
+
+/// Limits on the work and memory of one run, checked at load (so `check` refuses what
+/// `run` would) from the world's own numbers, and the solver's step budget at run time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct WorkLimits {
+    /// Largest number of solver steps × bodies: integrator steps (accepted and rejected)
+    /// × robots for single integrators; physics steps × vessels for pool worlds.
+    /// Default 10⁹ (roughly ten minutes of one core).
+    pub max_steps: u64,
+    /// Largest memory the recorded trajectory (and its CSV text) and the pool's
+    /// motion-capture history may take, in bytes. Default 2 GiB.
+    pub max_memory_bytes: u64,
+}
+
+impl Default for WorkLimits {
+    fn default() -> Self {
+        WorkLimits {
+            max_steps: 1_000_000_000,
+            max_memory_bytes: 2 << 30,
+        }
+    }
+}
+
+impl WorkLimits {
+    /// No limit (for re-reading a run directory's world.ron, which was already run).
+    pub fn unlimited() -> Self {
+        WorkLimits {
+            max_steps: u64::MAX,
+            max_memory_bytes: u64::MAX,
+        }
+    }
+}
+
+/// Bytes per recorded robot sample, in memory plus its line of trajectory.csv.
+const SAMPLE_BYTES: f64 = 300.0;
+/// The same for a pool vessel (vessel state columns too).
+const POOL_SAMPLE_BYTES: f64 = 520.0;
 
 // ---------------------------------------------------------------- file schema
 
@@ -24,7 +195,9 @@ use std::path::{Path as FsPath, PathBuf};
 #[serde(rename = "World")]
 pub struct WorldFile {
     pub name: String,
-    #[serde(default)]
+    /// Seed of the random start and of any other randomness: an integer
+    /// 0 ≤ seed ≤ 2⁶⁴ − 1, default 0.
+    #[serde(default, deserialize_with = "seed_de")]
     pub seed: u64,
     pub path: PathSpec,
     pub robots: RobotsSpec,
@@ -83,6 +256,53 @@ pub struct PoolSpec {
     pub mocap: MocapSpec,
     #[serde(default)]
     pub currents: Vec<crate::current::CurrentSpec>,
+}
+
+/// The seed as a non-negative integer, with a message that says so (not "Expected comma").
+fn seed_de<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<u64, D::Error> {
+    struct V;
+    impl serde::de::Visitor<'_> for V {
+        type Value = u64;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("the seed: a non-negative integer (0 ≤ seed ≤ 2⁶⁴ − 1)")
+        }
+        fn visit_u64<E: serde::de::Error>(self, v: u64) -> std::result::Result<u64, E> {
+            Ok(v)
+        }
+        fn visit_i64<E: serde::de::Error>(self, v: i64) -> std::result::Result<u64, E> {
+            u64::try_from(v).map_err(|_| {
+                E::custom(format!(
+                    "seed: {v}: the seed must be a non-negative integer (0 ≤ seed ≤ 2⁶⁴ − 1)"
+                ))
+            })
+        }
+        fn visit_u128<E: serde::de::Error>(self, v: u128) -> std::result::Result<u64, E> {
+            u64::try_from(v).map_err(|_| {
+                E::custom(format!(
+                    "seed: {v}: the seed must be a non-negative integer (0 ≤ seed ≤ 2⁶⁴ − 1)"
+                ))
+            })
+        }
+        fn visit_i128<E: serde::de::Error>(self, v: i128) -> std::result::Result<u64, E> {
+            u64::try_from(v).map_err(|_| {
+                E::custom(format!(
+                    "seed: {v}: the seed must be a non-negative integer (0 ≤ seed ≤ 2⁶⁴ − 1)"
+                ))
+            })
+        }
+        fn visit_f64<E: serde::de::Error>(self, v: f64) -> std::result::Result<u64, E> {
+            // an integral float such as 7.0 is still a seed; 1.5 or 1e30 is not
+            if v.fract() == 0.0 && (0.0..=9_007_199_254_740_992.0).contains(&v) {
+                Ok(v as u64)
+            } else {
+                Err(E::custom(format!(
+                    "seed: {}: the seed must be a non-negative integer (0 ≤ seed ≤ 2⁶⁴ − 1)",
+                    crate::error::num(v)
+                )))
+            }
+        }
+    }
+    d.deserialize_any(V)
 }
 
 fn d_pool_size() -> (f64, f64) {
@@ -509,6 +729,8 @@ pub struct World {
     pub safety: Option<Safety>,
     /// (ω₀, period) of the disturbance observer.
     pub observer: Option<(f64, f64)>,
+    /// The work limits the world was validated against; the solver's step budget.
+    pub limits: WorkLimits,
 }
 
 impl World {
@@ -535,45 +757,75 @@ impl World {
             Controller::Dgvf { k, .. } | Controller::FixedOrdering { k, .. } => *k,
         }
     }
+
+    /// Integrator steps (accepted and rejected) this run may take: `limits.max_steps`
+    /// shared among the robots.
+    pub fn solver_step_budget(&self) -> u64 {
+        (self.limits.max_steps / self.len().max(1) as u64).max(1)
+    }
 }
 
 /// Read and parse a world file without checking the paper's conditions C1–C5
-/// (`platoon check` reports those); `seed` overrides the file's seed.
+/// (`platoon check` reports those); `seed` overrides the file's seed. The default
+/// [`WorkLimits`] apply, as for `run`.
 pub fn load_unchecked(path: &FsPath, seed: Option<u64>) -> Result<World> {
+    load_unchecked_with_limits(path, seed, &WorkLimits::default())
+}
+
+/// [`load_unchecked`] against the given work limits.
+pub fn load_unchecked_with_limits(path: &FsPath, seed: Option<u64>, limits: &WorkLimits) -> Result<World> {
+    if path.is_dir() {
+        return Err(Error::Read {
+            path: path.to_path_buf(),
+            source: std::io::Error::other("is a directory, not a world file"),
+        });
+    }
     let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
         path: path.to_path_buf(),
         source,
     })?;
-    parse_unchecked(&text, path, seed)
+    parse_unchecked_with_limits(&text, path, seed, limits)
 }
 
 /// Parse world text; `path` is only used in messages.
 pub fn parse_unchecked(text: &str, path: &FsPath, seed: Option<u64>) -> Result<World> {
+    parse_unchecked_with_limits(text, path, seed, &WorkLimits::default())
+}
+
+/// [`parse_unchecked`] against the given work limits.
+pub fn parse_unchecked_with_limits(text: &str, path: &FsPath, seed: Option<u64>, limits: &WorkLimits) -> Result<World> {
     let file: WorldFile = ron_options().from_str(text).map_err(|e| Error::Parse {
         path: path.to_path_buf(),
         line: e.position.line,
         col: e.position.col,
         msg: e.code.to_string(),
     })?;
-    Validator {
-        path,
-        sample_rate: file.time.sample_rate_hz,
-    }
-    .world(file, seed)
+    from_file_with_limits(file, path, seed, limits)
 }
 
 /// Validate a world file already in memory (`path` resolves relative files and names errors).
 pub fn from_file(file: WorldFile, path: &FsPath, seed: Option<u64>) -> Result<World> {
+    from_file_with_limits(file, path, seed, &WorkLimits::default())
+}
+
+/// [`from_file`] against the given work limits.
+pub fn from_file_with_limits(file: WorldFile, path: &FsPath, seed: Option<u64>, limits: &WorkLimits) -> Result<World> {
     Validator {
         path,
         sample_rate: file.time.sample_rate_hz,
+        limits: *limits,
     }
     .world(file, seed)
 }
 
 /// Load a world and require the paper's conditions (the first failure is the error).
 pub fn load(path: &FsPath, seed: Option<u64>) -> Result<World> {
-    let w = load_unchecked(path, seed)?;
+    load_with_limits(path, seed, &WorkLimits::default())
+}
+
+/// [`load`] against the given work limits (`run --max-steps/--max-memory`).
+pub fn load_with_limits(path: &FsPath, seed: Option<u64>, limits: &WorkLimits) -> Result<World> {
+    let w = load_unchecked_with_limits(path, seed, limits)?;
     crate::conditions::assess(&w).require()?;
     Ok(w)
 }
@@ -596,6 +848,28 @@ pub fn to_ron(file: &WorldFile) -> String {
 struct Validator<'a> {
     path: &'a FsPath,
     sample_rate: f64,
+    limits: WorkLimits,
+}
+
+/// What a random start needs to redraw a robot whose hull overlaps another's.
+struct RandomDraw {
+    rng: rand_chacha::ChaCha8Rng,
+    lo: [f64; 3],
+    hi: [f64; 3],
+    count: usize,
+    /// ω of each robot when the box is an offset from f(ωᵢ), else None.
+    near_path: Option<Vec<[f64; 3]>>,
+}
+
+impl RandomDraw {
+    /// A fresh position (and heading) for one robot, drawn from the same stream.
+    fn redraw(&mut self, dim: usize) -> ([f64; 3], f64) {
+        let mut p = [0.0; 3];
+        for j in 0..dim {
+            p[j] = self.lo[j] + (self.hi[j] - self.lo[j]) * self.rng.random::<f64>();
+        }
+        (p, std::f64::consts::PI * (2.0 * self.rng.random::<f64>() - 1.0))
+    }
 }
 
 impl Validator<'_> {
@@ -614,7 +888,7 @@ impl Validator<'_> {
         if x > 0.0 {
             Ok(x)
         } else {
-            Err(self.err(field, format!("{x} must be > 0")))
+            Err(self.err(field, format!("{} must be > 0", num(x))))
         }
     }
     fn non_negative(&self, field: &str, x: f64) -> Result<f64> {
@@ -622,8 +896,12 @@ impl Validator<'_> {
         if x >= 0.0 {
             Ok(x)
         } else {
-            Err(self.err(field, format!("{x} must be ≥ 0")))
+            Err(self.err(field, format!("{} must be ≥ 0", num(x))))
         }
+    }
+    /// `x` within its documented range (the one helper every numeric field goes through).
+    fn within(&self, field: &str, x: f64, b: &Bound) -> Result<f64> {
+        b.check(self.path, field, x)
     }
     fn vector(&self, field: &str, v: &[f64], dim: usize) -> Result<[f64; 3]> {
         if v.len() != dim {
@@ -637,6 +915,29 @@ impl Validator<'_> {
             out[j] = self.finite(&format!("{field}[{j}]"), *x)?;
         }
         Ok(out)
+    }
+    /// A vector whose every component lies in `b`.
+    fn vector_within(&self, field: &str, v: &[f64], dim: usize, b: &Bound) -> Result<[f64; 3]> {
+        let out = self.vector(field, v, dim)?;
+        for (j, x) in out.iter().take(dim).enumerate() {
+            self.within(&format!("{field}[{j}]"), *x, b)?;
+        }
+        Ok(out)
+    }
+    /// Refuse a run whose estimated work or memory exceeds the limits, naming the fields.
+    fn work(&self, field: &str, what: &str, steps: f64, change: &str) -> Result<()> {
+        let max = self.limits.max_steps as f64;
+        if steps > max {
+            return Err(self.err(
+                field,
+                format!(
+                    "{what} ≈ {} solver steps × bodies, more than the limit {} (--max-steps); {change}",
+                    num(steps.round()),
+                    num(max)
+                ),
+            ));
+        }
+        Ok(())
     }
     fn robot_id(&self, field: &str, id: usize, n: usize) -> Result<usize> {
         if id == 0 || id > n {
@@ -798,21 +1099,33 @@ impl Validator<'_> {
             } => (k, *sensing_radius, *safety_radius, "FixedOrdering"),
         };
         let f = |s: &str| format!("controller.{cname}.{s}");
-        let k = self.vector(&f("k"), kv, dim)?;
-        for (j, kj) in k.iter().take(dim).enumerate() {
-            self.positive(&format!("{}[{j}]", f("k")), *kj)?;
-        }
-        let r_big = self.positive(&f("sensing_radius"), r_big)?;
-        let r_small = self.positive(&f("safety_radius"), r_small)?;
+        let k = self.vector_within(&f("k"), kv, dim, &bounds::GAIN_K)?;
+        let r_big = self.within(&f("sensing_radius"), r_big, &bounds::SENSING_RADIUS)?;
+        let r_small = self.within(&f("safety_radius"), r_small, &bounds::SAFETY_RADIUS)?;
         if r_small >= r_big {
             return Err(self.err(
                 f("safety_radius"),
-                format!("r = {r_small} must be smaller than sensing_radius R = {r_big}"),
+                format!(
+                    "r = {} must be smaller than sensing_radius R = {}",
+                    num(r_small),
+                    num(r_big)
+                ),
+            ));
+        }
+        if r_big - r_small < 1e-6 * r_big {
+            return Err(self.err(
+                f("safety_radius"),
+                format!(
+                    "r = {} and R = {}: the band R − r must be at least 10⁻⁶·R for α = 1/(σ − r) − 1/(R − r) to be resolved",
+                    num(r_small),
+                    num(r_big)
+                ),
             ));
         }
 
         // robots
-        let (positions, omegas, mut headings) = match &file.robots {
+        let mut random: Option<RandomDraw> = None;
+        let (mut positions, omegas, mut headings) = match &file.robots {
             RobotsSpec::Explicit(list) => {
                 if list.is_empty() {
                     return Err(self.err("robots.Explicit", "needs at least one robot"));
@@ -820,10 +1133,25 @@ impl Validator<'_> {
                 let mut p = Vec::with_capacity(list.len());
                 let mut w = Vec::with_capacity(list.len());
                 let mut h = Vec::with_capacity(list.len());
+                if list.len() > bounds::MAX_ROBOTS {
+                    return Err(self.err(
+                        "robots.Explicit",
+                        format!(
+                            "{} robots: at most {} are allowed (state and per-step work grow with N)",
+                            list.len(),
+                            bounds::MAX_ROBOTS
+                        ),
+                    ));
+                }
                 for (i, r) in list.iter().enumerate() {
-                    p.push(self.vector(&format!("robots.Explicit[{i}].position"), &r.position, dim)?);
-                    w.push(self.finite(&format!("robots.Explicit[{i}].omega"), r.omega)?);
-                    h.push(self.finite(&format!("robots.Explicit[{i}].heading"), r.heading.unwrap_or(0.0))?);
+                    let fp = format!("robots.Explicit[{i}].position");
+                    p.push(self.vector_within(&fp, &r.position, dim, &bounds::POSITION)?);
+                    w.push(self.within(&format!("robots.Explicit[{i}].omega"), r.omega, &bounds::OMEGA)?);
+                    h.push(self.within(
+                        &format!("robots.Explicit[{i}].heading"),
+                        r.heading.unwrap_or(0.0),
+                        &bounds::HEADING,
+                    )?);
                 }
                 (p, w, h)
             }
@@ -839,79 +1167,110 @@ impl Validator<'_> {
                 if *count == 0 {
                     return Err(self.err("robots.Random.count", "must be ≥ 1"));
                 }
-                if *count > 10_000_000 {
+                if *count > bounds::MAX_ROBOTS {
                     return Err(self.err(
                         "robots.Random.count",
-                        format!("{count}: at most 10⁷ robots are allowed"),
+                        format!(
+                            "{count} is out of range; allowed 1 ≤ count ≤ {} (state and per-step work grow with N)",
+                            bounds::MAX_ROBOTS
+                        ),
                     ));
                 }
-                let lo = self.vector("robots.Random.box_min", box_min, dim)?;
-                let hi = self.vector("robots.Random.box_max", box_max, dim)?;
+                let lo = self.vector_within("robots.Random.box_min", box_min, dim, &bounds::POSITION)?;
+                let hi = self.vector_within("robots.Random.box_max", box_max, dim, &bounds::POSITION)?;
                 for j in 0..dim {
                     if hi[j] < lo[j] {
                         return Err(self.err(
                             format!("robots.Random.box_max[{j}]"),
-                            format!("{} is below box_min {}", hi[j], lo[j]),
+                            format!("{} is below box_min {}", num(hi[j]), num(lo[j])),
                         ));
                     }
                 }
-                let wlo = self.finite("robots.Random.omega_min", *omega_min)?;
-                let whi = self.finite("robots.Random.omega_max", *omega_max)?;
+                let wlo = self.within("robots.Random.omega_min", *omega_min, &bounds::OMEGA.named("omega_min"))?;
+                let whi = self.within("robots.Random.omega_max", *omega_max, &bounds::OMEGA.named("omega_max"))?;
                 let gap = match min_gap {
-                    Some(g) => self.positive("robots.Random.min_gap", *g)?,
+                    Some(g) => self.within("robots.Random.min_gap", *g, &bounds::OMEGA.named("min_gap"))?,
                     None => 1.1 * r_small,
                 };
                 if gap <= r_small {
                     return Err(self.err(
                         "robots.Random.min_gap",
-                        format!("{gap} must exceed the safety radius r = {r_small} (C1)"),
+                        format!("{} must exceed the safety radius r = {} (C1)", num(gap), num(r_small)),
                     ));
                 }
                 let need = gap * (*count as f64 - 1.0);
                 if whi - wlo < need {
                     return Err(self.err(
                         "robots.Random.omega_max",
-                        format!("[{wlo}, {whi}] cannot hold {count} robots {gap} apart (C1 needs a span ≥ {need})"),
+                        format!(
+                            "[{}, {}] cannot hold {count} robots {} apart (C1 needs a span ≥ {})",
+                            num(wlo),
+                            num(whi),
+                            num(gap),
+                            num(need)
+                        ),
                     ));
                 }
-                let (mut p, w, h) = random_start(seed, *count, dim, lo, hi, wlo, whi, gap);
+                let (mut p, w, h, rng) = random_start(seed, *count, dim, lo, hi, wlo, whi, gap);
+                let mut offsets = None;
                 if *near_path {
+                    let mut fs = Vec::with_capacity(w.len());
                     for (q, wi) in p.iter_mut().zip(&w) {
                         let f = path.eval(*wi).f;
                         for j in 0..dim {
                             q[j] += f[j];
                         }
+                        fs.push(f);
+                    }
+                    offsets = Some(fs);
+                }
+                for (i, q) in p.iter().enumerate() {
+                    for (j, x) in q.iter().take(dim).enumerate() {
+                        if let Some(m) = bounds::POSITION.complaint(*x) {
+                            return Err(self.err(
+                                "robots.Random.near_path",
+                                format!("robot {}'s start f(ωᵢ) + offset has coordinate {j} = {m}", i + 1),
+                            ));
+                        }
                     }
                 }
+                random = Some(RandomDraw {
+                    rng,
+                    lo,
+                    hi,
+                    count: *count,
+                    near_path: offsets,
+                });
                 (p, w, h)
             }
         };
         let n = omegas.len();
-        // Resolve the start so world.ron repeats the run exactly.
-        file.robots = RobotsSpec::Explicit(
-            (0..n)
-                .map(|i| RobotStart {
-                    position: positions[i][..dim].to_vec(),
-                    omega: omegas[i],
-                    heading: matches!(file.plant, PlantSpec::Pool(_)).then_some(headings[i]),
-                })
-                .collect(),
-        );
+        if n as f64 * r_big > bounds::MAX_PLATOON_SPAN {
+            return Err(self.err(
+                f("sensing_radius"),
+                format!(
+                    "the platoon span N·R = {n}·{} = {} exceeds {} (check integrates arc lengths over it); use fewer robots or a smaller R",
+                    num(r_big),
+                    num(n as f64 * r_big),
+                    num(bounds::MAX_PLATOON_SPAN)
+                ),
+            ));
+        }
 
         let controller = match &file.controller {
             ControllerSpec::Dgvf { c, .. } => Controller::Dgvf {
                 k,
-                c: self.positive("controller.Dgvf.c", *c)?,
+                c: self.within("controller.Dgvf.c", *c, &bounds::GAIN_C)?,
             },
             ControllerSpec::FixedOrdering { kc, spacing, graph, .. } => Controller::FixedOrdering {
                 k,
-                kc: self.positive("controller.FixedOrdering.kc", *kc)?,
-                spacing: self.finite("controller.FixedOrdering.spacing", *spacing)?,
+                kc: self.within("controller.FixedOrdering.kc", *kc, &bounds::GAIN_KC)?,
+                spacing: self.within("controller.FixedOrdering.spacing", *spacing, &bounds::SPACING)?,
                 graph: self.graph("controller.FixedOrdering.graph", graph, n)?,
             },
         };
 
-        let omega_star0 = self.finite("target.omega0", file.target.omega0)?;
+        let omega_star0 = self.within("target.omega0", file.target.omega0, &bounds::OMEGA.named("omega0"))?;
         let estimator = match &file.estimator {
             EstimatorSpec::Exact => Estimator::Exact,
             EstimatorSpec::Distributed {
@@ -928,15 +1287,23 @@ impl Validator<'_> {
                     b[self.robot_id(&format!("estimator.Distributed.leaders[{k}]"), *id, n)?] = true;
                 }
                 Estimator::Distributed {
-                    gamma1: self.positive("estimator.Distributed.gamma1", *gamma1)?,
-                    gamma2: self.positive("estimator.Distributed.gamma2", *gamma2)?,
+                    gamma1: self.within("estimator.Distributed.gamma1", *gamma1, &bounds::GAMMA1)?,
+                    gamma2: self.within("estimator.Distributed.gamma2", *gamma2, &bounds::GAMMA2)?,
                     graph: g,
                     leaders: b,
                     omega_hat0: match omega_hat0 {
-                        Some(v) => self.finite("estimator.Distributed.omega_hat0", *v)?,
+                        Some(v) => self.within(
+                            "estimator.Distributed.omega_hat0",
+                            *v,
+                            &bounds::OMEGA.named("omega_hat0"),
+                        )?,
                         None => omega_star0,
                     },
-                    varsigma_hat0: self.finite("estimator.Distributed.varsigma_hat0", *varsigma_hat0)?,
+                    varsigma_hat0: self.within(
+                        "estimator.Distributed.varsigma_hat0",
+                        *varsigma_hat0,
+                        &bounds::VARSIGMA,
+                    )?,
                 }
             }
         };
@@ -967,7 +1334,7 @@ impl Validator<'_> {
             let dist = match &d.kind {
                 DisturbanceKind::Constant(v) => Disturbance {
                     robots,
-                    offset: self.vector(&f("kind.Constant"), v, dim)?,
+                    offset: self.vector_within(&f("kind.Constant"), v, dim, &bounds::DISTURBANCE)?,
                     amplitude: [0.0; 3],
                     omega: 0.0,
                     phase: 0.0,
@@ -980,60 +1347,52 @@ impl Validator<'_> {
                 } => Disturbance {
                     robots,
                     offset: match offset {
-                        Some(o) => self.vector(&f("kind.Sinusoid.offset"), o, dim)?,
+                        Some(o) => self.vector_within(&f("kind.Sinusoid.offset"), o, dim, &bounds::DISTURBANCE)?,
                         None => [0.0; 3],
                     },
-                    amplitude: self.vector(&f("kind.Sinusoid.amplitude"), amplitude, dim)?,
+                    amplitude: self.vector_within(
+                        &f("kind.Sinusoid.amplitude"),
+                        amplitude,
+                        dim,
+                        &bounds::DISTURBANCE,
+                    )?,
                     omega: 2.0
                         * std::f64::consts::PI
-                        * self.non_negative(&f("kind.Sinusoid.frequency_hz"), *frequency_hz)?,
-                    phase: self.finite(&f("kind.Sinusoid.phase"), *phase)?,
+                        * self.within(&f("kind.Sinusoid.frequency_hz"), *frequency_hz, &bounds::FREQUENCY)?,
+                    phase: self.within(&f("kind.Sinusoid.phase"), *phase, &bounds::PHASE)?,
                 },
             };
             disturbances.push(dist);
         }
 
         let time = &file.time;
-        self.positive("time.t_end", time.t_end)?;
-        self.positive("time.rtol", time.rtol)?;
-        self.positive("time.atol", time.atol)?;
-        self.positive("time.sample_rate_hz", time.sample_rate_hz)?;
+        self.within("time.t_end", time.t_end, &bounds::T_END)?;
+        self.within("time.rtol", time.rtol, &bounds::RTOL)?;
+        self.within("time.atol", time.atol, &bounds::ATOL)?;
+        self.within("time.sample_rate_hz", time.sample_rate_hz, &bounds::SAMPLE_RATE)?;
         if let Some(h) = time.max_step {
-            self.positive("time.max_step", h)?;
-            if time.t_end / h > 1e9 {
-                return Err(self.err(
-                    "time.max_step",
-                    format!("{h} s would take more than 10⁹ steps over t_end = {} s", time.t_end),
-                ));
-            }
-        }
-        // Recorded samples are kept in memory: bound them (≈ 80 bytes per robot and sample).
-        let recorded = (time.t_end * time.sample_rate_hz + 1.0) * n as f64;
-        if recorded > 5e7 {
-            return Err(self.err(
-                "time.sample_rate_hz",
-                format!(
-                    "{} Hz over {} s for {n} robots records {recorded:.3e} robot samples; at most 5·10⁷ are allowed (lower the rate)",
-                    time.sample_rate_hz, time.t_end
-                ),
-            ));
+            self.within("time.max_step", h, &bounds::MAX_STEP)?;
         }
         let m = &file.metrics;
-        self.positive("metrics.final_window_s", m.final_window_s)?;
-        self.positive("metrics.tol_phi", m.tol_phi)?;
-        self.positive("metrics.tol_omega_dot", m.tol_omega_dot)?;
-        self.non_negative("metrics.min_speed", m.min_speed)?;
+        self.within("metrics.final_window_s", m.final_window_s, &bounds::WINDOW)?;
+        self.within("metrics.tol_phi", m.tol_phi, &bounds::TOLERANCE.named("tol_phi"))?;
+        self.within(
+            "metrics.tol_omega_dot",
+            m.tol_omega_dot,
+            &bounds::TOLERANCE.named("tol_omega_dot"),
+        )?;
+        self.within("metrics.min_speed", m.min_speed, &bounds::MIN_SPEED)?;
         if m.final_window_s > time.t_end {
             return Err(self.err(
                 "metrics.final_window_s",
-                format!("{} exceeds time.t_end = {}", m.final_window_s, time.t_end),
+                format!("{} exceeds time.t_end = {}", num(m.final_window_s), num(time.t_end)),
             ));
         }
 
         let mut breakdowns: Vec<(f64, Vec<usize>)> = Vec::new();
         for (k, e) in file.events.iter().enumerate() {
             let EventSpec::Breakdown { t, robots } = e;
-            let t = self.non_negative(&format!("events[{k}].Breakdown.t"), *t)?;
+            let t = self.within(&format!("events[{k}].Breakdown.t"), *t, &bounds::BREAKDOWN_T)?;
             let mut ids = Vec::new();
             for (m, id) in robots.iter().enumerate() {
                 ids.push(self.robot_id(&format!("events[{k}].Breakdown.robots[{m}]"), *id, n)?);
@@ -1054,18 +1413,29 @@ impl Validator<'_> {
                 Plant::Pool(Box::new(self.pool(
                     p,
                     dim,
-                    &positions,
-                    std::mem::take(&mut headings),
+                    &mut positions,
+                    &mut headings,
+                    random.as_mut(),
                 )?))
             }
         };
+        // Resolve the start so world.ron repeats the run exactly.
+        file.robots = RobotsSpec::Explicit(
+            (0..n)
+                .map(|i| RobotStart {
+                    position: positions[i][..dim].to_vec(),
+                    omega: omegas[i],
+                    heading: matches!(file.plant, PlantSpec::Pool(_)).then_some(headings[i]),
+                })
+                .collect(),
+        );
 
         let safety = self.safety(&file, &plant)?;
         let observer = match &file.observer {
             None => None,
             Some(o) => {
-                let w0 = self.positive("observer.bandwidth", o.bandwidth)?;
-                let rate = self.positive("observer.rate_hz", o.rate_hz)?;
+                let w0 = self.within("observer.bandwidth", o.bandwidth, &bounds::OBSERVER_BANDWIDTH)?;
+                let rate = self.within("observer.rate_hz", o.rate_hz, &bounds::OBSERVER_RATE)?;
                 let period = match &plant {
                     Plant::Pool(p) => p.physics_dt * p.guidance_every as f64,
                     Plant::SingleIntegrator => 1.0 / rate,
@@ -1073,12 +1443,17 @@ impl Validator<'_> {
                 if w0 * period > 0.5 {
                     return Err(self.err(
                         "observer.bandwidth",
-                        format!("ω₀ = {w0} 1/s with a {period} s update: ω₀·T must stay ≤ 0.5 for the discrete observer to be stable and accurate"),
+                        format!(
+                            "ω₀ = {} 1/s with a {} s update: ω₀·T must stay ≤ 0.5 for the discrete observer to be stable and accurate",
+                            num(w0),
+                            num(period)
+                        ),
                     ));
                 }
                 Some((w0, period))
             }
         };
+        self.budget(&file, &plant, n, &disturbances, observer)?;
         // world.ron is written elsewhere: make the files it refers to absolute.
         let dir = self.path.parent().unwrap_or(FsPath::new("."));
         let absolute = |f: &mut String| {
@@ -1121,6 +1496,7 @@ impl Validator<'_> {
             plant,
             safety,
             observer,
+            limits: self.limits,
             file,
         })
     }
@@ -1163,7 +1539,14 @@ impl Validator<'_> {
         }))
     }
 
-    fn pool(&self, p: &PoolSpec, dim: usize, positions: &[[f64; 3]], headings: Vec<f64>) -> Result<Pool> {
+    fn pool(
+        &self,
+        p: &PoolSpec,
+        dim: usize,
+        positions: &mut [[f64; 3]],
+        headings: &mut [f64],
+        mut random: Option<&mut RandomDraw>,
+    ) -> Result<Pool> {
         if dim != 2 {
             return Err(self.err(
                 "plant.Pool",
@@ -1171,29 +1554,65 @@ impl Validator<'_> {
             ));
         }
         let dir = self.path.parent().unwrap_or(FsPath::new("."));
-        let vessel = crate::vessel::Vessel::load(&dir.join(&p.vessel), p.vessel_overrides.as_ref(), self.path)?;
+        if p.vessel.trim().is_empty() {
+            return Err(self.err(
+                "plant.Pool.vessel",
+                "the vessel path is empty; give a vessel file relative to the world file, e.g. \"../vessels/huster-0.3.ron\"",
+            ));
+        }
+        let vessel_path = dir.join(&p.vessel);
+        if vessel_path.is_dir() {
+            return Err(self.err(
+                "plant.Pool.vessel",
+                format!(
+                    "\"{}\" is a directory; give a vessel file (RON) relative to the world file",
+                    p.vessel
+                ),
+            ));
+        }
+        let vessel = crate::vessel::Vessel::load(&vessel_path, p.vessel_overrides.as_ref(), self.path)?;
         let size = [
-            self.positive("plant.Pool.size.0", p.size.0)?,
-            self.positive("plant.Pool.size.1", p.size.1)?,
+            self.within("plant.Pool.size.0", p.size.0, &bounds::POOL_SIZE)?,
+            self.within("plant.Pool.size.1", p.size.1, &bounds::POOL_SIZE)?,
         ];
         let center = [
-            self.finite("plant.Pool.center.0", p.center.0)?,
-            self.finite("plant.Pool.center.1", p.center.1)?,
+            self.within("plant.Pool.center.0", p.center.0, &bounds::POOL_CENTER)?,
+            self.within("plant.Pool.center.1", p.center.1, &bounds::POOL_CENTER)?,
         ];
-        let physics_hz = self.positive("plant.Pool.physics_hz", p.physics_hz)?;
-        let guidance_hz = self.positive("plant.Pool.guidance_hz", p.guidance_hz)?;
+        for j in 0..2 {
+            let reach = center[j].abs() + 0.5 * size[j];
+            if reach > bounds::POOL_EXTENT {
+                return Err(self.err(
+                    format!("plant.Pool.size.{j}"),
+                    format!(
+                        "walls at {} ± {} m reach {} m from the origin; at most {} m is allowed (Rapier's f32 resolution)",
+                        num(center[j]),
+                        num(0.5 * size[j]),
+                        num(reach),
+                        num(bounds::POOL_EXTENT)
+                    ),
+                ));
+            }
+        }
+        let physics_hz = self.within("plant.Pool.physics_hz", p.physics_hz, &bounds::PHYSICS_HZ)?;
+        let guidance_hz = self.within("plant.Pool.guidance_hz", p.guidance_hz, &bounds::GUIDANCE_HZ)?;
         if physics_hz < guidance_hz {
             return Err(self.err(
                 "plant.Pool.physics_hz",
-                format!("the physics step 1/{physics_hz} s is longer than the guidance period 1/{guidance_hz} s; physics must run at least as fast as guidance"),
+                format!(
+                    "the physics step 1/{} s is longer than the guidance period 1/{} s; physics must run at least as fast as guidance",
+                    num(physics_hz),
+                    num(guidance_hz)
+                ),
             ));
         }
         if self.sample_rate > physics_hz {
             return Err(self.err(
                 "time.sample_rate_hz",
                 format!(
-                    "{} Hz: a pool world records at most once per physics step ({physics_hz} Hz)",
-                    self.sample_rate
+                    "{} Hz: a pool world records at most once per physics step ({} Hz)",
+                    num(self.sample_rate),
+                    num(physics_hz)
                 ),
             ));
         }
@@ -1201,30 +1620,75 @@ impl Validator<'_> {
         if (ratio - ratio.round()).abs() > 1e-9 * ratio {
             return Err(self.err(
                 "plant.Pool.guidance_hz",
-                format!("{guidance_hz} Hz does not divide physics_hz = {physics_hz} Hz; the guidance period must be a whole number of physics steps"),
+                format!(
+                    "{} Hz does not divide physics_hz = {} Hz; the guidance period must be a whole number of physics steps",
+                    num(guidance_hz),
+                    num(physics_hz)
+                ),
             ));
+        }
+        // Rapier's step is explicit: the vessel's fastest rate times dt must stay small.
+        let dt = 1.0 / physics_hz;
+        let (l, g) = (&vessel.file.model, &vessel.file.tracker);
+        for (name, rate) in [
+            ("model.l1", -l.l1),
+            ("model.l4", -l.l4),
+            ("model.l6", -l.l6),
+            ("tracker.surge_rate", g.surge_rate),
+            ("tracker.yaw_rate_rate", g.yaw_rate_rate),
+        ] {
+            if rate * dt > 0.5 {
+                return Err(self.err(
+                    "plant.Pool.physics_hz",
+                    format!(
+                        "{} Hz is too slow for the vessel's {name} = {} 1/s: rate·dt = {} must stay ≤ 0.5 for Rapier's explicit step to be stable and accurate; raise physics_hz to at least {} Hz",
+                        num(physics_hz),
+                        num(rate),
+                        num(rate * dt),
+                        num((2.0 * rate).ceil())
+                    ),
+                ));
+            }
         }
         let m = &p.mocap;
-        for (f, v) in [
-            ("position_noise_m", m.position_noise_m),
-            ("heading_noise_rad", m.heading_noise_rad),
-            ("latency_s", m.latency_s),
-        ] {
-            self.non_negative(&format!("plant.Pool.mocap.{f}"), v)?;
-        }
-        if m.latency_s > 10.0 {
-            return Err(self.err(
-                "plant.Pool.mocap.latency_s",
-                format!("{} s: at most 10 s is allowed", m.latency_s),
-            ));
-        }
+        self.within(
+            "plant.Pool.mocap.position_noise_m",
+            m.position_noise_m,
+            &bounds::POSITION_NOISE,
+        )?;
+        self.within(
+            "plant.Pool.mocap.heading_noise_rad",
+            m.heading_noise_rad,
+            &bounds::HEADING_NOISE,
+        )?;
+        self.within("plant.Pool.mocap.latency_s", m.latency_s, &bounds::LATENCY)?;
         let mut currents = Vec::new();
+        let (wlo, whi) = (
+            [center[0] - 0.5 * size[0], center[1] - 0.5 * size[1]],
+            [center[0] + 0.5 * size[0], center[1] + 0.5 * size[1]],
+        );
         for (k, c) in p.currents.iter().enumerate() {
-            currents.push(crate::current::Current::from_spec(
-                c,
-                self.path,
-                &format!("plant.Pool.currents[{k}]"),
-            )?);
+            let field = format!("plant.Pool.currents[{k}]");
+            let cur = crate::current::Current::from_spec(c, self.path, &field)?;
+            // the water the hulls can meet: speeds the vessel model and f32 represent
+            let top = cur.bound(wlo, whi);
+            if let Some(msg) = crate::current::SPEED.complaint(top) {
+                return Err(self.err(field, format!("the current's speed over the pool: {msg}")));
+            }
+            if let crate::current::Current::Gust { w, .. } = &cur {
+                let f = w / (2.0 * std::f64::consts::PI);
+                if f > 0.1 * physics_hz {
+                    return Err(self.err(
+                        format!("plant.Pool.currents[{k}].Gust.frequency_hz"),
+                        format!(
+                            "{} Hz is above a tenth of physics_hz = {} Hz: the physics would alias the gust",
+                            num(f),
+                            num(physics_hz)
+                        ),
+                    ));
+                }
+            }
+            currents.push(cur);
         }
         // Geometry at the start: hull inside the pool, clear of the walls and of each other.
         let (lo, hi) = vessel.extent();
@@ -1235,49 +1699,223 @@ impl Validator<'_> {
                     "the hull ({:.3} × {:.3} m) does not fit in the {} × {} m pool",
                     hi[0] - lo[0],
                     hi[1] - lo[1],
-                    size[0],
-                    size[1]
+                    num(size[0]),
+                    num(size[1])
                 ),
             ));
         }
-        let outlines: Vec<Vec<[f64; 2]>> = (0..positions.len())
-            .map(|i| vessel.outline_at([positions[i][0], positions[i][1], headings[i]]))
-            .collect();
-        let (x0, x1) = (center[0] - 0.5 * size[0], center[0] + 0.5 * size[0]);
-        let (y0, y1) = (center[1] - 0.5 * size[1], center[1] + 0.5 * size[1]);
-        for (i, o) in outlines.iter().enumerate() {
-            if o.iter().any(|q| q[0] <= x0 || q[0] >= x1 || q[1] <= y0 || q[1] >= y1) {
-                return Err(self.err(
-                    format!("robots.Explicit[{i}].position"),
-                    format!(
-                        "vessel {} at ({:.3}, {:.3}) touches or crosses a wall of the pool [{x0}, {x1}] × [{y0}, {y1}]",
-                        i + 1,
-                        positions[i][0],
-                        positions[i][1]
-                    ),
-                ));
-            }
-        }
-        for i in 0..outlines.len() {
-            for j in i + 1..outlines.len() {
-                if crate::vessel::convex_overlap(&outlines[i], &outlines[j]) {
-                    return Err(self.err(
-                        format!("robots.Explicit[{j}].position"),
-                        format!("vessels {} and {} start overlapping each other", i + 1, j + 1),
-                    ));
-                }
-            }
-        }
+        self.place_hulls(&vessel, wlo, whi, positions, headings, random.as_deref_mut())?;
         Ok(Pool {
             vessel,
             size,
             center,
-            physics_dt: 1.0 / physics_hz,
+            physics_dt: dt,
             guidance_every: ratio.round() as usize,
             mocap: m.clone(),
             currents,
-            headings,
+            headings: headings.to_vec(),
         })
+    }
+
+    /// Every hull inside the walls and clear of the others. A random start redraws a
+    /// robot that fails (from the same stream, so a start without overlaps is drawn
+    /// exactly as before); an explicit start is refused. A uniform grid of cells
+    /// twice the hull's radius keeps this linear in the number of robots.
+    fn place_hulls(
+        &self,
+        vessel: &crate::vessel::Vessel,
+        wlo: [f64; 2],
+        whi: [f64; 2],
+        positions: &mut [[f64; 3]],
+        headings: &mut [f64],
+        mut random: Option<&mut RandomDraw>,
+    ) -> Result<()> {
+        let inside = |o: &[[f64; 2]]| {
+            o.iter()
+                .all(|q| q[0] > wlo[0] && q[0] < whi[0] && q[1] > wlo[1] && q[1] < whi[1])
+        };
+        let n = positions.len();
+        if random.is_none() {
+            // explicit: walls first, as the first error a user sees
+            for i in 0..n {
+                if !inside(&vessel.outline_at([positions[i][0], positions[i][1], headings[i]])) {
+                    return Err(self.err(
+                        format!("robots.Explicit[{i}].position"),
+                        format!(
+                            "vessel {} at ({:.3}, {:.3}) touches or crosses a wall of the pool [{}, {}] × [{}, {}]",
+                            i + 1,
+                            positions[i][0],
+                            positions[i][1],
+                            num(wlo[0]),
+                            num(whi[0]),
+                            num(wlo[1]),
+                            num(whi[1])
+                        ),
+                    ));
+                }
+            }
+        }
+        let cell = (2.0 * vessel.bounding_radius()).max(1e-6);
+        let key = |p: &[f64; 3]| ((p[0] / cell).floor() as i64, (p[1] / cell).floor() as i64);
+        let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> = std::collections::HashMap::new();
+        let mut outlines: Vec<Vec<[f64; 2]>> = Vec::with_capacity(n);
+        for j in 0..n {
+            let mut tries = 0;
+            loop {
+                let o = vessel.outline_at([positions[j][0], positions[j][1], headings[j]]);
+                let (kx, ky) = key(&positions[j]);
+                // the lowest id it overlaps, so messages do not depend on the grid
+                let mut hit: Option<usize> = None;
+                for dx in -1..=1 {
+                    for dy in -1..=1 {
+                        if let Some(v) = grid.get(&(kx + dx, ky + dy)) {
+                            for &i in v {
+                                if hit.is_none_or(|h| i < h) && crate::vessel::convex_overlap(&outlines[i], &o) {
+                                    hit = Some(i);
+                                }
+                            }
+                        }
+                    }
+                }
+                let walls_ok = inside(&o);
+                if walls_ok && hit.is_none() {
+                    grid.entry((kx, ky)).or_default().push(j);
+                    outlines.push(o);
+                    break;
+                }
+                let Some(r) = random.as_deref_mut() else {
+                    let i = hit.unwrap_or(0);
+                    return Err(self.err(
+                        format!("robots.Explicit[{j}].position"),
+                        format!("vessels {} and {} start overlapping each other", i + 1, j + 1),
+                    ));
+                };
+                tries += 1;
+                if tries > bounds::RANDOM_TRIES {
+                    return Err(self.err(
+                        "robots.Random",
+                        format!(
+                            "could not place {} hulls clear of each other and of the walls in the box [{}, {}] × [{}, {}] ({} tries for robot {}); enlarge box_min/box_max or lower count",
+                            r.count,
+                            num(r.lo[0]),
+                            num(r.hi[0]),
+                            num(r.lo[1]),
+                            num(r.hi[1]),
+                            bounds::RANDOM_TRIES,
+                            j + 1
+                        ),
+                    ));
+                }
+                let (mut q, h) = r.redraw(2);
+                if let Some(f) = &r.near_path {
+                    q[0] += f[j][0];
+                    q[1] += f[j][1];
+                }
+                positions[j] = q;
+                headings[j] = h;
+            }
+        }
+        Ok(())
+    }
+
+    /// Work and memory of the run, estimated from the world (see [`WorkLimits`]).
+    fn budget(
+        &self,
+        file: &WorldFile,
+        plant: &Plant,
+        n: usize,
+        disturbances: &[Disturbance],
+        observer: Option<(f64, f64)>,
+    ) -> Result<()> {
+        let t = &file.time;
+        let nf = n as f64;
+        let samples = t.t_end * t.sample_rate_hz + 2.0;
+        let (per, history) = match plant {
+            Plant::Pool(p) => {
+                let lag = (p.mocap.latency_s / p.physics_dt).round();
+                (POOL_SAMPLE_BYTES, (lag + p.guidance_every as f64 + 2.0) * nf * 40.0)
+            }
+            Plant::SingleIntegrator => (SAMPLE_BYTES, 0.0),
+        };
+        let traj = samples * nf * per;
+        let max_mem = self.limits.max_memory_bytes as f64;
+        let mb = |b: f64| num((b / 1e6).ceil());
+        if traj + history > max_mem {
+            let (field, change) = if history > traj {
+                (
+                    "plant.Pool.mocap.latency_s",
+                    "lower the latency or physics_hz, or use fewer robots",
+                )
+            } else {
+                (
+                    "time.sample_rate_hz",
+                    "lower time.sample_rate_hz or time.t_end, or use fewer robots",
+                )
+            };
+            return Err(self.err(
+                field,
+                format!(
+                    "the run would keep {} samples × {n} robots ({} MB{}) in memory, more than the limit {} MB (--max-memory); {change}",
+                    num(samples.ceil()),
+                    mb(traj),
+                    if history > 0.0 {
+                        format!(" plus {} MB of motion-capture history", mb(history))
+                    } else {
+                        String::new()
+                    },
+                    mb(max_mem)
+                ),
+            ));
+        }
+        match plant {
+            Plant::Pool(p) => {
+                let steps = (t.t_end / p.physics_dt).ceil() * nf;
+                self.work(
+                    "plant.Pool.physics_hz",
+                    &format!(
+                        "{} s at {} Hz for {n} vessels is",
+                        num(t.t_end),
+                        num(1.0 / p.physics_dt)
+                    ),
+                    steps,
+                    "lower plant.Pool.physics_hz or time.t_end, or use fewer robots",
+                )?;
+            }
+            Plant::SingleIntegrator => {
+                // lower bounds on the integrator's steps, each from the field that forces it
+                if let Some(h) = t.max_step {
+                    self.work(
+                        "time.max_step",
+                        &format!("t_end / max_step = {} / {} for {n} robots is", num(t.t_end), num(h)),
+                        (t.t_end / h).ceil() * nf,
+                        "raise time.max_step or lower time.t_end",
+                    )?;
+                }
+                for (k, d) in disturbances.iter().enumerate() {
+                    // a sinusoid needs a few steps per period
+                    let f = d.omega / (2.0 * std::f64::consts::PI);
+                    self.work(
+                        &format!("disturbances[{k}].kind.Sinusoid.frequency_hz"),
+                        &format!(
+                            "{} Hz over {} s (8 steps a period) for {n} robots is",
+                            num(f),
+                            num(t.t_end)
+                        ),
+                        8.0 * f * t.t_end * nf,
+                        "lower the frequency or time.t_end",
+                    )?;
+                }
+                if let Some((_, period)) = observer {
+                    self.work(
+                        "observer.rate_hz",
+                        &format!("{} observer ticks for {n} robots is", num((t.t_end / period).ceil())),
+                        (t.t_end / period).ceil() * nf,
+                        "lower observer.rate_hz or time.t_end",
+                    )?;
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -1294,7 +1932,7 @@ fn random_start(
     wlo: f64,
     whi: f64,
     gap: f64,
-) -> (Vec<[f64; 3]>, Vec<f64>, Vec<f64>) {
+) -> (Vec<[f64; 3]>, Vec<f64>, Vec<f64>, rand_chacha::ChaCha8Rng) {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let free = whi - wlo - gap * (n as f64 - 1.0);
     let mut w: Vec<f64> = (0..n).map(|_| wlo + free * rng.random::<f64>()).collect();
@@ -1318,5 +1956,5 @@ fn random_start(
     let heading = (0..n)
         .map(|_| std::f64::consts::PI * (2.0 * rng.random::<f64>() - 1.0))
         .collect();
-    (pos, w, heading)
+    (pos, w, heading, rng)
 }
