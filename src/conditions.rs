@@ -6,7 +6,7 @@
 //! path's period exceeds N·R and its length exceeds the arc length of N·R;
 //! C5 bounded disturbances.
 
-use crate::error::{Error, Result};
+use crate::error::{num, num4, Error, Result};
 use crate::estimator::{self, EstimatorModes};
 use crate::world::{Estimator, World};
 
@@ -151,7 +151,9 @@ pub fn assess(w: &World) -> Assessment {
         ok: m1.is_finite() && m2.is_finite(),
         field: "path".into(),
         detail: format!(
-            "max |f'| = {m1:.4}, max |f''| = {m2:.4} {}",
+            "max |f'| = {}, max |f''| = {} {}",
+            num4(m1),
+            num4(m2),
             if closed {
                 "over one period"
             } else {
@@ -196,10 +198,12 @@ pub fn assess(w: &World) -> Assessment {
                         ok: m.eigenvalues[0] > 0.0,
                         field: "estimator.Distributed".into(),
                         detail: format!(
-                            "eigenvalues of L+B in [{:.4}, {:.4}], all > 0: stable for γ₁ = {gamma1}, γ₂ = {gamma2}; slowest error decay rate {:.4} 1/s",
-                            m.eigenvalues[0],
-                            m.eigenvalues[m.eigenvalues.len() - 1],
-                            m.slowest_rate
+                            "eigenvalues of L+B in [{}, {}], all > 0: stable for γ₁ = {}, γ₂ = {}; slowest error decay rate {} 1/s",
+                            num4(m.eigenvalues[0]),
+                            num4(m.eigenvalues[m.eigenvalues.len() - 1]),
+                            num(*gamma1),
+                            num(*gamma2),
+                            num4(m.slowest_rate)
                         ),
                     },
                     None => Verdict {
@@ -255,7 +259,7 @@ pub fn assess(w: &World) -> Assessment {
         detail: if w.disturbances.is_empty() {
             "no disturbances".into()
         } else {
-            format!("constant and sinusoidal terms: sup |dᵢ| ≤ {bound:.4} m/s")
+            format!("constant and sinusoidal terms: sup |dᵢ| ≤ {} m/s", num4(bound))
         },
     });
 

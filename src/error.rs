@@ -54,6 +54,22 @@ pub fn num(x: f64) -> String {
     }
 }
 
+/// A measured value with four decimals, or four significant digits in scientific
+/// notation when fixed point would print 0.0000 or a long run of digits.
+pub fn num4(x: f64) -> String {
+    fixed(x, 4)
+}
+
+/// `x` with `prec` decimals, or in scientific notation when fixed point would hide it.
+pub fn fixed(x: f64, prec: usize) -> String {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() || (10f64.powi(-(prec as i32) + 1)..1e6).contains(&a) {
+        format!("{x:.prec$}")
+    } else {
+        format!("{x:.prec$e}")
+    }
+}
+
 /// The documented range of a numeric field, with the reason for its limits.
 ///
 /// `lo` / `hi` are inclusive unless `lo_open` / `hi_open`; `sym` is the name used in
@@ -165,6 +181,9 @@ mod tests {
         assert_eq!(num(0.7), "0.7");
         assert_eq!(num(1000.0), "1000");
         assert_eq!(num(0.0), "0");
+        assert_eq!(num4(0.25), "0.2500");
+        assert_eq!(num4(2.5e-9), "2.5000e-9");
+        assert_eq!(num4(4e19), "4.0000e19");
     }
 
     #[test]

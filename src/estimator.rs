@@ -24,9 +24,11 @@ pub fn mode_rate(lambda: f64, gamma1: f64, gamma2: f64) -> f64 {
         return 0.0;
     }
     let b = gamma1 * lambda;
-    let disc = b * b - 4.0 * gamma1 * gamma2 * lambda;
+    let c = gamma1 * gamma2 * lambda;
+    let disc = b * b - 4.0 * c;
     if disc >= 0.0 {
-        0.5 * (b - disc.sqrt())
+        // the slow root (b − √disc)/2 as 2c/(b + √disc): no cancellation when b² ≫ 4c
+        2.0 * c / (b + disc.sqrt())
     } else {
         0.5 * b
     }
@@ -74,6 +76,14 @@ mod tests {
         let m = modes(&g, &[true], 20.0, 4.0).unwrap();
         assert!((m.eigenvalues[0] - 1.0).abs() < 1e-12);
         assert!((m.slowest_rate - (10.0 - 20f64.sqrt())).abs() < 1e-12);
+    }
+
+    #[test]
+    fn slow_mode_without_cancellation() {
+        // b = 10⁶, c = 10⁻²: roots ≈ −c/b = −10⁻⁸ (the naive formula gives 0)
+        let r = mode_rate(1.0, 1e6, 1e-8);
+        assert!((r - 1e-8).abs() < 1e-15, "{r}");
+        assert!(r > 0.0);
     }
 
     #[test]

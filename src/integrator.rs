@@ -62,6 +62,11 @@ pub struct Ode23s {
     pub rtol: f64,
     pub atol: f64,
     pub h_max: f64,
+    /// Step budget: attempted steps (accepted and rejected) over the integrator's life;
+    /// past it `advance` stops with [`Stop::Failure`]. Default [`DEFAULT_MAX_STEPS`].
+    pub max_steps: u64,
+    /// Accepted steps in a row shorter than [`STALL_STEP`].
+    stalled: u64,
     h: f64,
     pub stats: Stats,
     f0: Vec<f64>,
@@ -76,6 +81,16 @@ pub struct Ode23s {
     fresh: bool,
 }
 
+/// Default step budget of [`Ode23s`] (a run's own budget comes from its world's limits).
+pub const DEFAULT_MAX_STEPS: u64 = 100_000_000;
+/// A step shorter than this (s) resolves nothing a run records.
+pub const STALL_STEP: f64 = 1e-7;
+/// So many accepted steps in a row below [`STALL_STEP`] mean the step size collapsed.
+pub const STALL_COUNT: u64 = 100_000;
+
+/// What usually makes the step size collapse, for the error message.
+const COLLAPSE_CAUSES: &str = "likely causes: a state far from the path's scale (robots' omega, target.omega0, estimator omega_hat0 or varsigma_hat0), gains near their limits, or time.rtol/time.atol too tight";
+
 const D: f64 = 0.292_893_218_813_452_5; // 1/(2+√2)
 const E32: f64 = 7.414_213_562_373_095; // 6+√2
 
@@ -86,6 +101,8 @@ impl Ode23s {
             rtol,
             atol,
             h_max,
+            max_steps: DEFAULT_MAX_STEPS,
+            stalled: 0,
             h: 0.0,
             stats: Stats::default(),
             f0: z(),
@@ -155,12 +172,22 @@ impl Ode23s {
             let mut rejected = false;
             let mut last_block: Option<Blocked> = None;
             let err = loop {
+                if self.stats.steps + self.stats.rejected >= self.max_steps {
+                    return Err(Stop::Failure {
+                        t: *t,
+                        msg: format!(
+                            "the integrator used its budget of {} steps (step size now {} s); {COLLAPSE_CAUSES}; or raise --max-steps",
+                            crate::error::num(self.max_steps as f64),
+                            crate::error::num(h)
+                        ),
+                    });
+                }
                 if h < h_min {
                     return Err(match last_block {
                         Some(b) => Stop::SafetyRadius { t: *t, blocked: b },
                         None => Stop::Failure {
                             t: *t,
-                            msg: format!("step size underflow (h = {h:.3e} s)"),
+                            msg: format!("step size underflow (h = {h:.3e} s); {COLLAPSE_CAUSES}"),
                         },
                     });
                 }
@@ -189,6 +216,22 @@ impl Ode23s {
                     }
                 }
             };
+            // a collapse crawls for hours: stop it while it is still cheap
+            if h < STALL_STEP && h < remaining {
+                self.stalled += 1;
+                if self.stalled >= STALL_COUNT {
+                    return Err(Stop::Failure {
+                        t: *t,
+                        msg: format!(
+                            "the step size collapsed to {} s for {} steps in a row; {COLLAPSE_CAUSES}",
+                            crate::error::num(h),
+                            crate::error::num(STALL_COUNT as f64)
+                        ),
+                    });
+                }
+            } else {
+                self.stalled = 0;
+            }
             let t1 = if h == remaining { t_stop } else { *t + h };
             on_step(*t, y, &self.f0, t1, &self.ynew, &self.f2)?;
             y.copy_from_slice(&self.ynew);
@@ -327,6 +370,66 @@ mod tests {
         assert!((y[0] - exact).abs() < 1e-5, "{} vs {exact}", y[0]);
         // An explicit Runge–Kutta method needs over 10⁴·10/3 ≈ 33,000 steps for stability alone.
         assert!(ode.stats.steps < 10_000, "{:?}", ode.stats);
+    }
+
+    #[test]
+    fn step_budget_stops_with_a_named_cause() {
+        let mut sys = Prothero {
+            lambda: 1e4,
+            j: 0.0,
+            w: 1.0,
+        };
+        let mut ode = Ode23s::new(1, 1e-6, 1e-8, 1.0);
+        ode.max_steps = 50;
+        let (mut y, mut t) = (vec![2.0], 0.0);
+        let e = ode.advance(&mut sys, &mut t, &mut y, 1e3, |_, _, _, _, _, _| Ok(()));
+        match e {
+            Err(Stop::Failure { msg, .. }) => assert!(
+                msg.contains("budget of 50 steps") && msg.contains("--max-steps"),
+                "{msg}"
+            ),
+            other => panic!("expected a budget failure, got {other:?}"),
+        }
+        assert_eq!(ode.stats.steps + ode.stats.rejected, 50);
+    }
+
+    /// y' = cos(10⁹ t): accuracy forces h ≈ 1e-9 s, far below anything recorded.
+    struct Fast;
+    impl StiffSystem for Fast {
+        fn len(&self) -> usize {
+            1
+        }
+        fn rhs(&mut self, t: f64, _y: &[f64], dy: &mut [f64]) -> Result<(), Blocked> {
+            dy[0] = (1e9 * t).cos();
+            Ok(())
+        }
+        fn dfdt(&mut self, t: f64, _y: &[f64], out: &mut [f64]) {
+            out[0] = -1e9 * (1e9 * t).sin();
+        }
+        fn jacobian(&mut self, _t: f64, _y: &[f64]) {}
+        fn factor(&mut self, _hd: f64) -> bool {
+            true
+        }
+        fn solve(&mut self, b: &[f64], x: &mut [f64]) {
+            x[0] = b[0];
+        }
+        fn admissible(&mut self, _a: &[f64], _b: &[f64]) -> Result<(), Blocked> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn collapsed_step_size_stops_early() {
+        let mut ode = Ode23s::new(1, 1e-8, 1e-12, 1.0);
+        let (mut y, mut t) = (vec![0.0], 0.0);
+        let started = std::time::Instant::now();
+        let e = ode.advance(&mut Fast, &mut t, &mut y, 10.0, |_, _, _, _, _, _| Ok(()));
+        match e {
+            Err(Stop::Failure { msg, .. }) => assert!(msg.contains("collapsed"), "{msg}"),
+            other => panic!("expected a collapse failure, got {other:?}"),
+        }
+        assert!(t < 1e-3, "stopped at t = {t}");
+        assert!(started.elapsed().as_secs_f64() < 5.0);
     }
 
     #[test]

@@ -309,9 +309,9 @@ pub fn check_text(world: &World, a: &Assessment) -> String {
         let _ = writeln!(o, "  estimator eigenvalues of L+B: {}", list_f(&e.eigenvalues, 4));
         let _ = writeln!(
             o,
-            "  estimator slowest decay rate: {:.4} 1/s (time constant {:.3} s)",
-            e.slowest_rate,
-            1.0 / e.slowest_rate
+            "  estimator slowest decay rate: {} 1/s (time constant {} s)",
+            crate::error::num4(e.slowest_rate),
+            crate::error::fixed(1.0 / e.slowest_rate, 3)
         );
     }
     for c in &f.crossings {

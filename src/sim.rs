@@ -266,6 +266,7 @@ pub fn run_kinematic(world: &World, progress: &mut dyn FnMut(f64)) -> Result<Run
 
     let h_max = world.time.max_step.unwrap_or(f64::INFINITY);
     let mut ode = Ode23s::new(len, world.time.rtol, world.time.atol, h_max);
+    ode.max_steps = world.solver_step_budget();
     let mut t = 0.0;
     let mut events = world.breakdowns.iter().peekable();
     let mut eso = world
@@ -372,6 +373,7 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
     let mut f = vec![0.0; len];
     let h_max = world.time.max_step.unwrap_or(f64::INFINITY);
     let mut ode = Ode23s::new(len, world.time.rtol, world.time.atol, h_max);
+    ode.max_steps = world.solver_step_budget();
     let times = sample_times(world.time.t_end, world.time.sample_rate_hz);
     let mut traj = Trajectory::new(n, world.dim);
     traj.times.reserve(times.len());

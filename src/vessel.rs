@@ -211,76 +211,135 @@ impl Vessel {
     }
 }
 
+/// Documented ranges of the vessel file's numeric fields (see the field docs).
+pub mod bounds {
+    use crate::error::Bound;
+    pub const MASS: Bound = Bound::closed(1e-3, 1e6, "m", "kg; Rapier's f32 mass and forces stay meaningful");
+    pub const YAW_INERTIA: Bound = Bound::closed(1e-9, 1e8, "I_z", "kg·m²; Rapier's f32 inertia stays meaningful");
+    pub const DAMPING: Bound = Bound::below(
+        -1e3,
+        0.0,
+        "l",
+        "1/s, −d/m: negative (damping; ≥ 0 makes the model unstable), and above −10³ 1/s so Rapier's explicit step can follow it",
+    );
+    pub const L2: Bound = Bound::closed(0.0, 100.0, "l2", "m₂₂/m₁₁, a mass ratio: positive and at most 100");
+    pub const L7: Bound = Bound::closed(
+        -100.0,
+        0.0,
+        "l7",
+        "−m₁₁/m₂₂, a negative mass ratio of magnitude at most 100",
+    );
+    pub const L3: Bound = Bound::above(
+        0.0,
+        1e3,
+        "l3",
+        "1/kg, 1/m₁₁: positive, at most 10³ (a hull of at least 1 g)",
+    );
+    pub const L5: Bound = Bound::above(0.0, 1e9, "l5", "1/(kg·m²), 1/m₃₃: positive and finite in f32 products");
+    pub const LATERAL_OFFSET: Bound = Bound::above(0.0, 100.0, "b", "m, propeller offset from the centre line");
+    pub const THRUST: Bound = Bound::sym(1e6, "T", "N per motor; Rapier's f32 forces stay meaningful");
+    pub const TIME_CONSTANT: Bound = Bound::closed(0.0, 100.0, "τ_m", "s, motor lag; 0 for none");
+    pub const RATE: Bound = Bound::above(
+        0.0,
+        1e3,
+        "λ",
+        "1/s, a tracker decay rate; at most 10³ 1/s (and rate·dt ≤ 0.5 at the physics rate)",
+    );
+    pub const MAX_SURGE: Bound = Bound::above(0.0, 100.0, "u_max", "m/s, the largest surge speed asked for");
+    pub const MAX_YAW_RATE: Bound = Bound::above(0.0, 100.0, "r_max", "rad/s, the largest yaw rate asked for");
+    pub const HULL_SIZE: Bound = Bound::closed(1e-3, 1e3, "size", "m; from a millimetre to the pool's ±1000 m");
+    pub const HULL_POINT: Bound = Bound::sym(1e3, "p", "m, body-frame coordinates within the pool's scale");
+    pub const MAX_HULL_POINTS: usize = 10_000;
+}
+
 fn validate(f: &VesselFile, path: &Path, prefix: &str) -> Result<()> {
+    use crate::error::Bound;
+    let within = |field: &str, x: f64, b: &Bound| b.check(path, &format!("{prefix}{field}"), x);
     let err = |field: &str, msg: String| Error::invalid(path, format!("{prefix}{field}"), msg);
-    let finite = |field: &str, x: f64| {
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err(err(field, format!("{x} is not a finite number")))
-        }
-    };
-    let positive = |field: &str, x: f64| {
-        finite(field, x)?;
-        if x > 0.0 {
-            Ok(x)
-        } else {
-            Err(err(field, format!("{x} must be > 0")))
-        }
-    };
-    positive("mass", f.mass)?;
-    positive("yaw_inertia", f.yaw_inertia)?;
+    within("mass", f.mass, &bounds::MASS)?;
+    within("yaw_inertia", f.yaw_inertia, &bounds::YAW_INERTIA)?;
     let l = &f.model;
     for (name, v) in [("l1", l.l1), ("l4", l.l4), ("l6", l.l6)] {
-        finite(&format!("model.{name}"), v)?;
-        if v >= 0.0 {
+        if v.is_finite() && v >= 0.0 {
             return Err(err(
                 &format!("model.{name}"),
-                format!("{v} makes the model unstable: {name} = −d/m must be < 0 (damping)"),
+                format!(
+                    "{} makes the model unstable: {name} = −d/m must be < 0 (damping)",
+                    crate::error::num(v)
+                ),
             ));
         }
+        within(&format!("model.{name}"), v, &bounds::DAMPING.named(name))?;
     }
-    for (name, v) in [("l3", l.l3), ("l5", l.l5)] {
-        positive(&format!("model.{name}"), v)?;
-    }
-    finite("model.l2", l.l2)?;
-    finite("model.l7", l.l7)?;
+    within("model.l2", l.l2, &bounds::L2)?;
+    within("model.l3", l.l3, &bounds::L3)?;
+    within("model.l5", l.l5, &bounds::L5)?;
+    within("model.l7", l.l7, &bounds::L7)?;
     let t = &f.thrusters;
-    positive("thrusters.lateral_offset", t.lateral_offset)?;
-    finite("thrusters.min_thrust", t.min_thrust)?;
-    positive("thrusters.max_thrust", t.max_thrust)?;
+    within("thrusters.lateral_offset", t.lateral_offset, &bounds::LATERAL_OFFSET)?;
+    within(
+        "thrusters.min_thrust",
+        t.min_thrust,
+        &bounds::THRUST.named("min_thrust"),
+    )?;
+    within(
+        "thrusters.max_thrust",
+        t.max_thrust,
+        &bounds::THRUST.named("max_thrust"),
+    )?;
+    if t.max_thrust <= 0.0 {
+        return Err(err(
+            "thrusters.max_thrust",
+            format!("{} must be > 0 (no forward thrust)", crate::error::num(t.max_thrust)),
+        ));
+    }
     if t.min_thrust >= t.max_thrust {
         return Err(err(
             "thrusters.min_thrust",
             format!(
                 "{} must be below max_thrust = {} (limits in the wrong order?)",
-                t.min_thrust, t.max_thrust
+                crate::error::num(t.min_thrust),
+                crate::error::num(t.max_thrust)
             ),
         ));
     }
-    finite("thrusters.time_constant", t.time_constant)?;
-    if t.time_constant < 0.0 {
+    if t.time_constant.is_finite() && t.time_constant < 0.0 {
         return Err(err(
             "thrusters.time_constant",
-            format!("{} must be ≥ 0", t.time_constant),
+            format!("{} must be ≥ 0", crate::error::num(t.time_constant)),
         ));
     }
+    within("thrusters.time_constant", t.time_constant, &bounds::TIME_CONSTANT)?;
     let g = &f.tracker;
-    positive("tracker.surge_rate", g.surge_rate)?;
-    positive("tracker.yaw_rate_rate", g.yaw_rate_rate)?;
-    positive("tracker.heading_gain", g.heading_gain)?;
-    positive("tracker.max_surge", g.max_surge)?;
-    positive("tracker.max_yaw_rate", g.max_yaw_rate)?;
+    within("tracker.surge_rate", g.surge_rate, &bounds::RATE.named("surge_rate"))?;
+    within(
+        "tracker.yaw_rate_rate",
+        g.yaw_rate_rate,
+        &bounds::RATE.named("yaw_rate_rate"),
+    )?;
+    within(
+        "tracker.heading_gain",
+        g.heading_gain,
+        &bounds::RATE.named("heading_gain"),
+    )?;
+    within("tracker.max_surge", g.max_surge, &bounds::MAX_SURGE)?;
+    within("tracker.max_yaw_rate", g.max_yaw_rate, &bounds::MAX_YAW_RATE)?;
     match &f.hull {
         Hull::Box { length, width, height } => {
-            positive("hull.Box.length", *length)?;
-            positive("hull.Box.width", *width)?;
-            positive("hull.Box.height", *height)?;
+            within("hull.Box.length", *length, &bounds::HULL_SIZE.named("length"))?;
+            within("hull.Box.width", *width, &bounds::HULL_SIZE.named("width"))?;
+            within("hull.Box.height", *height, &bounds::HULL_SIZE.named("height"))?;
         }
         Hull::Points(p) => {
+            if p.len() > bounds::MAX_HULL_POINTS {
+                return Err(err(
+                    "hull.Points",
+                    format!("{} points: at most {} are allowed", p.len(), bounds::MAX_HULL_POINTS),
+                ));
+            }
             for (k, q) in p.iter().enumerate() {
                 for (j, v) in q.iter().enumerate() {
-                    finite(&format!("hull.Points[{k}][{j}]"), *v)?;
+                    within(&format!("hull.Points[{k}][{j}]"), *v, &bounds::HULL_POINT)?;
                 }
             }
         }

@@ -296,25 +296,25 @@ fn vessel_l6_positive_is_unstable() {
 #[test]
 fn vessel_mass_zero() {
     let c = bad_vessel("mass: 1.0", "mass: 0.0");
-    assert_invalid(&load_err(&c), &c.vessel, "mass", &["must be > 0"]);
+    assert_invalid(&load_err(&c), &c.vessel, "mass", &["out of range"]);
 }
 
 #[test]
 fn vessel_mass_negative() {
     let c = bad_vessel("mass: 1.0", "mass: -1.0");
-    assert_invalid(&load_err(&c), &c.vessel, "mass", &["-1", "must be > 0"]);
+    assert_invalid(&load_err(&c), &c.vessel, "mass", &["-1", "out of range"]);
 }
 
 #[test]
 fn vessel_yaw_inertia_zero() {
     let c = bad_vessel("yaw_inertia: 0.0087", "yaw_inertia: 0.0");
-    assert_invalid(&load_err(&c), &c.vessel, "yaw_inertia", &["must be > 0"]);
+    assert_invalid(&load_err(&c), &c.vessel, "yaw_inertia", &["out of range"]);
 }
 
 #[test]
 fn vessel_yaw_inertia_negative() {
     let c = bad_vessel("yaw_inertia: 0.0087", "yaw_inertia: -0.0087");
-    assert_invalid(&load_err(&c), &c.vessel, "yaw_inertia", &["-0.0087", "must be > 0"]);
+    assert_invalid(&load_err(&c), &c.vessel, "yaw_inertia", &["-0.0087", "out of range"]);
 }
 
 #[test]
@@ -439,7 +439,7 @@ fn vessel_override_mass_negative_names_the_world() {
         &load_err(&c),
         &c.world,
         "plant.Pool.vessel_overrides.mass",
-        &["-2", "must be > 0"],
+        &["-2", "out of range"],
     );
 }
 
@@ -514,7 +514,7 @@ fn guidance_hz_does_not_divide_physics_hz() {
 #[test]
 fn physics_hz_zero() {
     let c = bad_world(&[("physics_hz: 200.0", "physics_hz: 0.0")]);
-    assert_invalid(&load_err(&c), &c.world, "plant.Pool.physics_hz", &["must be > 0"]);
+    assert_invalid(&load_err(&c), &c.world, "plant.Pool.physics_hz", &["out of range"]);
 }
 
 // ------------------------------------------------------------ geometry at the start
@@ -580,7 +580,7 @@ fn mocap_position_noise_negative() {
         &load_err(&c),
         &c.world,
         "plant.Pool.mocap.position_noise_m",
-        &["-0.002", "must be ≥ 0"],
+        &["-0.002", "out of range"],
     );
 }
 
@@ -591,14 +591,14 @@ fn mocap_heading_noise_negative() {
         &load_err(&c),
         &c.world,
         "plant.Pool.mocap.heading_noise_rad",
-        &["-0.01", "must be ≥ 0"],
+        &["-0.01", "out of range"],
     );
 }
 
 #[test]
 fn mocap_latency_negative() {
     let c = bad_world(&[("latency_s: 0.02", "latency_s: -0.02")]);
-    assert_invalid(&load_err(&c), &c.world, "plant.Pool.mocap.latency_s", &["must be ≥ 0"]);
+    assert_invalid(&load_err(&c), &c.world, "plant.Pool.mocap.latency_s", &["out of range"]);
 }
 
 // ------------------------------------------------------------ what a pool world may hold

@@ -185,7 +185,7 @@ fn sensing_radius_zero() {
         "sensing_radius: 1.0",
         "sensing_radius: 0.0",
         "controller.Dgvf.sensing_radius",
-        &["must be > 0"],
+        &["out of range"],
     );
 }
 
@@ -195,7 +195,7 @@ fn safety_radius_negative() {
         "safety_radius: 0.7",
         "safety_radius: -0.7",
         "controller.Dgvf.safety_radius",
-        &["-0.7 must be > 0"],
+        &["-0.7 is out of range", "1e-6 ≤ r ≤ 1000"],
     );
 }
 
@@ -217,7 +217,7 @@ fn gain_k_zero() {
         "k: [3.5, 3.5]",
         "k: [3.5, 0.0]",
         "controller.Dgvf.k[1]",
-        &["must be > 0"],
+        &["out of range"],
     );
 }
 
@@ -227,18 +227,23 @@ fn gain_k_negative() {
         "k: [3.5, 3.5]",
         "k: [-3.5, 3.5]",
         "controller.Dgvf.k[0]",
-        &["-3.5 must be > 0"],
+        &["-3.5 is out of range", "1e-6 ≤ k ≤ 1000"],
     );
 }
 
 #[test]
 fn gain_c_zero() {
-    invalid("c: 2.0", "c: 0.0", "controller.Dgvf.c", &["must be > 0"]);
+    invalid("c: 2.0", "c: 0.0", "controller.Dgvf.c", &["out of range"]);
 }
 
 #[test]
 fn gain_c_negative() {
-    invalid("c: 2.0", "c: -2.0", "controller.Dgvf.c", &["-2 must be > 0"]);
+    invalid(
+        "c: 2.0",
+        "c: -2.0",
+        "controller.Dgvf.c",
+        &["-2 is out of range", "1e-6 ≤ c ≤ 1000"],
+    );
 }
 
 #[test]
@@ -247,7 +252,7 @@ fn gain_kc_zero() {
         "Dgvf(k: [3.5, 3.5], c: 2.0, sensing_radius: 1.0, safety_radius: 0.7)",
         "FixedOrdering(k: [3.5, 3.5], kc: 0.0, spacing: 0.8, graph: Chain, sensing_radius: 1.0, safety_radius: 0.7)",
         "controller.FixedOrdering.kc",
-        &["must be > 0"],
+        &["out of range"],
     );
 }
 
@@ -257,7 +262,7 @@ fn fixed_ordering_k_negative() {
         "Dgvf(k: [3.5, 3.5], c: 2.0, sensing_radius: 1.0, safety_radius: 0.7)",
         "FixedOrdering(k: [3.5, -1.0], kc: 1.0, spacing: 0.8, graph: Chain, sensing_radius: 1.0, safety_radius: 0.7)",
         "controller.FixedOrdering.k[1]",
-        &["must be > 0"],
+        &["out of range"],
     );
 }
 
@@ -267,7 +272,7 @@ fn gain_gamma1_zero() {
         "gamma1: 20.0",
         "gamma1: 0.0",
         "estimator.Distributed.gamma1",
-        &["must be > 0"],
+        &["out of range"],
     );
 }
 
@@ -277,7 +282,7 @@ fn gain_gamma2_negative() {
         "gamma2: 4.0",
         "gamma2: -4.0",
         "estimator.Distributed.gamma2",
-        &["-4 must be > 0"],
+        &["-4 is out of range", "1e-6 ≤ γ₂ ≤ 1000"],
     );
 }
 
@@ -887,7 +892,7 @@ fn breakdown_time_negative() {
         "    time:",
         "    events: [Breakdown(t: -1.0, robots: [2])],\n    time:",
         "events[0].Breakdown.t",
-        &["must be ≥ 0"],
+        &["out of range"],
     );
 }
 
@@ -980,7 +985,7 @@ fn disturbance_frequency_negative() {
         "    time:",
         "    disturbances: [(kind: Sinusoid(amplitude: [0.1, 0.1], frequency_hz: -0.5))],\n    time:",
         "disturbances[0].kind.Sinusoid.frequency_hz",
-        &["must be ≥ 0"],
+        &["out of range"],
     );
 }
 
@@ -1078,12 +1083,12 @@ fn final_window_longer_than_t_end() {
 
 #[test]
 fn t_end_zero() {
-    invalid("t_end: 60.0", "t_end: 0.0", "time.t_end", &["must be > 0"]);
+    invalid("t_end: 60.0", "t_end: 0.0", "time.t_end", &["out of range"]);
 }
 
 #[test]
 fn rtol_zero() {
-    invalid("t_end: 60.0", "t_end: 60.0, rtol: 0.0", "time.rtol", &["must be > 0"]);
+    invalid("t_end: 60.0", "t_end: 60.0, rtol: 0.0", "time.rtol", &["out of range"]);
 }
 
 #[test]
@@ -1092,7 +1097,7 @@ fn max_step_negative() {
         "t_end: 60.0",
         "t_end: 60.0, max_step: -0.1",
         "time.max_step",
-        &["must be > 0"],
+        &["out of range"],
     );
 }
 
@@ -1102,7 +1107,7 @@ fn sample_rate_zero() {
         "t_end: 60.0",
         "t_end: 60.0, sample_rate_hz: 0.0",
         "time.sample_rate_hz",
-        &["must be > 0"],
+        &["out of range"],
     );
 }
 
@@ -1127,7 +1132,7 @@ fn min_speed_negative() {
         "tol_omega_dot: 0.05",
         "tol_omega_dot: 0.05, min_speed: -0.5",
         "metrics.min_speed",
-        &["must be ≥ 0"],
+        &["out of range"],
     );
 }
 
@@ -1137,7 +1142,7 @@ fn tol_omega_dot_zero() {
         "tol_omega_dot: 0.05",
         "tol_omega_dot: 0.0",
         "metrics.tol_omega_dot",
-        &["must be > 0"],
+        &["out of range"],
     );
 }
 
@@ -1167,7 +1172,7 @@ fn cli_check_invalid_field_exits_1_and_names_the_field() {
     let (_dir, path) = temp_world(&mutate("c: 2.0", "c: 0.0"));
     let out = platoon(&["check", path.to_str().expect("utf-8 path")]);
     assert_eq!(out.status.code(), Some(1), "{out:?}");
-    assert_one_line_error(&out, &[BAD, "controller.Dgvf.c", "must be > 0"]);
+    assert_one_line_error(&out, &[BAD, "controller.Dgvf.c", "out of range"]);
 }
 
 #[test]
