@@ -1545,7 +1545,7 @@ impl Validator<'_> {
         dim: usize,
         positions: &mut [[f64; 3]],
         headings: &mut [f64],
-        mut random: Option<&mut RandomDraw>,
+        random: Option<&mut RandomDraw>,
     ) -> Result<Pool> {
         if dim != 2 {
             return Err(self.err(
@@ -1704,7 +1704,7 @@ impl Validator<'_> {
                 ),
             ));
         }
-        self.place_hulls(&vessel, wlo, whi, positions, headings, random.as_deref_mut())?;
+        self.place_hulls(&vessel, wlo, whi, positions, headings, random)?;
         Ok(Pool {
             vessel,
             size,

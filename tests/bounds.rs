@@ -457,8 +457,7 @@ fn the_solver_step_budget_stops_a_run() {
     )
     .unwrap();
     let e = platoon::run(&w, &mut |_| {})
-        .err()
-        .expect("the budget must stop the run")
+        .expect_err("the budget must stop the run")
         .to_string();
     assert!(e.contains("budget of 500 steps") && e.contains("--max-steps"), "{e}");
 }
