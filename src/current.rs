@@ -48,6 +48,10 @@ use std::path::Path;
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
+/// Ranges: velocity components |v| ≤ 100 m/s; Shear gradients |G| ≤ 100 1/s; Vortex
+/// |Γ| ≤ 10⁴ m²/s, 10⁻² ≤ ρ_c ≤ 10⁴ m, peak speed 0.64·Γ/(2πρ_c) ≤ 100 m/s; Gust
+/// 0 ≤ frequency ≤ min(100, physics_hz/10) Hz; Grid points |x| ≤ 10³ m, at most 10⁶,
+/// spaced ≥ 1 mm; and every current's speed over the pool ≤ 100 m/s.
 pub enum CurrentSpec {
     Uniform {
         velocity: (f64, f64),

@@ -16,48 +16,58 @@ use std::path::{Path, PathBuf};
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub enum Hull {
-    /// A box (m), x forward.
+    /// A box (m), x forward; each side in [10⁻³, 10³] m.
     Box { length: f64, width: f64, height: f64 },
-    /// A convex hull of body-frame points (m): x forward, y to port, z up.
+    /// A convex hull of body-frame points (m): x forward, y to port, z up; 4 to 10,000
+    /// points, each coordinate |p| ≤ 10³ m.
     Points(Vec<[f64; 3]>),
 }
 
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Model {
+    /// −d₁₁/m₁₁ (1/s), surge damping: −10³ ≤ l1 < 0.
     pub l1: f64,
+    /// m₂₂/m₁₁, 0 ≤ l2 ≤ 100.
     pub l2: f64,
+    /// 1/m₁₁ (1/kg), 0 < l3 ≤ 10³.
     pub l3: f64,
+    /// −d₃₃/m₃₃ (1/s), yaw damping: −10³ ≤ l4 < 0.
     pub l4: f64,
+    /// 1/m₃₃ (1/(kg·m²)), 0 < l5 ≤ 10⁹.
     pub l5: f64,
+    /// −d₂₂/m₂₂ (1/s), sway damping: −10³ ≤ l6 < 0.
     pub l6: f64,
+    /// −m₁₁/m₂₂, −100 ≤ l7 ≤ 0.
     pub l7: f64,
 }
 
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Thrusters {
-    /// Lateral offset b of each propeller from the centre line (m): τ₂ = (T_R − T_L)·b.
+    /// Lateral offset b of each propeller from the centre line (m): τ₂ = (T_R − T_L)·b;
+    /// 0 < b ≤ 100.
     pub lateral_offset: f64,
-    /// Per-motor thrust limits (N), min < max.
+    /// Per-motor thrust limits (N), min < max, max > 0, each |T| ≤ 10⁶.
     pub min_thrust: f64,
     pub max_thrust: f64,
-    /// First-order motor lag (s); 0 for none.
+    /// First-order motor lag (s); 0 for none; 0 ≤ τ_m ≤ 100.
     pub time_constant: f64,
 }
 
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct TrackerGains {
-    /// Decay rate of the surge-speed error (1/s).
+    /// Decay rate of the surge-speed error (1/s); 0 < λ ≤ 10³.
     pub surge_rate: f64,
-    /// Decay rate of the yaw-rate error (1/s).
+    /// Decay rate of the yaw-rate error (1/s); 0 < λ ≤ 10³.
     pub yaw_rate_rate: f64,
-    /// Desired yaw rate per radian of heading error (1/s).
+    /// Desired yaw rate per radian of heading error (1/s); 0 < k ≤ 10³.
     pub heading_gain: f64,
-    /// Largest surge speed asked for (m/s); faster references are scaled down keeping direction.
+    /// Largest surge speed asked for (m/s), 0 < u_max ≤ 100; faster references are
+    /// scaled down keeping direction.
     pub max_surge: f64,
-    /// Largest yaw rate asked for (rad/s).
+    /// Largest yaw rate asked for (rad/s), 0 < r_max ≤ 100.
     pub max_yaw_rate: f64,
 }
 
@@ -66,9 +76,9 @@ pub struct TrackerGains {
 pub struct VesselFile {
     pub name: String,
     pub hull: Hull,
-    /// Rigid-body mass m (kg).
+    /// Rigid-body mass m (kg), 10⁻³ ≤ m ≤ 10⁶.
     pub mass: f64,
-    /// Rigid-body yaw inertia I_z (kg·m²).
+    /// Rigid-body yaw inertia I_z (kg·m²), 10⁻⁹ ≤ I_z ≤ 10⁸.
     pub yaw_inertia: f64,
     pub model: Model,
     pub thrusters: Thrusters,

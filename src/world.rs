@@ -241,15 +241,19 @@ pub struct PoolSpec {
     pub vessel: String,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub vessel_overrides: Option<crate::vessel::VesselOverrides>,
-    /// Pool size (m), walls at ±size/2 around `center`.
+    /// Pool size (m), walls at ±size/2 around `center`; default (4, 4); each side in
+    /// [0.1, 2000] m with the walls within ±1000 m of the origin (f32 resolution).
     #[serde(default = "d_pool_size")]
     pub size: (f64, f64),
+    /// Pool centre (m); default (0, 0); |center| ≤ 1000 m.
     #[serde(default)]
     pub center: (f64, f64),
-    /// Physics rate (Hz).
+    /// Physics rate (Hz); default 200; 1 ≤ physics_hz ≤ 2000, ≥ guidance_hz, and fast
+    /// enough that the vessel's rates (|l₁|, |l₄|, |l₆|, tracker rates) × dt ≤ 0.5.
     #[serde(default = "d_physics_hz")]
     pub physics_hz: f64,
-    /// Guidance rate (Hz), a divisor of physics_hz; references held between ticks.
+    /// Guidance rate (Hz), a divisor of physics_hz; references held between ticks;
+    /// default 10; 0.01 ≤ guidance_hz ≤ physics_hz.
     #[serde(default = "d_guidance_hz")]
     pub guidance_hz: f64,
     #[serde(default)]
@@ -322,8 +326,10 @@ fn d_guidance_hz() -> f64 {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, rename = "Observer")]
 pub struct ObserverSpec {
-    /// ω₀ (1/s)
+    /// ω₀ (1/s), required; 10⁻⁶ ≤ ω₀ ≤ 10⁴ and ω₀·T ≤ 0.5 for the update period T.
     pub bandwidth: f64,
+    /// Update rate (Hz) of single-integrator worlds (pool: the guidance rate); default
+    /// 10; 10⁻³ ≤ rate_hz ≤ 10⁴.
     #[serde(default = "d_guidance_hz")]
     pub rate_hz: f64,
 }
@@ -332,10 +338,13 @@ pub struct ObserverSpec {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
 #[serde(deny_unknown_fields, rename = "Mocap")]
 pub struct MocapSpec {
+    /// Standard deviation of the position noise (m); default 0; 0 ≤ σ ≤ 10.
     #[serde(default)]
     pub position_noise_m: f64,
+    /// Standard deviation of the heading noise (rad); default 0; 0 ≤ σ ≤ π.
     #[serde(default)]
     pub heading_noise_rad: f64,
+    /// Latency of the fixes (s); default 0; 0 ≤ latency ≤ 10.
     #[serde(default)]
     pub latency_s: f64,
 }
@@ -410,12 +419,18 @@ pub enum RobotsSpec {
     /// `count` robots, positions uniform in the box, ω uniform in [omega_min, omega_max]
     /// with every pair at least `min_gap` apart (default 1.1 r), so C1 holds. With
     /// `near_path: true` the box is an offset from each robot's own path point f(ωᵢ).
+    /// Pool worlds redraw a robot whose hull would overlap another's or a wall (at
+    /// most 1000 tries each; a start without overlaps is drawn as before).
     Random {
+        /// 1 ≤ count ≤ 100,000.
         count: usize,
+        /// m, one per axis, each |x| ≤ 10⁶; box_max ≥ box_min.
         box_min: Vec<f64>,
         box_max: Vec<f64>,
+        /// |ω| ≤ 10⁶, with omega_max − omega_min ≥ min_gap·(count − 1).
         omega_min: f64,
         omega_max: f64,
+        /// > r, default 1.1 r.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         min_gap: Option<f64>,
         #[serde(default, skip_serializing_if = "std::ops::Not::not")]
@@ -426,9 +441,11 @@ pub enum RobotsSpec {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, rename = "Robot")]
 pub struct RobotStart {
+    /// x_i(0) (m), one component per axis; each |x| ≤ 10⁶ m.
     pub position: Vec<f64>,
+    /// ω_i(0), required; |ω| ≤ 10⁶.
     pub omega: f64,
-    /// Initial heading ψ (rad) of a pool vessel; default 0.
+    /// Initial heading ψ (rad) of a pool vessel; default 0; |ψ| ≤ 100 rad.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub heading: Option<f64>,
 }
@@ -439,16 +456,23 @@ pub enum ControllerSpec {
     /// The paper's DGVF (eq. desired_law): gains k (one per axis), c, sensing radius R,
     /// safety radius r.
     Dgvf {
+        /// 1/s, one per axis, each in [10⁻⁶, 10³].
         k: Vec<f64>,
+        /// 1/s, in [10⁻⁶, 10³].
         c: f64,
+        /// R in ω, 0 < R ≤ 10³, with N·R ≤ 10⁴.
         sensing_radius: f64,
+        /// r in ω, 10⁻⁶ ≤ r < R, R − r ≥ 10⁻⁶·R.
         safety_radius: f64,
     },
     /// Yao et al. fixed-ordering baseline: consensus on offsets ω*ᵢ = (i−1)·spacing
     /// over a fixed graph with gain kc. R and r only define the platoon band measured.
     FixedOrdering {
+        /// 1/s, one per axis, each in [10⁻⁶, 10³].
         k: Vec<f64>,
+        /// 1/s, in [10⁻⁶, 10³].
         kc: f64,
+        /// ω offset between consecutive ids, |spacing| ≤ 10³.
         spacing: f64,
         graph: GraphSpec,
         sensing_radius: f64,
@@ -474,15 +498,17 @@ pub enum EstimatorSpec {
     Exact,
     /// The distributed estimator of the Remark on C3.
     Distributed {
+        /// 1/s, in [10⁻⁶, 10³].
         gamma1: f64,
+        /// 1/s, in [10⁻⁶, 10³].
         gamma2: f64,
         graph: GraphSpec,
         /// 1-based ids of the robots with bᵢ = 1.
         leaders: Vec<usize>,
-        /// ω̂ᵢ(0); default ω*(0).
+        /// ω̂ᵢ(0); default ω*(0); |ω̂ᵢ(0)| ≤ 10⁶.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         omega_hat0: Option<f64>,
-        /// ς̂ᵢ(0), the estimate of ω̇*; default 0.
+        /// ς̂ᵢ(0), the estimate of ω̇* (1/s); default 0; |ς̂ᵢ(0)| ≤ 10³.
         #[serde(default)]
         varsigma_hat0: f64,
     },
@@ -491,7 +517,7 @@ pub enum EstimatorSpec {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
 #[serde(deny_unknown_fields, rename = "Target")]
 pub struct TargetSpec {
-    /// ω*(0)
+    /// ω*(0); default 0; |ω*(0)| ≤ 10⁶.
     #[serde(default)]
     pub omega0: f64,
     /// s: Auto is (−1)ⁿ as in the paper.
@@ -526,9 +552,10 @@ pub enum RobotSelection {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub enum DisturbanceKind {
-    /// dᵢ = value (m/s, one per axis).
+    /// dᵢ = value (m/s, one per axis, each |d| ≤ 10³).
     Constant(Vec<f64>),
-    /// dᵢ = offset + amplitude · sin(2π frequency_hz t + phase).
+    /// dᵢ = offset + amplitude · sin(2π frequency_hz t + phase): amplitude and offset
+    /// m/s (each |·| ≤ 10³), 0 ≤ frequency_hz ≤ 10³ Hz, |phase| ≤ 10⁶ rad (default 0).
     Sinusoid {
         amplitude: Vec<f64>,
         frequency_hz: f64,
@@ -542,20 +569,28 @@ pub enum DisturbanceKind {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub enum EventSpec {
-    /// The robots stop moving at t and leave every interaction (sensing and graphs).
+    /// The robots stop moving at t (s, 0 ≤ t ≤ 10⁵) and leave every interaction
+    /// (sensing and graphs); ids 1 … N.
     Breakdown { t: f64, robots: Vec<usize> },
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, rename = "Time")]
 pub struct TimeSpec {
+    /// Simulated duration (s), required; 10⁻³ ≤ t_end ≤ 10⁵.
     pub t_end: f64,
+    /// Relative tolerance; default 10⁻⁵; 10⁻¹⁰ ≤ rtol ≤ 0.1.
     #[serde(default = "d_rtol")]
     pub rtol: f64,
+    /// Absolute tolerance; default 10⁻⁶; 10⁻¹² ≤ atol ≤ 1.
     #[serde(default = "d_atol")]
     pub atol: f64,
+    /// Recorded samples per second (Hz); default 20; 10⁻³ ≤ rate ≤ 10⁴, and the
+    /// trajectory within [`WorkLimits::max_memory_bytes`].
     #[serde(default = "d_rate")]
     pub sample_rate_hz: f64,
+    /// Largest integrator step (s); default none; 10⁻⁶ ≤ max_step ≤ 10⁵, and
+    /// t_end / max_step × N within [`WorkLimits::max_steps`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_step: Option<f64>,
 }
@@ -573,12 +608,16 @@ fn d_rate() -> f64 {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, rename = "Metrics")]
 pub struct MetricsSpec {
+    /// Final window (s); default 5; 0 < window ≤ t_end.
     #[serde(default = "d_window")]
     pub final_window_s: f64,
+    /// Path convergence tolerance (m); default 0.1; 10⁻⁹ ≤ tol ≤ 10⁶.
     #[serde(default = "d_tol_phi")]
     pub tol_phi: f64,
+    /// Common-speed tolerance (1/s); default 0.05; 10⁻⁹ ≤ tol ≤ 10⁶.
     #[serde(default = "d_tol_wdot")]
     pub tol_omega_dot: f64,
+    /// Smallest |ω̇| counted as moving (1/s); default 0.5; 0 ≤ min_speed ≤ 10⁶.
     #[serde(default = "d_min_speed")]
     pub min_speed: f64,
 }
