@@ -50,7 +50,7 @@ pub mod bounds {
     );
     pub const GAIN_C: Bound = Bound::closed(
         1e-6,
-        1e3,
+        1e4,
         "c",
         "1/s, the coordination gain multiplies ω errors; larger values make the system too stiff to integrate",
     );
@@ -458,7 +458,7 @@ pub enum ControllerSpec {
     Dgvf {
         /// 1/s, one per axis, each in [10⁻⁶, 10³].
         k: Vec<f64>,
-        /// 1/s, in [10⁻⁶, 10³].
+        /// 1/s, in [10⁻⁶, 10⁴].
         c: f64,
         /// R in ω, 0 < R ≤ 10³, with N·R ≤ 10⁴.
         sensing_radius: f64,
@@ -470,7 +470,7 @@ pub enum ControllerSpec {
     FixedOrdering {
         /// 1/s, one per axis, each in [10⁻⁶, 10³].
         k: Vec<f64>,
-        /// 1/s, in [10⁻⁶, 10³].
+        /// 1/s, in [10⁻⁶, 10⁴].
         kc: f64,
         /// ω offset between consecutive ids, |spacing| ≤ 10³.
         spacing: f64,

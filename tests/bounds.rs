@@ -58,7 +58,7 @@ fn coordination_gain_1e308() {
         "si-circle.ron",
         &[("c: 2.0", "c: 1e308")],
         "controller.Dgvf.c",
-        &["1e308 is out of range", "allowed 1e-6 ≤ c ≤ 1000", "too stiff"],
+        &["1e308 is out of range", "allowed 1e-6 ≤ c ≤ 10000", "too stiff"],
     );
 }
 

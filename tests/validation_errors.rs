@@ -242,7 +242,7 @@ fn gain_c_negative() {
         "c: 2.0",
         "c: -2.0",
         "controller.Dgvf.c",
-        &["-2 is out of range", "1e-6 ≤ c ≤ 1000"],
+        &["-2 is out of range", "1e-6 ≤ c ≤ 10000"],
     );
 }
 
