@@ -516,6 +516,8 @@ pub struct SafetyReport {
     pub virtual_safe_physically_unsafe_moments: Vec<VirtualOnly>,
     /// The contact margin (m).
     pub margin_m: f64,
+    /// Position resolution of the plant (m): clearances up to margin + this touch.
+    pub touch_resolution_m: f64,
     /// Pairs that came within the report distance, with their minimum.
     pub pairs: Vec<PairMin>,
     /// Every contact, in order of start.
@@ -567,6 +569,9 @@ pub struct SafetyMonitor {
     walls: Option<Walls>,
     r: f64,
     margin: f64,
+    /// Clearances up to margin + this count as touching: the resolution of the plant's
+    /// positions (0 for f64 plants).
+    resolution: f64,
     band: f64,
     report: f64,
     order: Vec<usize>,
@@ -597,6 +602,7 @@ impl SafetyMonitor {
             walls,
             r: safety_radius,
             margin,
+            resolution: 0.0,
             band,
             report: report_distance.max(band),
             order: Vec::new(),
@@ -613,6 +619,17 @@ impl SafetyMonitor {
                 ..Default::default()
             },
         }
+    }
+
+    /// Count clearances up to `margin + resolution` (m) as touching: a plant whose
+    /// positions are f32 resolves a contact at a clearance of the order of its position
+    /// resolution, not at 0.
+    pub fn with_resolution(mut self, resolution: f64) -> Self {
+        self.resolution = resolution.max(0.0);
+        self.band = self.band.max(self.margin + self.resolution);
+        self.report = self.report.max(self.band);
+        self.out.touch_resolution_m = self.resolution;
+        self
     }
 
     /// The first clearance query that failed, if any (the run should stop there).
@@ -670,10 +687,24 @@ impl SafetyMonitor {
                     poses[j].p[1] - poses[i].p[1],
                     poses[j].p[2] - poses[i].p[2],
                 ];
-                if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > reach * reach {
+                let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                if d2 > reach * reach {
                     continue;
                 }
                 let (a, b) = (i.min(j), i.max(j));
+                // the centres' distance less two bounding radii bounds the clearance from
+                // below: skip the exact query when the pair can neither come within the
+                // near-miss band nor lower a minimum (the results are the same)
+                let lower = d2.sqrt() - 2.0 * self.hull.radius;
+                if lower > self.band
+                    && self.out.min_hull_clearance_m.is_some_and(|m| lower >= m)
+                    && self
+                        .pairs
+                        .get(&(a, b))
+                        .map_or(lower > self.report, |p| lower >= p.min_clearance_m)
+                {
+                    continue;
+                }
                 match hull_clearance(&self.hull, &poses[a], &poses[b]) {
                     Ok(c) => self.hull_pair(t, a, b, c, &poses[a].p, &poses[b].p, omegas),
                     Err(e) => {
@@ -728,7 +759,7 @@ impl SafetyMonitor {
 
     /// Record a moment at which a pair with |Δω| = `dw` has clearance `c`.
     fn check_virtual(&mut self, t: f64, a: usize, b: usize, dw: f64, c: f64) {
-        if dw > self.r && c <= self.margin {
+        if dw > self.r && c <= self.margin + self.resolution {
             self.out.virtual_safe_physically_unsafe += 1;
             if self.out.virtual_safe_physically_unsafe_moments.len() < 200 {
                 self.out.virtual_safe_physically_unsafe_moments.push(VirtualOnly {
@@ -744,7 +775,7 @@ impl SafetyMonitor {
     /// Update the episode and contact of `key` with clearance `c` at `t`.
     fn observe(&mut self, t: f64, key: (usize, usize), c: f64, pa: [f64; 3], pb: [f64; 3]) {
         let now = self.out.ticks;
-        let touching = c <= self.margin;
+        let touching = c <= self.margin + self.resolution;
         if c > self.band {
             if let Some(e) = self.open.remove(&key) {
                 self.end_episode(t, key, e);
