@@ -934,6 +934,8 @@ impl Validator<'_> {
             Err(self.err(field, format!("{} must be > 0", num(x))))
         }
     }
+    // kept for the path and safety checks, which other work is moving to ranges
+    #[allow(dead_code)]
     fn non_negative(&self, field: &str, x: f64) -> Result<f64> {
         self.finite(field, x)?;
         if x >= 0.0 {
