@@ -39,6 +39,12 @@ pub enum Command {
         /// Also draw the figures into the output directory (needs --out)
         #[arg(long, requires = "out")]
         plot: bool,
+        /// Largest solver work, in solver steps × bodies (default 1e9); raise it for long runs
+        #[arg(long, value_name = "N")]
+        max_steps: Option<u64>,
+        /// Largest memory for the recorded trajectory, in MiB (default 2048)
+        #[arg(long, value_name = "MIB")]
+        max_memory: Option<u64>,
     },
     /// Draw the figures (SVG and PNG) of a run directory or a sweep output directory.
     Plot {
@@ -88,6 +94,12 @@ pub enum Command {
         /// Print the assessment as JSON
         #[arg(long)]
         json: bool,
+        /// Largest solver work, in solver steps × bodies (default 1e9); raise it for long runs
+        #[arg(long, value_name = "N")]
+        max_steps: Option<u64>,
+        /// Largest memory for the recorded trajectory, in MiB (default 2048)
+        #[arg(long, value_name = "MIB")]
+        max_memory: Option<u64>,
     },
 }
 
@@ -176,6 +188,15 @@ pub fn main() -> i32 {
     }
 }
 
+/// Work limits from `--max-steps` and `--max-memory` (MiB), defaults otherwise.
+fn limits(max_steps: Option<u64>, max_memory_mib: Option<u64>) -> crate::world::WorkLimits {
+    let d = crate::world::WorkLimits::default();
+    crate::world::WorkLimits {
+        max_steps: max_steps.unwrap_or(d.max_steps),
+        max_memory_bytes: max_memory_mib.map_or(d.max_memory_bytes, |m| m.saturating_mul(1 << 20)),
+    }
+}
+
 fn dispatch(cli: Cli) -> Result<i32> {
     match cli.command {
         Command::Run {
@@ -186,8 +207,10 @@ fn dispatch(cli: Cli) -> Result<i32> {
             quiet,
             fail_on_contact,
             plot,
+            max_steps,
+            max_memory,
         } => {
-            let w = crate::world::load(&world, seed)?;
+            let w = crate::world::load_with_limits(&world, seed, &limits(max_steps, max_memory))?;
             let show = !quiet && std::io::stderr().is_terminal();
             let bar = show.then(|| {
                 let pb = indicatif::ProgressBar::new(1000);
@@ -365,8 +388,14 @@ fn dispatch(cli: Cli) -> Result<i32> {
             say(&format!("{}\n", f.display()));
             Ok(0)
         }
-        Command::Check { world, seed, json } => {
-            let w = match crate::world::load_unchecked(&world, seed) {
+        Command::Check {
+            world,
+            seed,
+            json,
+            max_steps,
+            max_memory,
+        } => {
+            let w = match crate::world::load_unchecked_with_limits(&world, seed, &limits(max_steps, max_memory)) {
                 Ok(w) => w,
                 Err(e) => {
                     eprintln!("error: {e}");
