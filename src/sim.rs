@@ -598,6 +598,7 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
             taus[i] = motors[i].wrench(ves);
         }
         phys.step(&taus);
+        plausible(&phys, pool, t + dt)?;
     }
     let saturated_fraction = (0..n)
         .map(|i| {
@@ -615,6 +616,41 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
         saturated_fraction,
         safety,
     })
+}
+
+/// Largest hull speed over ground a pool run accepts (m/s): Rapier clamps bodies at
+/// 400 m/s, and no vessel or current within the file bounds comes near this.
+const MAX_POOL_SPEED: f64 = 150.0;
+
+/// Stop a pool run whose physics left the range where its numbers mean anything: a
+/// non-finite state, a hull outside the pool (the walls did not hold it), or a speed no
+/// vessel reaches. Rapier runs in f32, so such states would otherwise go on silently.
+fn plausible(phys: &PoolPhysics, pool: &Pool, t: f64) -> Result<()> {
+    let (half, c) = ([0.5 * pool.size[0], 0.5 * pool.size[1]], pool.center);
+    for i in 0..phys.len() {
+        let s = phys.state(i);
+        let fail = |why: String| Error::Simulation {
+            t,
+            msg: format!("vessel {} {why}; the run stops here", i + 1),
+        };
+        if !(s.pos.iter().chain(&s.vel).all(|x| x.is_finite()) && s.psi.is_finite() && s.r.is_finite()) {
+            return Err(fail("has a non-finite state (the physics overflowed f32)".into()));
+        }
+        let r = phys.vessel(i).bounding_radius();
+        if (s.pos[0] - c[0]).abs() > half[0] + r || (s.pos[1] - c[1]).abs() > half[1] + r {
+            return Err(fail(format!(
+                "left the pool at ({:.3}, {:.3}) m: the walls did not hold it",
+                s.pos[0], s.pos[1]
+            )));
+        }
+        let speed = s.vel[0].hypot(s.vel[1]);
+        if speed > MAX_POOL_SPEED {
+            return Err(fail(format!(
+                "moves at {speed:.1} m/s, beyond {MAX_POOL_SPEED} m/s that no vessel or current reaches"
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The safety report, or the first clearance query that failed.
