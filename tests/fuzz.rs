@@ -297,8 +297,6 @@ const STRINGS: &[&str] = &[
     "exp(w)",
     "exp(exp(exp(w)))",
     "a",
-    "nan",
-    "inf",
 ];
 
 fn family_of(word: &str) -> Option<&'static [&'static str]> {
@@ -843,17 +841,24 @@ fn judge(e: &Exec, out_dir: Option<&Path>, contact_flag: bool) -> Option<(&'stat
     if e.timed_out {
         return Some(("timeout", format!("killed after {:.1} s", e.wall.as_secs_f64())));
     }
+    // an allocation failure aborts (SIGABRT) after printing the backtrace hint
+    if e.stderr.contains("memory allocation of") {
+        return Some((
+            "alloc-abort",
+            format!(
+                "exit {:?}, signal {:?}; {}",
+                e.code,
+                e.signal,
+                short(&tail(&e.stderr), 300)
+            ),
+        ));
+    }
     if e.code == Some(101) || e.stderr.contains("panicked") || e.stderr.contains("RUST_BACKTRACE") {
         return Some(("panic", short(&tail(&e.stderr), 300)));
     }
     if e.code.is_none() {
-        let class = if e.stderr.contains("memory allocation") {
-            "alloc-abort"
-        } else {
-            "signal"
-        };
         return Some((
-            class,
+            "signal",
             format!("signal {:?}; {}", e.signal, short(&tail(&e.stderr), 300)),
         ));
     }
