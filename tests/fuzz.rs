@@ -14,7 +14,8 @@
 //! printed, and saved with a report under target/tmp/fuzz/.
 //!
 //! Environment: PLATOON_FUZZ_CASES (default 3000), PLATOON_FUZZ_SEED (14),
-//! PLATOON_FUZZ_RUN_EVERY (5), PLATOON_FUZZ_TIMEOUT_S (5; runs and sweeps get twice),
+//! PLATOON_FUZZ_RUN_EVERY (5), PLATOON_FUZZ_TIMEOUT_S (CPU seconds, 5; runs and sweeps
+//! get twice; a child is also killed after six times its budget of wall time),
 //! PLATOON_FUZZ_THREADS (2), PLATOON_FUZZ_MEM_MB (address-space limit per child, 4096).
 
 use std::collections::BTreeMap;
@@ -676,8 +677,19 @@ fn layout(root: &Path, corpus: &[Seed]) -> tempfile::TempDir {
 
 // ---------------------------------------------------------------- running the binary
 
+/// User + system CPU time of a running process, from /proc (Linux; 100 ticks a second).
+fn cpu_time(pid: u32) -> Option<Duration> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    let rest = &stat[stat.rfind(')')? + 1..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    // fields 14 and 15 of stat(5); `rest` starts at field 3
+    let ticks: u64 = f.get(11)?.parse::<u64>().ok()? + f.get(12)?.parse::<u64>().ok()?;
+    Some(Duration::from_millis(ticks * 10))
+}
+
 struct Exec {
     args: Vec<String>,
+    cpu: Duration,
     code: Option<i32>,
     signal: Option<i32>,
     timed_out: bool,
@@ -707,15 +719,25 @@ fn exec(cfg: &Config, cwd: &Path, tag: &str, args: &[String], budget: Duration) 
     let started = Instant::now();
     let mut child = cmd.spawn().expect("spawn the platoon binary");
     let mut timed_out = false;
+    let mut cpu = Duration::ZERO;
+    let mut polls = 0u32;
+    // The budget is CPU time (the machine is shared, wall time is not the program's),
+    // with a wall-clock backstop for a child that sleeps or waits.
     let status = loop {
         match child.try_wait().expect("poll the child") {
             Some(s) => break s,
-            None if started.elapsed() > budget => {
-                timed_out = true;
-                let _ = child.kill();
-                break child.wait().expect("reap the killed child");
+            None => {
+                polls += 1;
+                if polls.is_multiple_of(16) {
+                    cpu = cpu_time(child.id()).unwrap_or(cpu);
+                }
+                if cpu > budget || started.elapsed() > budget * 6 {
+                    timed_out = true;
+                    let _ = child.kill();
+                    break child.wait().expect("reap the killed child");
+                }
+                std::thread::sleep(Duration::from_millis(3));
             }
-            None => std::thread::sleep(Duration::from_millis(3)),
         }
     };
     let wall = started.elapsed();
@@ -726,6 +748,7 @@ fn exec(cfg: &Config, cwd: &Path, tag: &str, args: &[String], budget: Duration) 
     };
     Exec {
         args: args.to_vec(),
+        cpu,
         code: status.code(),
         signal: status.signal(),
         timed_out,
@@ -839,7 +862,14 @@ fn judge(e: &Exec, out_dir: Option<&Path>, contact_flag: bool) -> Option<(&'stat
         lines[lines.len().saturating_sub(2)..].join(" | ")
     };
     if e.timed_out {
-        return Some(("timeout", format!("killed after {:.1} s", e.wall.as_secs_f64())));
+        return Some((
+            "timeout",
+            format!(
+                "killed after {:.1} s CPU, {:.1} s wall",
+                e.cpu.as_secs_f64(),
+                e.wall.as_secs_f64()
+            ),
+        ));
     }
     // an allocation failure aborts (SIGABRT) after printing the backtrace hint
     if e.stderr.contains("memory allocation of") {
@@ -892,7 +922,7 @@ struct Report {
     steps: Vec<Step>,
     /// Informational: `check` accepted the capped world that `run` refused.
     disagreement: Option<String>,
-    /// Informational: a clean command slower than 1 s.
+    /// Informational: a clean command that used more than 1 s of CPU.
     slow: Option<String>,
 }
 
@@ -1053,8 +1083,15 @@ fn run_case(cfg: &Config, dir: &Path, case: &Case, text: &str, host: &BTreeMap<&
     }
     let slow = steps
         .iter()
-        .find(|s| s.failure.is_none() && s.exec.wall > Duration::from_secs(1))
-        .map(|s| format!("{:.1} s: platoon {}", s.exec.wall.as_secs_f64(), s.exec.args.join(" ")));
+        .find(|s| s.failure.is_none() && s.exec.cpu > Duration::from_secs(1))
+        .map(|s| {
+            format!(
+                "{:.1} s CPU, {:.1} s wall: platoon {}",
+                s.exec.cpu.as_secs_f64(),
+                s.exec.wall.as_secs_f64(),
+                s.exec.args.join(" ")
+            )
+        });
     Report {
         steps,
         disagreement,
@@ -1290,7 +1327,7 @@ fn mutated_inputs_never_crash_hang_or_print_non_finite_numbers() {
     let mut report = String::new();
     let _ = writeln!(
         report,
-        "fuzz: {} cases (seed {}), {commands} commands of which {runs} runs, in {:.1} s on {} threads; budget {} s per check, {} s per run",
+        "fuzz: {} cases (seed {}), {commands} commands of which {runs} runs, in {:.1} s on {} threads; budget {} s CPU per check, {} s per run",
         cfg.cases,
         cfg.seed,
         fuzz_wall.as_secs_f64(),
@@ -1303,7 +1340,7 @@ fn mutated_inputs_never_crash_hang_or_print_non_finite_numbers() {
     }
     let _ = writeln!(
         report,
-        "  (informational) check accepted what run refused: {}; clean but slower than 1 s: {}",
+        "  (informational) check accepted what run refused: {}; clean but over 1 s CPU: {}",
         disagreements.len(),
         slow.len()
     );
