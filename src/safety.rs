@@ -589,6 +589,13 @@ pub struct SafetyMonitor {
     keys: Vec<u64>,
     /// Velocities at the previous instant (impact speeds).
     prev_vel: Vec<[f64; 3]>,
+    /// Per robot, a bound on how far any point of its hull has moved since the start
+    /// (m): Σ |Δp| + radius·|Δθ| over the instants, and the previous pose.
+    travel: Vec<f64>,
+    prev_pose: Vec<HullPose>,
+    /// Per pair, its last exact clearance and both robots' travel then: the clearance
+    /// now is at least that less the travel since, which skips most exact queries.
+    last_exact: BTreeMap<(usize, usize), (f64, f64, f64)>,
     failure: Option<(f64, QueryFailure)>,
     out: SafetyReport,
 }
@@ -619,6 +626,9 @@ impl SafetyMonitor {
             stale: Vec::new(),
             keys: Vec::new(),
             prev_vel: Vec::new(),
+            travel: Vec::new(),
+            prev_pose: Vec::new(),
+            last_exact: BTreeMap::new(),
             failure: None,
             out: SafetyReport {
                 hull: describe,
@@ -659,6 +669,17 @@ impl SafetyMonitor {
         if self.prev_vel.len() != n {
             self.prev_vel = vels.to_vec();
         }
+        if self.prev_pose.len() != n {
+            self.prev_pose = poses.to_vec();
+            self.travel = vec![0.0; n];
+        }
+        for (i, p) in poses.iter().enumerate() {
+            let q = &self.prev_pose[i];
+            let dp = ((p.p[0] - q.p[0]).powi(2) + (p.p[1] - q.p[1]).powi(2) + (p.p[2] - q.p[2]).powi(2)).sqrt();
+            // a point at most `radius` from the origin moves at most radius·θ in a turn by θ
+            self.travel[i] += dp + self.hull.radius * p.q.angle_between(q.q);
+        }
+        self.prev_pose.copy_from_slice(poses);
         // Uniform grid of cells as wide as the reach, robots ordered by cell (ix, iy);
         // insertion sort keeps it O(N) for coherent motion. A pair can only be within
         // reach if its cells touch, so each robot looks at its own cell and the next one
@@ -706,7 +727,10 @@ impl SafetyMonitor {
                 // the centres' distance less two bounding radii bounds the clearance from
                 // below: skip the exact query when the pair can neither come within the
                 // near-miss band nor lower a minimum (the results are the same)
-                let lower = d2.sqrt() - 2.0 * self.hull.radius;
+                let mut lower = d2.sqrt() - 2.0 * self.hull.radius;
+                if let Some(&(c, ta, tb)) = self.last_exact.get(&(a, b)) {
+                    lower = lower.max(c - (self.travel[a] - ta) - (self.travel[b] - tb));
+                }
                 if lower > self.band.max(self.margin + self.resolution + RELEASE_DISTANCE)
                     && self.out.min_hull_clearance_m.is_some_and(|m| lower >= m)
                     && self
@@ -717,7 +741,10 @@ impl SafetyMonitor {
                     continue;
                 }
                 match hull_clearance(&self.hull, &poses[a], &poses[b]) {
-                    Ok(c) => self.hull_pair(t, a, b, c, &poses[a].p, &poses[b].p, omegas),
+                    Ok(c) => {
+                        self.last_exact.insert((a, b), (c, self.travel[a], self.travel[b]));
+                        self.hull_pair(t, a, b, c, &poses[a].p, &poses[b].p, omegas)
+                    }
                     Err(e) => {
                         self.failure.get_or_insert((t, e));
                     }
