@@ -12,6 +12,14 @@ use crate::current::Current;
 use crate::vessel::Vessel;
 use rapier2d::prelude::*;
 
+/// Coefficient of restitution of hulls and walls (Rapier combines two by their mean):
+/// the normal relative speed after an impact is this fraction of the speed before.
+/// A light plastic hull bounces little; tests/contact_physics.rs measures it.
+pub const HULL_RESTITUTION: f64 = 0.2;
+
+/// Coulomb friction coefficient of hulls and walls (wet plastic on plastic or tile).
+pub const HULL_FRICTION: f64 = 0.3;
+
 /// One vessel's state read from the physics (f64).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct VesselState {
@@ -37,44 +45,6 @@ pub struct PoolPhysics {
     currents: Vec<Current>,
     pub dt: f64,
     pub t: f64,
-    /// Contact starts reported by Rapier's narrow phase so far.
-    pub contact_starts: u64,
-    events: ContactCounter,
-}
-
-/// Collects collision starts and stops (Rapier calls it from the step).
-#[derive(Default)]
-struct ContactCounter {
-    started: std::sync::atomic::AtomicU64,
-    events: std::sync::Mutex<Vec<(bool, ColliderHandle, ColliderHandle)>>,
-}
-
-/// A contact change reported by Rapier: vessel a with vessel b, or with wall `k`
-/// (0: x = x0, 1: x = x1, 2: y = y0, 3: y = y1).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Touch {
-    Hull { started: bool, a: usize, b: usize },
-    Wall { started: bool, a: usize, wall: usize },
-}
-
-impl EventHandler for ContactCounter {
-    fn handle_collision_event(
-        &self,
-        _b: &RigidBodySet,
-        _c: &ColliderSet,
-        event: CollisionEvent,
-        _p: Option<&ContactPair>,
-    ) {
-        if event.started() {
-            self.started.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        }
-        let (h1, h2) = (event.collider1(), event.collider2());
-        if let Ok(mut v) = self.events.lock() {
-            v.push((event.started(), h1, h2));
-        }
-    }
-    fn handle_contact_force_event(&self, _dt: Real, _b: &RigidBodySet, _c: &ColliderSet, _p: &ContactPair, _f: Real) {}
-    fn handle_soft_body_tear_event(&self, _s: &SoftBodySet, _e: &SoftBodyTearEvent) {}
 }
 
 #[inline]
@@ -115,9 +85,8 @@ impl PoolPhysics {
         ] {
             let c = ColliderBuilder::cuboid(ex as f32, ey as f32)
                 .translation(Vector::new(cx as f32, cy as f32))
-                .friction(0.3)
-                .restitution(0.2)
-                .active_events(ActiveEvents::COLLISION_EVENTS)
+                .friction(HULL_FRICTION as f32)
+                .restitution(HULL_RESTITUTION as f32)
                 .build();
             wall_colliders.push(world.colliders.insert(c));
         }
@@ -147,10 +116,9 @@ impl PoolPhysics {
             });
             let c = builder
                 .density(0.0)
-                .friction(0.3)
-                .restitution(0.2)
+                .friction(HULL_FRICTION as f32)
+                .restitution(HULL_RESTITUTION as f32)
                 .user_data(k as u128)
-                .active_events(ActiveEvents::COLLISION_EVENTS)
                 .build();
             let ch = world.colliders.insert_with_parent(c, h, &mut world.bodies);
             bodies.push(h);
@@ -166,8 +134,6 @@ impl PoolPhysics {
             currents,
             dt,
             t: 0.0,
-            contact_starts: 0,
-            events: ContactCounter::default(),
         }
     }
 
@@ -216,6 +182,14 @@ impl PoolPhysics {
         }
     }
 
+    /// Set vessel i's velocity over ground (m/s, world frame) and yaw rate (rad/s), e.g.
+    /// to start a trial or an impact test at speed.
+    pub fn set_velocity(&mut self, i: usize, vel: [f64; 2], r: f64) {
+        let rb = &mut self.world.bodies[self.bodies[i]];
+        rb.set_linvel(Vector::new(vel[0] as f32, vel[1] as f32), true);
+        rb.set_angvel(r as f32, true);
+    }
+
     /// Apply (τ₁, τ₂) to every vessel for one step and advance the physics by dt.
     pub fn step(&mut self, taus: &[(f64, f64)]) {
         let (dt, t) = (self.dt, self.t);
@@ -242,38 +216,9 @@ impl PoolPhysics {
             rb.add_force(Vector::new(fw[0] as f32, fw[1] as f32), true);
             rb.add_torque(f[2] as f32, true);
         }
-        self.world.step_with_events(&(), &self.events);
-        self.contact_starts = self.events.started.load(std::sync::atomic::Ordering::Relaxed);
+        // contacts are measured exactly by the safety monitor: Rapier's collision events
+        // start at its prediction distance, not at a touch
+        self.world.step();
         self.t += dt;
-    }
-
-    /// Contact changes of the last step, in Rapier's order.
-    pub fn drain_touches(&mut self, out: &mut Vec<Touch>) {
-        out.clear();
-        let Ok(mut ev) = self.events.events.lock() else { return };
-        // walls were inserted as y = y1, y = y0, x = x1, x = x0
-        const WALL_OF: [usize; 4] = [3, 2, 1, 0];
-        // hull colliders carry their vessel index in user_data; walls are few
-        let colliders = &self.world.colliders;
-        let hull = |h: ColliderHandle| {
-            colliders
-                .get(h)
-                .filter(|_| !self.wall_colliders.contains(&h))
-                .map(|c| c.user_data as usize)
-        };
-        let wall = |h: ColliderHandle| self.wall_colliders.iter().position(|&c| c == h).map(|k| WALL_OF[k]);
-        for (started, h1, h2) in ev.drain(..) {
-            match (hull(h1), hull(h2), wall(h1), wall(h2)) {
-                (Some(a), Some(b), _, _) => out.push(Touch::Hull {
-                    started,
-                    a: a.min(b),
-                    b: a.max(b),
-                }),
-                (Some(a), None, _, Some(k)) | (None, Some(a), Some(k), _) => {
-                    out.push(Touch::Wall { started, a, wall: k })
-                }
-                _ => {}
-            }
-        }
     }
 }

@@ -3,7 +3,7 @@
 //! and renamed, so an output is whole or absent.
 
 use crate::conditions::Assessment;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::integrator::Stats;
 use crate::metrics::Metrics;
 use crate::trajectory::Trajectory;
@@ -157,14 +157,16 @@ pub fn text(world: &World, s: &Summary) -> String {
         m.window_min_abs_omega_dot,
         ms.min_speed
     );
+    let gaps = match (m.window_min_gap, m.window_max_gap) {
+        (Some(lo), Some(hi)) => format!("adjacent gaps in [{lo:.4}, {hi:.4}]"),
+        _ => "no gaps: fewer than two robots alive".to_string(),
+    };
     let _ = writeln!(
         o,
-        "  3 gaps in ({}, {})  {}  adjacent gaps in [{:.4}, {:.4}]",
+        "  3 gaps in ({}, {})  {}  {gaps}",
         s.safety_radius,
         s.sensing_radius,
         yes(m.claims.gaps_in_band),
-        m.window_min_gap,
-        m.window_max_gap
     );
     let _ = writeln!(
         o,
@@ -203,27 +205,24 @@ pub fn text(world: &World, s: &Summary) -> String {
         let f = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.4} m"));
         let _ = writeln!(
             o,
-            "hull clearance ({}, {} ticks): min hull–hull {}{}, min hull–wall {}",
+            "hull clearance ({}, {} instants): min hull–hull {}{}, min hull–wall {}",
             sf.hull,
             sf.ticks,
             f(sf.min_hull_clearance_m),
             match (sf.min_hull_clearance_pair, sf.min_hull_clearance_t) {
-                (Some(p), Some(t)) => format!(" (robots {} and {} at t = {t:.2} s)", p.0, p.1),
+                (Some(p), Some(t)) => format!(" (robots {} and {} at t = {t:.3} s)", p.0, p.1),
                 _ => String::new(),
             },
             f(sf.min_wall_clearance_m)
         );
         let _ = writeln!(
             o,
-            "contacts: {} hull–hull, {} hull–wall{}; virtually safe but closer than {} m: {} moments",
+            "contacts (clearance ≤ {} m): {} hull–hull, {} hull–wall; near misses (≤ {} m, no touch): {}; virtually safe but in contact: {} moments",
+            sf.margin_m,
             sf.hull_contacts,
             sf.wall_contacts,
-            if sf.rapier_contact_events > 0 || matches!(world.plant, crate::world::Plant::Pool(_)) {
-                format!(" ({} Rapier contact starts)", sf.rapier_contact_events)
-            } else {
-                String::new()
-            },
-            sf.margin_m,
+            sf.near_miss_distance_m,
+            sf.near_misses,
             sf.virtual_safe_physically_unsafe
         );
         for c in sf.contacts.iter().take(10) {
@@ -234,10 +233,11 @@ pub fn text(world: &World, s: &Summary) -> String {
             };
             let _ = writeln!(
                 o,
-                "    contact: {who} from t = {:.2} s to {}, deepest clearance {:.4} m",
+                "    contact: {who} from t = {:.3} s to {}, deepest penetration {:.4} m, impact at {:.3} m/s",
                 c.start,
-                c.end.map_or("the end".to_string(), |e| format!("{e:.2} s")),
-                c.min_clearance_m
+                c.end.map_or("the end".to_string(), |e| format!("{e:.3} s")),
+                c.max_penetration_m,
+                c.impact_speed_m_s
             );
         }
         if sf.contacts.len() > 10 {
@@ -309,9 +309,9 @@ pub fn check_text(world: &World, a: &Assessment) -> String {
         let _ = writeln!(o, "  estimator eigenvalues of L+B: {}", list_f(&e.eigenvalues, 4));
         let _ = writeln!(
             o,
-            "  estimator slowest decay rate: {:.4} 1/s (time constant {:.3} s)",
-            e.slowest_rate,
-            1.0 / e.slowest_rate
+            "  estimator slowest decay rate: {} 1/s (time constant {} s)",
+            crate::error::num4(e.slowest_rate),
+            crate::error::fixed(1.0 / e.slowest_rate, 3)
         );
     }
     for c in &f.crossings {
@@ -406,7 +406,8 @@ pub fn trajectory_csv(traj: &Trajectory) -> String {
 
 /// Each contact: kind, pair, start, end, deepest clearance, positions at the start.
 pub fn contacts_csv(sf: &crate::safety::SafetyReport) -> String {
-    let mut o = String::from("kind,a,b,start,end,min_clearance_m,x_a,y_a,z_a,x_b,y_b,z_b\n");
+    let mut o =
+        String::from("kind,a,b,start,end,min_clearance_m,x_a,y_a,z_a,x_b,y_b,z_b,max_penetration_m,impact_speed_m_s\n");
     for c in &sf.contacts {
         let _ = write!(o, "{},{},{},", c.kind, c.a, c.b);
         num(&mut o, c.start);
@@ -417,6 +418,7 @@ pub fn contacts_csv(sf: &crate::safety::SafetyReport) -> String {
         for x in std::iter::once(c.min_clearance_m)
             .chain(c.position_a)
             .chain(c.position_b)
+            .chain([c.max_penetration_m, c.impact_speed_m_s])
         {
             o.push(',');
             num(&mut o, x);
@@ -426,39 +428,25 @@ pub fn contacts_csv(sf: &crate::safety::SafetyReport) -> String {
     o
 }
 
-/// Write `contents` to `path` through a temporary file in the same directory.
+/// Write `contents` to `path` through a temporary file and a rename (see
+/// [`crate::outdir::write_atomic`]).
 pub fn write_atomic(path: &Path, contents: &str) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let werr = |source| Error::Write {
-        path: path.to_path_buf(),
-        source,
-    };
-    std::fs::write(&tmp, contents).map_err(werr)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        werr(e)
-    })
+    crate::outdir::write_atomic(path, contents)
 }
 
-/// Write the run's outputs into `dir` (created if missing).
+/// Write the run's outputs into `dir`, whole (see [`crate::outdir`]).
 pub fn write_outputs(dir: &Path, world: &World, traj: &Trajectory, s: &Summary) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Write {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    write_atomic(&dir.join("trajectory.csv"), &trajectory_csv(traj))?;
-    write_atomic(&dir.join("world.ron"), &crate::world::to_ron(&world.file))?;
+    let mut st = crate::outdir::Staging::new(dir, "run")?;
+    stage_outputs(&mut st, world, traj, s)?;
+    st.commit()
+}
+
+/// Stage the run's files (trajectory.csv, world.ron, contacts.csv, summary.json).
+pub fn stage_outputs(st: &mut crate::outdir::Staging, world: &World, traj: &Trajectory, s: &Summary) -> Result<()> {
+    st.write("trajectory.csv", "run", trajectory_csv(traj).as_bytes())?;
+    st.write("world.ron", "run", crate::world::to_ron(&world.file).as_bytes())?;
     if let Some(sf) = &s.safety {
-        write_atomic(&dir.join("contacts.csv"), &contacts_csv(sf))?;
+        st.write("contacts.csv", "run", contacts_csv(sf).as_bytes())?;
     }
-    write_atomic(&dir.join("summary.json"), &(to_json(s) + "\n"))?;
-    Ok(())
+    st.write("summary.json", "run", (to_json(s) + "\n").as_bytes())
 }
