@@ -390,24 +390,31 @@ pub fn hull_clearance(h: &HullShape, a: &HullPose, b: &HullPose) -> Result<f64, 
         return Err(QueryFailure(format!("a hull pose is not finite: {a:?}, {b:?}")));
     }
     let u = h.unit;
-    let c = Vector::new((b.p[0] - a.p[0]) / u, (b.p[1] - a.p[1]) / u, (b.p[2] - a.p[2]) / u);
-    let gap = match separating_axes(&h.features, a.q, b.q, c) {
-        Ok(depth) => return Ok(-u * depth),
-        Err(gap) => gap,
-    };
     let pos12 = a.local(a.p, u).inv_mul(&b.local(a.p, u));
     let g = h.support();
     let dir = (-pos12.translation).try_normalize().unwrap_or(Vector::X);
     let mut simplex = VoronoiSimplex::new();
     simplex.reset(CsoPoint::from_shapes(&pos12, g, g, dir));
-    match gjk::closest_points(&pos12, g, g, f64::MAX, true, &mut simplex) {
-        GJKResult::ClosestPoints(p1, p2, _) => Ok(u * (p1 - p2).length().max(gap)),
-        // separated by an axis yet too close for GJK to tell: the gap bounds the distance
-        GJKResult::Intersection => Ok(u * gap),
-        GJKResult::NoIntersection(_) | GJKResult::Proximity(_) => Err(QueryFailure(format!(
-            "GJK did not converge for hulls at {:?} and {:?}",
-            a.p, b.p
-        ))),
+    let gjk = match gjk::closest_points(&pos12, g, g, f64::MAX, true, &mut simplex) {
+        GJKResult::ClosestPoints(p1, p2, _) => Some((p1 - p2).length()),
+        GJKResult::Intersection => None,
+        GJKResult::NoIntersection(_) | GJKResult::Proximity(_) => {
+            return Err(QueryFailure(format!(
+                "GJK did not converge for hulls at {:?} and {:?}",
+                a.p, b.p
+            )))
+        }
+    };
+    // well apart (at unit scale): GJK's distance stands; near or in contact the
+    // separating-axis test decides and measures the depth
+    if let Some(d) = gjk.filter(|&d| d > 1e-6) {
+        return Ok(u * d);
+    }
+    let c = Vector::new((b.p[0] - a.p[0]) / u, (b.p[1] - a.p[1]) / u, (b.p[2] - a.p[2]) / u);
+    match separating_axes(&h.features, a.q, b.q, c) {
+        Ok(depth) => Ok(-u * depth),
+        // separated by an axis: the gap bounds the distance from below
+        Err(gap) => Ok(u * gjk.unwrap_or(0.0).max(gap)),
     }
 }
 
