@@ -165,11 +165,24 @@ impl Path {
     }
 
     /// Largest arc length of any ω-span of width `span` (sampled start points).
+    ///
+    /// On a closed path a span of whole periods adds whole lengths whatever its start,
+    /// so only the remainder is integrated: the work is bounded by one period's.
     pub fn max_arc_length_of_span(&self, span: f64) -> f64 {
         let t = self.period().unwrap_or(2.0 * PI);
-        (0..64)
-            .map(|k| self.arc_length(t * k as f64 / 64.0, t * k as f64 / 64.0 + span))
-            .fold(0.0, f64::max)
+        let (laps, rest) = match self.period() {
+            Some(p) if span >= p => ((span / p).floor(), span - (span / p).floor() * p),
+            _ => (0.0, span),
+        };
+        let whole = if laps > 0.0 {
+            laps * self.arc_length(0.0, t)
+        } else {
+            0.0
+        };
+        whole
+            + (0..64)
+                .map(|k| self.arc_length(t * k as f64 / 64.0, t * k as f64 / 64.0 + rest))
+                .fold(0.0, f64::max)
     }
 }
 
