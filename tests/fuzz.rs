@@ -766,6 +766,8 @@ const NULLABLE: &[&str] = &[
     "stopped",
     "convergence_time_s",
     "min_virtual_gap",
+    "window_min_gap",
+    "window_max_gap",
     "min_hull_clearance_m",
     "min_hull_clearance_pair",
     "min_hull_clearance_t",
