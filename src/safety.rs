@@ -435,7 +435,8 @@ pub struct Contact {
     pub b: usize,
     /// First monitoring instant with clearance ≤ margin (s).
     pub start: f64,
-    /// First monitoring instant after it with clearance > margin (s); None: to the end.
+    /// First monitoring instant after it at which the hulls have parted by more than
+    /// [`RELEASE_DISTANCE`] (s); None: to the end.
     pub end: Option<f64>,
     /// Smallest signed clearance during the contact (m; negative: penetration).
     pub min_clearance_m: f64,
@@ -786,19 +787,24 @@ impl SafetyMonitor {
             self.out.contacts[idx].end = Some(t);
         }
         if !e.touched {
-            self.out.near_misses += 1;
-            if self.out.near_miss_list.len() < 1000 {
-                let wall = key.1 >= WALL;
-                self.out.near_miss_list.push(NearMiss {
-                    kind: if wall { "wall" } else { "hull" },
-                    a: key.0 + 1,
-                    b: if wall { 0 } else { key.1 + 1 },
-                    start: e.start,
-                    end: Some(t),
-                    min_clearance_m: e.min,
-                    t_min: e.t_min,
-                });
-            }
+            self.near_miss(key, &e, Some(t));
+        }
+    }
+
+    /// Count a near miss and list it (the first 1000).
+    fn near_miss(&mut self, key: (usize, usize), e: &Episode, end: Option<f64>) {
+        self.out.near_misses += 1;
+        if self.out.near_miss_list.len() < 1000 {
+            let wall = key.1 >= WALL;
+            self.out.near_miss_list.push(NearMiss {
+                kind: if wall { "wall" } else { "hull" },
+                a: key.0 + 1,
+                b: if wall { 0 } else { key.1 + 1 },
+                start: e.start,
+                end,
+                min_clearance_m: e.min,
+                t_min: e.t_min,
+            });
         }
     }
 
@@ -954,19 +960,7 @@ impl SafetyMonitor {
     pub fn finish(mut self) -> SafetyReport {
         for (key, e) in std::mem::take(&mut self.open) {
             if !e.touched {
-                self.out.near_misses += 1;
-                if self.out.near_miss_list.len() < 1000 {
-                    let wall = key.1 >= WALL;
-                    self.out.near_miss_list.push(NearMiss {
-                        kind: if wall { "wall" } else { "hull" },
-                        a: key.0 + 1,
-                        b: if wall { 0 } else { key.1 + 1 },
-                        start: e.start,
-                        end: None,
-                        min_clearance_m: e.min,
-                        t_min: e.t_min,
-                    });
-                }
+                self.near_miss(key, &e, None);
             }
         }
         self.out.near_miss_list.sort_by(|a, b| a.start.total_cmp(&b.start));
