@@ -4,6 +4,9 @@
 //! rectangle distance for the planar prisms of pool worlds. Random poses of every
 //! attitude, near-touching placements and extreme scales.
 
+#[path = "common/rect.rs"]
+mod rect;
+
 use platoon::safety::{hull_clearance, HullPose, HullShape, Rotation};
 use platoon::vessel::Hull;
 use rand::{Rng, SeedableRng};
@@ -245,55 +248,6 @@ fn random_planar_poses_match_brute_force_and_are_symmetric() {
     }
 }
 
-/// Distance between two rectangles in the plane (0 when they overlap): vertex–edge.
-fn rect_distance(a: &HullPose, b: &HullPose, h: V) -> f64 {
-    let corners = |p: &HullPose| -> Vec<[f64; 2]> {
-        let g = BoxG::from_pose(p, h);
-        g.vertices()
-            .into_iter()
-            .filter(|v| dot(sub(*v, g.c), g.ax[2]) < 0.0)
-            .map(|v| [v[0], v[1]])
-            .collect()
-    };
-    let (pa, pb) = (corners(a), corners(b));
-    let hull = |mut p: Vec<[f64; 2]>| {
-        // order the four corners counter-clockwise around their centre
-        let c = [
-            p.iter().map(|q| q[0]).sum::<f64>() / 4.0,
-            p.iter().map(|q| q[1]).sum::<f64>() / 4.0,
-        ];
-        p.sort_by(|u, v| {
-            (u[1] - c[1])
-                .atan2(u[0] - c[0])
-                .total_cmp(&(v[1] - c[1]).atan2(v[0] - c[0]))
-        });
-        p
-    };
-    let (pa, pb) = (hull(pa), hull(pb));
-    let sep = |p: &[[f64; 2]], q: &[[f64; 2]]| {
-        (0..4).any(|i| {
-            let (u, v) = (p[i], p[(i + 1) % 4]);
-            let n = [v[1] - u[1], u[0] - v[0]];
-            q.iter().all(|w| n[0] * (w[0] - u[0]) + n[1] * (w[1] - u[1]) > 0.0)
-        })
-    };
-    if !sep(&pa, &pb) && !sep(&pb, &pa) {
-        return 0.0;
-    }
-    let mut d = f64::INFINITY;
-    for (p, q) in [(&pa, &pb), (&pb, &pa)] {
-        for w in p.iter() {
-            for i in 0..4 {
-                let (u, v) = (q[i], q[(i + 1) % 4]);
-                let e = [v[0] - u[0], v[1] - u[1]];
-                let t = (((w[0] - u[0]) * e[0] + (w[1] - u[1]) * e[1]) / (e[0] * e[0] + e[1] * e[1])).clamp(0.0, 1.0);
-                d = d.min((w[0] - u[0] - t * e[0]).hypot(w[1] - u[1] - t * e[1]));
-            }
-        }
-    }
-    d
-}
-
 #[test]
 fn planar_prisms_give_the_in_plane_distance_and_penetration() {
     // pool worlds measure coplanar hulls as tall prisms of their outline: the distance is
@@ -305,23 +259,26 @@ fn planar_prisms_give_the_in_plane_distance_and_penetration() {
     };
     let outline = [[0.15, -0.06], [0.15, 0.06], [-0.15, 0.06], [-0.15, -0.06]];
     let prism = HullShape::prism(&outline, &hull).unwrap();
-    let flat = [0.15, 0.06, 0.03];
     let tall = [0.15, 0.06, 1e3];
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let mut deep = 0;
     for case in 0..10_000 {
-        let a = HullPose::planar(
+        let (xa, ya, psia): (f64, f64, f64) = (
             rng.random_range(-2.0..2.0),
             rng.random_range(-2.0..2.0),
             rng.random_range(-4.0..4.0),
         );
-        let b = HullPose::planar(
-            a.p[0] + rng.random_range(-0.4..0.4),
-            a.p[1] + rng.random_range(-0.4..0.4),
+        let (xb, yb, psib) = (
+            xa + rng.random_range(-0.4..0.4),
+            ya + rng.random_range(-0.4..0.4),
             rng.random_range(-4.0..4.0),
         );
+        let (a, b) = (HullPose::planar(xa, ya, psia), HullPose::planar(xb, yb, psib));
         let got = hull_clearance(&prism, &a, &b).unwrap();
-        let want = rect_distance(&a, &b, flat);
+        let want = rect::distance(
+            &rect::corners(xa, ya, psia, 0.30, 0.12),
+            &rect::corners(xb, yb, psib, 0.30, 0.12),
+        );
         if want > 0.0 {
             assert!((got - want).abs() < 1e-9, "case {case}: {got} vs {want}");
         } else {

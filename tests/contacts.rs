@@ -4,7 +4,11 @@
 //! that every monitoring instant is recorded. And ω̇ against the rate of the recorded ω
 //! for every shipped world.
 
+#[path = "common/rect.rs"]
+mod rect;
+
 use platoon::{parse_unchecked, run};
+use rect::distance;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -12,50 +16,7 @@ const L: f64 = 0.30;
 const W: f64 = 0.12;
 
 fn corners(x: f64, y: f64, psi: f64) -> [[f64; 2]; 4] {
-    let (s, c) = psi.sin_cos();
-    [
-        (L / 2.0, W / 2.0),
-        (-L / 2.0, W / 2.0),
-        (-L / 2.0, -W / 2.0),
-        (L / 2.0, -W / 2.0),
-    ]
-    .map(|(a, b)| [x + c * a - s * b, y + s * a + c * b])
-}
-
-fn separated(p: &[[f64; 2]; 4], q: &[[f64; 2]; 4]) -> bool {
-    for (a, b) in [(p, q), (q, p)] {
-        for i in 0..4 {
-            let (u, v) = (a[i], a[(i + 1) % 4]);
-            let n = [v[1] - u[1], u[0] - v[0]];
-            let pa = a.iter().map(|w| n[0] * w[0] + n[1] * w[1]);
-            let pb = b.iter().map(|w| n[0] * w[0] + n[1] * w[1]);
-            let (amin, amax) = pa.fold((f64::INFINITY, f64::NEG_INFINITY), |m, x| (m.0.min(x), m.1.max(x)));
-            let (bmin, bmax) = pb.fold((f64::INFINITY, f64::NEG_INFINITY), |m, x| (m.0.min(x), m.1.max(x)));
-            if amax < bmin || bmax < amin {
-                return true;
-            }
-        }
-    }
-    false
-}
-
-/// Exact distance of two rectangles, 0 when they touch or overlap.
-fn distance(p: &[[f64; 2]; 4], q: &[[f64; 2]; 4]) -> f64 {
-    if !separated(p, q) {
-        return 0.0;
-    }
-    let mut d = f64::INFINITY;
-    for (a, b) in [(p, q), (q, p)] {
-        for w in a {
-            for i in 0..4 {
-                let (u, v) = (b[i], b[(i + 1) % 4]);
-                let e = [v[0] - u[0], v[1] - u[1]];
-                let t = (((w[0] - u[0]) * e[0] + (w[1] - u[1]) * e[1]) / (e[0] * e[0] + e[1] * e[1])).clamp(0.0, 1.0);
-                d = d.min((w[0] - u[0] - t * e[0]).hypot(w[1] - u[1] - t * e[1]));
-            }
-        }
-    }
-    d
+    rect::corners(x, y, psi, L, W)
 }
 
 /// A shipped pool world with its trajectory sampled at the physics rate (200 Hz).

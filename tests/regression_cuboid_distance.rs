@@ -3,32 +3,11 @@
 //! t = 1.80 s; 0.1506 m for 0.0149 m in contact-drifting-wreck at t = 3.3 s).
 //! The exact distance of these poses is computed here from the rectangles' corners.
 
+#[path = "common/rect.rs"]
+mod rect;
+
 use platoon::safety::{hull_clearance, HullPose, HullShape};
 use platoon::vessel::Hull;
-
-fn corners(p: &HullPose, psi: f64) -> Vec<[f64; 2]> {
-    let (s, c) = psi.sin_cos();
-    [(0.15, 0.06), (-0.15, 0.06), (-0.15, -0.06), (0.15, -0.06)]
-        .iter()
-        .map(|&(a, b)| [p.p[0] + c * a - s * b, p.p[1] + s * a + c * b])
-        .collect()
-}
-
-/// Distance of two separated rectangles: the smallest corner–edge distance.
-fn exact(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
-    let mut d = f64::INFINITY;
-    for (p, q) in [(a, b), (b, a)] {
-        for w in p {
-            for i in 0..4 {
-                let (u, v) = (q[i], q[(i + 1) % 4]);
-                let e = [v[0] - u[0], v[1] - u[1]];
-                let t = (((w[0] - u[0]) * e[0] + (w[1] - u[1]) * e[1]) / (e[0] * e[0] + e[1] * e[1])).clamp(0.0, 1.0);
-                d = d.min((w[0] - u[0] - t * e[0]).hypot(w[1] - u[1] - t * e[1]));
-            }
-        }
-    }
-    d
-}
 
 #[test]
 fn pool_circle_pair_2_3_at_1_8_s() {
@@ -46,7 +25,10 @@ fn pool_circle_pair_2_3_at_1_8_s() {
         let (pb, psib) = ((-0.26077, 1.08217), -2.31024);
         let a = HullPose::planar(pa.0, pa.1, psia);
         let b = HullPose::planar(pb.0, pb.1, psib);
-        let want = exact(&corners(&a, psia), &corners(&b, psib));
+        let want = rect::distance(
+            &rect::corners(pa.0, pa.1, psia, 0.30, 0.12),
+            &rect::corners(pb.0, pb.1, psib, 0.30, 0.12),
+        );
         assert!((want - 0.13081).abs() < 1e-4, "{want}");
         for (x, y) in [(&a, &b), (&b, &a)] {
             let got = hull_clearance(&shape, x, y).unwrap();
