@@ -61,6 +61,10 @@ fn rot_t(psi: f64, x: [f64; 2]) -> [f64; 2] {
 
 impl PoolPhysics {
     /// A pool of `size` (m) centred at `center`, with vessels at poses (x, y, ψ).
+    ///
+    /// Panics if a hull outline spans no polygon in f32; validated vessels never do
+    /// (their outlines are convex, non-degenerate and at least a millimetre across).
+    /// Runs use [`PoolPhysics::try_new`].
     pub fn new(
         size: [f64; 2],
         center: [f64; 2],
@@ -68,6 +72,21 @@ impl PoolPhysics {
         currents: Vec<Current>,
         vessels: Vec<(Vessel, [f64; 3])>,
     ) -> Self {
+        match Self::try_new(size, center, dt, currents, vessels) {
+            Ok(p) => p,
+            Err(e) => panic!("{e}"),
+        }
+    }
+
+    /// As [`PoolPhysics::new`], with an error naming the vessel whose outline Rapier
+    /// cannot turn into a convex collider.
+    pub fn try_new(
+        size: [f64; 2],
+        center: [f64; 2],
+        dt: f64,
+        currents: Vec<Current>,
+        vessels: Vec<(Vessel, [f64; 3])>,
+    ) -> Result<Self, String> {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::ZERO;
         world.integration_parameters = IntegrationParameters {
@@ -110,10 +129,14 @@ impl PoolPhysics {
                 .iter()
                 .map(|p| Vector::new(p[0] as f32, p[1] as f32))
                 .collect();
-            let builder = ColliderBuilder::convex_hull(&pts).unwrap_or_else(|| {
-                let r = v.bounding_radius() as f32;
-                ColliderBuilder::ball(r)
-            });
+            let builder = ColliderBuilder::convex_hull(&pts).ok_or_else(|| {
+                format!(
+                    "vessel {} ({}): its hull outline {:?} spans no convex polygon in f32",
+                    k + 1,
+                    v.file.name,
+                    v.outline
+                )
+            })?;
             let c = builder
                 .density(0.0)
                 .friction(HULL_FRICTION as f32)
@@ -125,7 +148,7 @@ impl PoolPhysics {
             hull_colliders.push(ch);
             vs.push(v);
         }
-        PoolPhysics {
+        Ok(PoolPhysics {
             world,
             bodies,
             hull_colliders,
@@ -134,7 +157,7 @@ impl PoolPhysics {
             currents,
             dt,
             t: 0.0,
-        }
+        })
     }
 
     pub fn len(&self) -> usize {

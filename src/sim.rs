@@ -336,11 +336,14 @@ pub fn run_kinematic(world: &World, progress: &mut dyn FnMut(f64)) -> Result<Run
             Ok(()) => {}
             Err(Stop::SafetyRadius { t: ts, blocked }) => {
                 rec.stop_at_safety_radius(ts, blocked);
-                let _ = sys.rhs(ts, &y, &mut f);
-                rec.wdot
-                    .iter_mut()
-                    .enumerate()
-                    .for_each(|(i, v)| *v = f[sys.layout.w(i)]);
+                // at r the repulsion is singular and the field may be undefined there:
+                // then the last recorded rates stand for the final sample
+                if sys.rhs(ts, &y, &mut f).is_ok() {
+                    rec.wdot
+                        .iter_mut()
+                        .enumerate()
+                        .for_each(|(i, v)| *v = f[sys.layout.w(i)]);
+                }
                 rec.sample(ts, &y);
                 break;
             }
@@ -385,7 +388,8 @@ pub fn run_pool(world: &World, pool: &Pool, progress: &mut dyn FnMut(f64)) -> Re
             )
         })
         .collect();
-    let mut phys = PoolPhysics::new(pool.size, pool.center, dt, pool.currents.clone(), starts);
+    let mut phys = PoolPhysics::try_new(pool.size, pool.center, dt, pool.currents.clone(), starts)
+        .map_err(|msg| Error::Simulation { t: 0.0, msg })?;
     let mut guide = Kinematic::guidance(world);
     let l = guide.layout;
     let len = guide.len();
