@@ -9,12 +9,14 @@
 //! reach, robots sorted by cell: O(N log N + K), never all pairs) finds within reach,
 //! and measures each pair's **signed clearance**:
 //!
-//! - separated hulls: the exact distance, by GJK on the hulls' support maps in f64
-//!   (`parry3d-f64`); for polytopes GJK ends on the closest features, so the result is
-//!   exact to rounding (tests/clearance.rs checks 20,000 random pose pairs against a
-//!   brute-force vertex–box / edge–edge distance to 1e-9 m);
-//! - overlapping hulls: minus the penetration depth (the smallest translation that
-//!   separates them, by EPA; for two coplanar hulls of height h it is at most h).
+//! - separated hulls: the distance, by GJK on the hulls' support maps in f64
+//!   (`parry3d-f64`), at unit scale; for polytopes GJK ends on the closest features,
+//!   exact to rounding in every test (tests/clearance.rs: 10,000 random 3D pose pairs
+//!   against a brute-force vertex–box / edge–edge distance, error ≤ 2e-15 × scale);
+//! - hulls within 1e-6 radii of touching or overlapping: a separating-axis test over
+//!   face normals and edge cross products decides, and gives minus the penetration
+//!   depth (the smallest separating translation, exact for polytopes; parry's EPA
+//!   understated it). Planar worlds use tall prisms, so the depth is in-plane.
 //!
 //! parry's `query::distance` is deliberately not used: for two `Cuboid`s it dispatches
 //! to a box–box routine that overstates the distance by up to 0.145 m in some rotated
@@ -684,8 +686,11 @@ impl SafetyMonitor {
         for (i, p) in poses.iter().enumerate() {
             let q = &self.prev_pose[i];
             let dp = ((p.p[0] - q.p[0]).powi(2) + (p.p[1] - q.p[1]).powi(2) + (p.p[2] - q.p[2]).powi(2)).sqrt();
-            // a point at most `radius` from the origin moves at most radius·θ in a turn by θ
-            self.travel[i] += dp + self.hull.radius * p.q.angle_between(q.q);
+            // a point at most `radius` from the origin moves at most 2·radius·sin(θ/2) in a
+            // turn by θ; |xyz| of the relative quaternion is sin(θ/2), exact for small θ
+            // (2·acos(|q·q'|) loses turns below 1e-7 rad)
+            let turn = 2.0 * (q.q.inverse() * p.q).xyz().length().min(1.0);
+            self.travel[i] += dp + self.hull.radius * turn;
         }
         self.prev_pose.copy_from_slice(poses);
         // Uniform grid of cells as wide as the reach, robots ordered by cell (ix, iy);
@@ -925,8 +930,12 @@ impl SafetyMonitor {
             ([0.0, 1.0, 0.0], w.lo[1]),
             ([0.0, -1.0, 0.0], -w.hi[1]),
         ];
-        let hull = self.hull.clone();
-        let sm = hull.support();
+        // the geometry by Arc: no allocation per instant
+        let (geometry, unit) = (self.hull.geometry.clone(), self.hull.unit);
+        let sm: &dyn SupportMap = match &*geometry {
+            Geometry::Cuboid(c) => c,
+            Geometry::Polyhedron(p) => p,
+        };
         for (i, pose) in poses.iter().enumerate() {
             // the centre's distance to the nearest wall less the bounding radius bounds the
             // clearance from below: skip hulls that can neither come within the band nor
@@ -942,10 +951,10 @@ impl SafetyMonitor {
             {
                 continue;
             }
-            let local = pose.local(pose.p, hull.unit);
+            let local = pose.local(pose.p, unit);
             for (k, (n, d)) in planes.iter().enumerate() {
                 let dir = Vector::new(-n[0], -n[1], -n[2]);
-                let sp = hull.unit * sm.support_point(&local, dir);
+                let sp = unit * sm.support_point(&local, dir);
                 let s = [pose.p[0] + sp.x, pose.p[1] + sp.y, pose.p[2] + sp.z];
                 let c = n[0] * s[0] + n[1] * s[1] + n[2] * s[2] - d;
                 if self.out.min_wall_clearance_m.is_none_or(|m| c < m) {

@@ -194,6 +194,32 @@ impl<'a> Recorder<'a> {
         }
     }
 
+    /// Single integrators stopped at the safety radius: one last hull check at the stop
+    /// (hulls along the field's velocity when it is defined there, else as they were).
+    fn monitor_stop(&mut self, ts: f64, y: &[f64], ydot: Option<&[f64]>) {
+        let l = self.l;
+        if self.safety.is_none() {
+            return;
+        }
+        self.poses.clear();
+        self.omegas.clear();
+        for i in 0..self.traj.robots {
+            let mut p = [0.0; 3];
+            let mut v = [0.0; 3];
+            for j in 0..l.dim {
+                p[j] = y[l.x(i) + j];
+                v[j] = ydot.map_or(0.0, |d| d[l.x(i) + j]);
+            }
+            self.xdot[i] = v;
+            let prev = self.prev_attitude.get(i).copied();
+            self.poses.push(HullPose::along(p, v, prev));
+            self.omegas.push(y[l.w(i)]);
+        }
+        if let Some(m) = &mut self.safety {
+            m.tick(ts, &self.poses, &self.xdot, &self.omegas);
+        }
+    }
+
     /// Single integrators: hull clearance at every monitoring instant k·Δ in (t0, t1]
     /// (and at 0), hulls on the step's cubic, body x axis along the velocity (kept at rest).
     fn monitor_hulls(&mut self, t0: f64, y0: &[f64], f0: &[f64], t1: f64, y1: &[f64], f1: &[f64]) {
@@ -338,13 +364,16 @@ pub fn run_kinematic(world: &World, progress: &mut dyn FnMut(f64)) -> Result<Run
                 rec.stop_at_safety_radius(ts, blocked);
                 // at r the repulsion is singular and the field may be undefined there:
                 // then the last recorded rates stand for the final sample
-                if sys.rhs(ts, &y, &mut f).is_ok() {
+                let field = sys.rhs(ts, &y, &mut f).is_ok();
+                if field {
                     rec.wdot
                         .iter_mut()
                         .enumerate()
                         .for_each(|(i, v)| *v = f[sys.layout.w(i)]);
                 }
                 rec.sample(ts, &y);
+                // the closest moment of the run gets its hull check too
+                rec.monitor_stop(ts, &y, field.then_some(&f[..]));
                 break;
             }
             Err(Stop::Failure { t: ts, msg }) => return Err(Error::Simulation { t: ts, msg }),

@@ -451,3 +451,36 @@ fn penetration_is_the_smallest_separating_translation() {
         );
     }
 }
+
+#[test]
+fn the_monitor_minimum_is_the_exact_minimum_under_slow_turns() {
+    // A hull turning 2e-8 rad per instant toward its neighbour: the monitor skips exact
+    // queries on a bound of how far each hull moved, which must count such turns (the
+    // chord 2R sin(θ/2) from the relative quaternion; 2 acos(|q·q'|) is noise there).
+    use platoon::safety::SafetyMonitor;
+    let (shape, _) = boxed(0.30, 0.12, 0.06);
+    let a = HullPose::planar(0.0, 0.0, 0.0);
+    let at = |k: usize, sign: f64| HullPose::planar(0.36, 0.05, sign * 2e-8 * k as f64);
+    let steps = 200_000;
+    // turn the way that closes the gap
+    let sign =
+        if hull_clearance(&shape, &a, &at(steps, 1.0)).unwrap() < hull_clearance(&shape, &a, &at(0, 1.0)).unwrap() {
+            1.0
+        } else {
+            -1.0
+        };
+    let mut m = SafetyMonitor::new(shape.clone(), None, 0.4, 0.0, 0.02, 0.5);
+    let mut exact = f64::INFINITY;
+    for k in 0..=steps {
+        let b = at(k, sign);
+        exact = exact.min(hull_clearance(&shape, &a, &b).unwrap());
+        m.tick(k as f64, &[a, b], &[[0.0; 3]; 2], &[0.0, 1.0]);
+    }
+    let r = m.finish();
+    let reported = r.min_hull_clearance_m.unwrap();
+    assert!(
+        exact < hull_clearance(&shape, &a, &at(0, sign)).unwrap() - 1e-5,
+        "the turn must close the gap"
+    );
+    assert!((reported - exact).abs() < 1e-12, "monitor {reported} vs exact {exact}");
+}
