@@ -11,3 +11,35 @@ pub fn platoon(args: &[&str]) -> Output {
         .output()
         .expect("run the platoon binary")
 }
+
+/// Write `edit` of the shipped world `worlds/NAME.ron` (its vessel path made absolute)
+/// to a temporary file and assert that `check` (exit 1) and `run` (exit 2) both refuse
+/// it within 2 s, with stderr containing every string of `expect` and no panic.
+#[allow(dead_code)]
+pub fn refused_by_check_and_run(name: &str, edit: impl Fn(String) -> String, expect: &[&str]) {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let text = std::fs::read_to_string(format!("{root}/worlds/{name}.ron"))
+        .expect("a shipped world")
+        .replace(
+            "\"../vessels/huster-0.3.ron\"",
+            &format!("\"{root}/vessels/huster-0.3.ron\""),
+        );
+    let file = dir.path().join("w.ron");
+    std::fs::write(&file, edit(text)).expect("write the edited world");
+    for (cmd, code) in [("check", 1), ("run", 2)] {
+        let started = std::time::Instant::now();
+        let out = platoon(&[cmd, file.to_str().expect("a UTF-8 path")]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(code), "{cmd}: {err}");
+        for e in expect {
+            assert!(err.contains(e), "{cmd}: {err} lacks {e:?}");
+        }
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(
+            started.elapsed().as_secs_f64() < 2.0,
+            "{cmd} took {:?}",
+            started.elapsed()
+        );
+    }
+}
