@@ -110,7 +110,7 @@ fn parse_shard(s: &str) -> Option<(usize, usize)> {
 }
 
 fn write_sweep(out: &std::path::Path, sw: &crate::sweep::Sweep, res: &crate::sweep::Results) -> Result<()> {
-    let mut st = crate::outdir::Staging::new(out, "sweep")?;
+    let mut st = crate::output::outdir::Staging::new(out, "sweep")?;
     let (cases, thresholds, timing) = crate::sweep::csv(res);
     st.write("results.csv", "sweep", cases.as_bytes())?;
     st.write("thresholds.csv", "sweep", thresholds.as_bytes())?;
@@ -178,7 +178,7 @@ fn say(s: &str) {
 /// Parse arguments, run, and return the process exit code.
 pub fn main() -> i32 {
     let cli = Cli::parse();
-    crate::outdir::install_signal_cleanup();
+    crate::output::outdir::install_signal_cleanup();
     match dispatch(cli) {
         Ok(code) => code,
         Err(e) => {
@@ -189,9 +189,9 @@ pub fn main() -> i32 {
 }
 
 /// Work limits from `--max-steps` and `--max-memory` (MiB), defaults otherwise.
-fn limits(max_steps: Option<u64>, max_memory_mib: Option<u64>) -> crate::world::WorkLimits {
-    let d = crate::world::WorkLimits::default();
-    crate::world::WorkLimits {
+fn limits(max_steps: Option<u64>, max_memory_mib: Option<u64>) -> crate::config::WorkLimits {
+    let d = crate::config::WorkLimits::default();
+    crate::config::WorkLimits {
         max_steps: max_steps.unwrap_or(d.max_steps),
         max_memory_bytes: max_memory_mib.map_or(d.max_memory_bytes, |m| m.saturating_mul(1 << 20)),
     }
@@ -240,23 +240,24 @@ fn dispatch(cli: Cli) -> Result<i32> {
             if let Some(pb) = &bar {
                 pb.finish_and_clear();
             }
-            let metrics = crate::metrics::evaluate(&run.trajectory, &w.metrics, w.safety_radius, w.sensing_radius);
-            let s = crate::report::summary(&w, &run, metrics);
+            let metrics =
+                crate::analysis::metrics::evaluate(&run.trajectory, &w.metrics, w.safety_radius, w.sensing_radius);
+            let s = crate::output::report::summary(&w, &run, metrics);
             // the run's files and figures are staged and put in place together
             let mut figures = 0;
             if let Some(dir) = &out {
-                let mut st = crate::outdir::Staging::new(dir, "run")?;
-                crate::report::stage_outputs(&mut st, &w, &run.trajectory, &s)?;
+                let mut st = crate::output::outdir::Staging::new(dir, "run")?;
+                crate::output::report::stage_outputs(&mut st, &w, &run.trajectory, &s)?;
                 if plot {
-                    let d = crate::rundir::RunData::load_unverified(st.dir())?;
-                    figures = crate::plot::render_run(&d, &mut st)?.len();
+                    let d = crate::output::rundir::RunData::load_unverified(st.dir())?;
+                    figures = crate::output::plot::render_run(&d, &mut st)?.len();
                 }
                 st.commit()?;
             }
             if json {
-                say(&(crate::report::to_json(&s) + "\n"));
+                say(&(crate::output::report::to_json(&s) + "\n"));
             } else {
-                say(&crate::report::text(&w, &s));
+                say(&crate::output::report::text(&w, &s));
                 say(&format!("wall time: {wall:.3} s\n"));
                 if let Some(dir) = &out {
                     say(&format!("outputs in {}\n", dir.display()));
@@ -373,10 +374,10 @@ fn dispatch(cli: Cli) -> Result<i32> {
             Ok(0)
         }
         Command::Plot { dir } => {
-            let files = if crate::outdir::verify(&dir, None)?.kind == "sweep" {
-                crate::plot::plot_sweep(&dir)?
+            let files = if crate::output::outdir::verify(&dir, None)?.kind == "sweep" {
+                crate::output::plot::plot_sweep(&dir)?
             } else {
-                crate::plot::plot_run(&dir)?
+                crate::output::plot::plot_run(&dir)?
             };
             for f in &files {
                 say(&format!("{}\n", f.display()));
@@ -384,7 +385,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
             Ok(0)
         }
         Command::Replay { dir } => {
-            let f = crate::replay::write(&dir)?;
+            let f = crate::output::replay::write(&dir)?;
             say(&format!("{}\n", f.display()));
             Ok(0)
         }
@@ -402,11 +403,11 @@ fn dispatch(cli: Cli) -> Result<i32> {
                     return Ok(1);
                 }
             };
-            let a = crate::conditions::assess(&w);
+            let a = crate::world::conditions::assess(&w);
             if json {
                 say(&(serde_json::to_string_pretty(&a).unwrap_or_default() + "\n"));
             } else {
-                say(&crate::report::check_text(&w, &a));
+                say(&crate::output::report::check_text(&w, &a));
             }
             Ok(if a.ok() { 0 } else { 1 })
         }

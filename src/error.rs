@@ -5,28 +5,59 @@ use std::path::PathBuf;
 
 /// Everything that can go wrong between a world file and a written report.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A file could not be read.
     #[error("{}: cannot read: {source}", path.display())]
-    Read { path: PathBuf, source: std::io::Error },
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
     /// An output could not be written.
     #[error("{}: cannot write: {source}", path.display())]
-    Write { path: PathBuf, source: std::io::Error },
+    Write {
+        /// The file or directory.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
     /// The file is not well-formed RON, or does not match the schema.
     #[error("{}:{line}:{col}: {msg}", path.display())]
     Parse {
+        /// The file.
         path: PathBuf,
+        /// Line, from 1.
         line: usize,
+        /// Column, from 1.
         col: usize,
+        /// What is wrong and what is allowed.
         msg: String,
     },
     /// A field holds a value outside what is allowed.
     #[error("{}: {field}: {msg}", path.display())]
-    Invalid { path: PathBuf, field: String, msg: String },
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// The field, as a path into the file (`robots.count`).
+        field: String,
+        /// What is wrong and what is allowed.
+        msg: String,
+    },
     /// The simulation could not continue (step size underflow away from any
     /// safety-radius event, non-finite state).
     #[error("simulation failed at t = {t} s: {msg}")]
-    Simulation { t: f64, msg: String },
+    Simulation {
+        /// Simulated time (s).
+        t: f64,
+        /// What happened.
+        msg: String,
+    },
+    /// A command given to a [`crate::Simulation`] from outside was refused (unknown
+    /// robot, a kind the plant does not take, a non-finite value).
+    #[error("command refused: {0}")]
+    Command(String),
 }
 
 /// Shorthand used throughout the crate.

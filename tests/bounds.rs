@@ -415,7 +415,7 @@ fn check_prints_no_inf_or_nan_at_extreme_accepted_gains() {
 
 #[test]
 fn work_limits_refuse_past_the_defaults_and_can_be_raised() {
-    use platoon::world::{load_with_limits, WorkLimits};
+    use platoon::{world::load_with_limits, WorkLimits};
     let p = Path::new(ROOT).join("worlds/pool-circle.ron");
     assert!(load_with_limits(&p, None, &WorkLimits::default()).is_ok());
     let small = WorkLimits {
@@ -444,7 +444,7 @@ fn work_limits_refuse_past_the_defaults_and_can_be_raised() {
 
 #[test]
 fn the_solver_step_budget_stops_a_run() {
-    use platoon::world::{load_with_limits, WorkLimits};
+    use platoon::{world::load_with_limits, WorkLimits};
     let p = Path::new(ROOT).join("worlds/si-circle.ron");
     // si-circle takes about 2,100 integrator steps for 3 robots
     let w = load_with_limits(

@@ -1,7 +1,7 @@
 //! The expression engine through its public API: grammar and precedence, jets against
 //! closed-form derivatives, the size limit at its boundary, and error columns.
 
-use platoon::expr::{Expr, MAX_DEPTH, MAX_TOKENS};
+use platoon::path::{Expr, MAX_DEPTH, MAX_TOKENS};
 use std::collections::BTreeMap;
 
 fn p(s: &str) -> Expr {

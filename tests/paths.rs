@@ -273,7 +273,7 @@ fn crossings_against_closed_forms() {
         assert!((c[0].position[2] + 2.0 * s).abs() < 1e-9 * (1.0 + s));
     }
     // limaçon r = 1/2 + cos θ: its inner loop closes at the origin, where θ = 2π/3 and 4π/3
-    let e = |s: &str| platoon::expr::Expr::parse(s, &Default::default()).expect("parse");
+    let e = |s: &str| platoon::path::Expr::parse(s, &Default::default()).expect("parse");
     let p = Path::Expression {
         coords: vec![e("(0.5 + cos(w))*cos(w)"), e("(0.5 + cos(w))*sin(w)")],
         period: Some(2.0 * PI),

@@ -1,8 +1,8 @@
 //! The Rapier hull obeys the identified model (SPEC §3) on the water-relative velocity:
 //! checked against an RK4 integration of the model written here.
 
-use platoon::current::Current;
-use platoon::pool::PoolPhysics;
+use platoon::plant::PoolPhysics;
+use platoon::vessel::Current;
 use platoon::vessel::Vessel;
 use std::path::Path;
 
@@ -83,7 +83,7 @@ fn simulate(
     let mut last = start[2];
     for k in 0..=steps {
         let s = p.state(0);
-        let d = platoon::tracker::wrap(s.psi - last);
+        let d = platoon::vessel::wrap(s.psi - last);
         psi_unwrapped += d;
         last = s.psi;
         if k % every == 0 {

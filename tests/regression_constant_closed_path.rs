@@ -15,7 +15,7 @@ fn a_point_is_not_a_path() {
     assert!(e.starts_with("p.ron: path.Expression: f' ≡ 0"), "{e}");
     assert!(e.contains("single point (1, 1)"), "{e}");
     // and the crossing search on such a path returns at once, empty
-    let e = |s: &str| platoon::expr::Expr::parse(s, &Default::default()).expect("parse");
+    let e = |s: &str| platoon::path::Expr::parse(s, &Default::default()).expect("parse");
     let p = platoon::Path::Expression {
         coords: vec![e("1"), e("1")],
         period: Some(1.0),

@@ -28,7 +28,7 @@ fn long_chains_are_refused_by_size_not_by_a_crash() {
         assert_eq!(out.status.code(), Some(2), "killed by a signal? {out:?}");
         assert!(err.contains("chain.ron: path.Expression.x"), "{err}");
         assert!(
-            err.contains(&format!("more than {} tokens", platoon::expr::MAX_TOKENS)),
+            err.contains(&format!("more than {} tokens", platoon::path::MAX_TOKENS)),
             "{err}"
         );
         assert!(err.len() < 600);
@@ -38,8 +38,8 @@ fn long_chains_are_refused_by_size_not_by_a_crash() {
 #[test]
 fn chains_within_the_limit_evaluate_exactly() {
     // x = cos(w) + 0.25 w·n is not closed, so take the open path and compare the jets
-    let n = (platoon::expr::MAX_TOKENS - 4) / 4;
-    let e = platoon::expr::Expr::parse(&format!("cos(w){}", "+0.25*w".repeat(n)), &Default::default())
+    let n = (platoon::path::MAX_TOKENS - 4) / 4;
+    let e = platoon::path::Expr::parse(&format!("cos(w){}", "+0.25*w".repeat(n)), &Default::default())
         .expect("within the limit");
     for w in [-3.0_f64, 0.0, 0.7, 20.0] {
         let j = e.eval(w);

@@ -20,10 +20,10 @@ fn a_non_ascii_character_is_named_at_its_character_column() {
 fn later_columns_count_characters_after_multibyte_ones() {
     let params = std::collections::BTreeMap::new();
     // 'é' is two bytes; the unknown name q is the 5th character
-    let e = platoon::expr::Expr::parse("é", &params).expect_err("not a name");
+    let e = platoon::path::Expr::parse("é", &params).expect_err("not a name");
     assert_eq!(e.col, 1);
-    let e = platoon::expr::Expr::parse("w + ω", &params).expect_err("not a name");
+    let e = platoon::path::Expr::parse("w + ω", &params).expect_err("not a name");
     assert_eq!(e.col, 5);
-    let e = platoon::expr::Expr::parse("w  +  q", &params).expect_err("unknown");
+    let e = platoon::path::Expr::parse("w  +  q", &params).expect_err("unknown");
     assert_eq!(e.col, 7);
 }

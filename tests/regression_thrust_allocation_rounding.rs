@@ -1,7 +1,7 @@
 //! Regression: with the differential thrust saturated, rounding could leave the common
 //! mode's interval empty by one ulp and `clamp` panicked (seen with ±5 % thrust limits).
 
-use platoon::tracker::Motors;
+use platoon::vessel::Motors;
 use platoon::vessel::Vessel;
 use std::path::Path;
 

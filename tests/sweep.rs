@@ -3,9 +3,9 @@
 mod common;
 use common::platoon;
 
-use platoon::current::Current;
-use platoon::observer::Eso;
-use platoon::pool::PoolPhysics;
+use platoon::guidance::Eso;
+use platoon::plant::PoolPhysics;
+use platoon::vessel::Current;
 use platoon::vessel::Vessel;
 use std::path::{Path, PathBuf};
 

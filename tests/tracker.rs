@@ -7,9 +7,9 @@
 //! motor lag removed, so the only differences from the closed form are the zero-order
 //! hold of one physics step and Rapier's f32 state.
 
-use platoon::pool::PoolPhysics;
-use platoon::tracker::{track, wrap, Motors};
+use platoon::plant::PoolPhysics;
 use platoon::vessel::Vessel;
+use platoon::vessel::{track, wrap, Motors};
 use std::f64::consts::PI;
 use std::path::Path;
 

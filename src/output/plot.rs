@@ -6,7 +6,7 @@
 //! the thresholds with their spread. Text is drawn with the bundled DejaVu Sans.
 
 use crate::error::{Error, Result};
-use crate::rundir::RunData;
+use crate::output::rundir::RunData;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -27,7 +27,7 @@ fn fonts() {
         let _ = plotters::style::register_font(
             "sans-serif",
             FontStyle::Normal,
-            include_bytes!("../assets/DejaVuSans.ttf"),
+            include_bytes!("../../assets/DejaVuSans.ttf"),
         );
     });
 }
@@ -84,7 +84,7 @@ macro_rules! render {
             let $root = BitMapBackend::new(&file, (W, H)).into_drawing_area();
             $root.fill(&WHITE).map_err(err(&ppath))?;
             $body.map_err(err(&ppath))?;
-            let _g = crate::outdir::io_lock();
+            let _g = crate::output::outdir::io_lock();
             $root.present().map_err(err(&ppath))?;
         }
         $st.adopt(&png, "plot")?;
@@ -262,14 +262,14 @@ fn plane<DB: DrawingBackend>(
 /// files written.
 pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
     let d = RunData::load(dir)?;
-    let mut st = crate::outdir::Staging::update(dir, "plot")?;
+    let mut st = crate::output::outdir::Staging::update(dir, "plot")?;
     let names = render_run(&d, &mut st)?;
     st.commit()?;
     Ok(names.iter().map(|n| dir.join(n)).collect())
 }
 
 /// Draw the figures of `d` into the staging directory `st`; returns their names.
-pub fn render_run(d: &RunData, st: &mut crate::outdir::Staging) -> Result<Vec<String>> {
+pub fn render_run(d: &RunData, st: &mut crate::output::outdir::Staging) -> Result<Vec<String>> {
     fonts();
     let dir = &d.dir;
     let mut out = Vec::new();
@@ -414,7 +414,7 @@ pub fn render_run(d: &RunData, st: &mut crate::outdir::Staging) -> Result<Vec<St
 /// row checked as `sweep` writes it.
 pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
     fonts();
-    crate::outdir::verify(dir, Some("sweep"))?;
+    crate::output::outdir::verify(dir, Some("sweep"))?;
     let read = |name: &str| {
         let p = dir.join(name);
         std::fs::read_to_string(&p).map_err(|source| Error::Read { path: p, source })
@@ -423,8 +423,8 @@ pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
     let text = read("results.csv")?;
     let mut rate: std::collections::BTreeMap<String, std::collections::BTreeMap<u64, (usize, usize)>> =
         Default::default();
-    for (line, c) in crate::sweep::csv_rows(&p, &text, crate::sweep::CASES_HEADER)? {
-        crate::sweep::check_case_row(&c).map_err(|msg| Error::Parse {
+    for (line, c) in crate::output::sweep_files::csv_rows(&p, &text, crate::output::sweep_files::CASES_HEADER)? {
+        crate::output::sweep_files::check_case_row(&c).map_err(|msg| Error::Parse {
             path: p.clone(),
             line,
             col: 1,
@@ -455,8 +455,8 @@ pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
     let tp = dir.join("thresholds.csv");
     let t = read("thresholds.csv")?;
     let mut th: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
-    for (line, c) in crate::sweep::csv_rows(&tp, &t, crate::sweep::THRESHOLDS_HEADER)? {
-        crate::sweep::check_threshold_row(&c).map_err(|msg| Error::Parse {
+    for (line, c) in crate::output::sweep_files::csv_rows(&tp, &t, crate::output::sweep_files::THRESHOLDS_HEADER)? {
+        crate::output::sweep_files::check_threshold_row(&c).map_err(|msg| Error::Parse {
             path: tp.clone(),
             line,
             col: 1,
@@ -466,7 +466,7 @@ pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
             .or_default()
             .push(c[5].parse().unwrap_or(0.0));
     }
-    let mut st = crate::outdir::Staging::update(dir, "plot")?;
+    let mut st = crate::output::outdir::Staging::update(dir, "plot")?;
     let mut out = Vec::new();
     render!(st, "success", out, |root| sweep_chart(
         &root,

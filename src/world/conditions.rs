@@ -7,7 +7,7 @@
 //! C5 bounded disturbances.
 
 use crate::error::{num, num4, Error, Result};
-use crate::estimator::{self, EstimatorModes};
+use crate::guidance::estimator::{self, EstimatorModes};
 use crate::world::{Estimator, World};
 
 /// One condition's verdict.

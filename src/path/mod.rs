@@ -5,11 +5,13 @@
 //! - lemniscate: f(ω) = a (cos ω, sin ω cos ω) / (1 + b sin²ω);
 //! - Lissajous 3D: f(ω) = (aₓ cos(ω/2), a_y cos(ω + π/2), a_z cos ω), period 4π;
 //!
-//! and user paths: expressions in `w` (derivatives by forward AD, see [`crate::expr`])
+//! and user paths: expressions in `w` (derivatives by forward AD, see [`crate::path::expr`])
 //! and closed waterways through waypoints (periodic C² cubic spline, knots at
 //! cumulative chord length scaled to the period).
 
-use crate::expr::{Expr, Jet};
+pub(crate) mod expr;
+pub use expr::{DomainError, Expr, ExprError, Jet, MAX_DEPTH, MAX_TOKENS};
+
 use serde::Serialize;
 use std::f64::consts::PI;
 

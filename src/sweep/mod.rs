@@ -18,6 +18,9 @@
 //! validator; what it refuses is reported against the sweep field that made the value.
 
 use crate::error::{Error, Result};
+pub use crate::output::sweep_files::{
+    check_case_row, check_threshold_row, csv_rows, CASES_HEADER, MAX_BISECTION_STEPS, THRESHOLDS_HEADER,
+};
 use crate::world::{ControllerSpec, GraphSpec, ObserverSpec, PlantSpec, WorldFile};
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
@@ -37,9 +40,6 @@ pub const MAX_SPEED: f64 = 100.0;
 pub const MAX_DIRECTION_DEG: f64 = 360.0;
 /// Perturbation percentages: factors stay ≥ 0.1.
 pub const MAX_PERCENT: f64 = 90.0;
-/// Halvings of a bisection bracket (2⁻⁴⁰ of it is far below any tolerance that matters,
-/// and well above float precision).
-pub const MAX_BISECTION_STEPS: u32 = 40;
 /// Upper bound of `--threads`.
 pub const MAX_THREADS: usize = 256;
 
@@ -209,7 +209,7 @@ pub struct Sweep {
 /// Outcome of one run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Outcome {
-    pub claims: crate::metrics::Claims,
+    pub claims: crate::analysis::metrics::Claims,
     pub platoon: bool,
     pub contacts: usize,
     pub success: bool,
@@ -223,7 +223,7 @@ pub struct Outcome {
 impl Outcome {
     /// The row of a case whose simulation could not finish.
     fn failed() -> Outcome {
-        let no = crate::metrics::Claims {
+        let no = crate::analysis::metrics::Claims {
             path_convergence: false,
             common_speed: false,
             gaps_in_band: false,
@@ -244,16 +244,7 @@ impl Outcome {
 }
 
 pub fn load(path: &Path) -> Result<Sweep> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let file: SweepFile = crate::world::ron_options().from_str(&text).map_err(|e| Error::Parse {
-        path: path.to_path_buf(),
-        line: e.position.line,
-        col: e.position.col,
-        msg: e.code.to_string(),
-    })?;
+    let file: SweepFile = crate::config::read_ron(path)?;
     let bad = |f: &str, m: String| Error::invalid(path, f, m);
     let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
     let world = crate::world::load(&base_path, None)?;
@@ -705,7 +696,7 @@ impl Sweep {
         let (s, c) = th.sin_cos();
         match &mut f.plant {
             PlantSpec::Pool(p) => {
-                use crate::current::CurrentSpec;
+                use crate::vessel::current::CurrentSpec;
                 let v = (speed * c, speed * s);
                 match &self.file.current_kind[kind] {
                     CurrentKind::Uniform => p.currents.push(CurrentSpec::Uniform { velocity: v }),
@@ -725,9 +716,12 @@ impl Sweep {
                 let pt = &self.file.perturbations[pert];
                 if pt.model_percent > 0.0 || pt.mass_percent > 0.0 || pt.thrust_percent > 0.0 {
                     let dir = self.base_path.parent().unwrap_or(Path::new("."));
-                    let vessel =
-                        crate::vessel::Vessel::load(&dir.join(&p.vessel), p.vessel_overrides.as_ref(), &self.base_path)
-                            .map_err(|e| self.blame(e, controller, kind, speed, seed, pert))?;
+                    let vessel = crate::vessel::model::Vessel::load(
+                        &dir.join(&p.vessel),
+                        p.vessel_overrides.as_ref(),
+                        &self.base_path,
+                    )
+                    .map_err(|e| self.blame(e, controller, kind, speed, seed, pert))?;
                     let mut v = vessel.file;
                     let mut rng =
                         rand_chacha::ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ pert as u64);
@@ -743,7 +737,7 @@ impl Sweep {
                     let ft = factor(pt.thrust_percent);
                     v.thrusters.max_thrust *= ft;
                     v.thrusters.min_thrust *= ft;
-                    p.vessel_overrides = Some(crate::vessel::VesselOverrides {
+                    p.vessel_overrides = Some(crate::vessel::model::VesselOverrides {
                         hull: None,
                         mass: Some(v.mass),
                         yaw_inertia: Some(v.yaw_inertia),
@@ -781,7 +775,7 @@ impl Sweep {
     /// Simulate one world and judge it.
     pub fn outcome(world: &crate::World) -> Result<Outcome> {
         let run = crate::sim::run(world, &mut |_| {})?;
-        let m = crate::metrics::evaluate(
+        let m = crate::analysis::metrics::evaluate(
             &run.trajectory,
             &world.metrics,
             world.safety_radius,
@@ -867,9 +861,6 @@ pub struct Results {
     pub timing: Vec<(usize, f64)>,
 }
 
-pub const CASES_HEADER: &str = "case,controller,kind,speed_m_s,direction_deg,seed,perturbation,path_convergence,common_speed,gaps_in_band,no_overlap,platoon,contacts,success,convergence_time_s,final_max_abs_phi_m,final_rms_phi_m,min_hull_clearance_m,stopped";
-pub const THRESHOLDS_HEADER: &str = "job,controller,seed,direction_deg,kind,threshold_m_s,runs";
-
 fn kind_label(k: &CurrentKind) -> String {
     match k {
         CurrentKind::Uniform => "uniform".into(),
@@ -909,115 +900,6 @@ impl Sweep {
             kind_label(&self.file.current_kind[0])
         )
     }
-}
-
-/// Lines of a CSV file as this crate writes them: the exact header, then rows of the
-/// header's width, each ending in a newline (a file cut mid-row is refused). Returns
-/// (line number, fields).
-pub fn csv_rows<'a>(path: &Path, text: &'a str, header: &str) -> Result<Vec<(usize, Vec<&'a str>)>> {
-    let bad = |line: usize, msg: String| Error::Parse {
-        path: path.to_path_buf(),
-        line,
-        col: 1,
-        msg,
-    };
-    let mut lines = text.split_inclusive('\n');
-    if lines.next().map(|l| l.trim_end_matches('\n')) != Some(header) {
-        return Err(bad(1, format!("not a platoon file: the header must be `{header}`")));
-    }
-    let width = header.split(',').count();
-    let mut rows = Vec::new();
-    for (k, l) in lines.enumerate() {
-        let line = k + 2;
-        let Some(l) = l.strip_suffix('\n') else {
-            return Err(bad(line, "the file ends mid-row (no newline): cut short?".into()));
-        };
-        let c: Vec<&str> = l.split(',').collect();
-        if c.len() != width {
-            return Err(bad(line, format!("{} fields, the header has {width}", c.len())));
-        }
-        rows.push((line, c));
-    }
-    Ok(rows)
-}
-
-/// Check the fields of a results.csv row as [`run`] writes them.
-pub fn check_case_row(c: &[&str]) -> std::result::Result<(), String> {
-    let h: Vec<&str> = CASES_HEADER.split(',').collect();
-    let flag = |i: usize| match c[i] {
-        "0" => Ok(false),
-        "1" => Ok(true),
-        v => Err(format!("`{}`: `{v}` must be 0 or 1", h[i])),
-    };
-    let num = |i: usize, empty: bool, nonneg: bool| -> std::result::Result<(), String> {
-        if c[i].is_empty() && empty {
-            return Ok(());
-        }
-        match c[i].parse::<f64>() {
-            Ok(x) if x.is_finite() && (!nonneg || x >= 0.0) => Ok(()),
-            _ => Err(format!(
-                "`{}`: `{}` must be a finite number{}{}",
-                h[i],
-                c[i],
-                if nonneg { " ≥ 0" } else { "" },
-                if empty { " or empty" } else { "" }
-            )),
-        }
-    };
-    c[0].parse::<usize>()
-        .map_err(|_| format!("`case`: `{}` is not a job index", c[0]))?;
-    for i in [1, 2, 6] {
-        if c[i].is_empty() {
-            return Err(format!("`{}` is empty", h[i]));
-        }
-    }
-    num(3, false, true)?;
-    num(4, false, false)?;
-    c[5].parse::<u64>()
-        .map_err(|_| format!("`seed`: `{}` is not a seed", c[5]))?;
-    let claims = [flag(7)?, flag(8)?, flag(9)?, flag(10)?];
-    let platoon = flag(11)?;
-    let contacts = c[12]
-        .parse::<usize>()
-        .map_err(|_| format!("`contacts`: `{}` is not a count", c[12]))?;
-    let success = flag(13)?;
-    num(14, true, true)?;
-    num(15, true, true)?;
-    num(16, true, true)?;
-    num(17, true, false)?;
-    flag(18)?;
-    if platoon != claims.iter().all(|x| *x) {
-        return Err("`platoon` must be 1 exactly when the four claims are".into());
-    }
-    if success != (platoon && contacts == 0) {
-        return Err("`success` must be 1 exactly when `platoon` is and `contacts` is 0".into());
-    }
-    Ok(())
-}
-
-/// Check the fields of a thresholds.csv row as [`run`] writes them.
-pub fn check_threshold_row(c: &[&str]) -> std::result::Result<(), String> {
-    c[0].parse::<usize>()
-        .map_err(|_| format!("`job`: `{}` is not a job index", c[0]))?;
-    c[2].parse::<u64>()
-        .map_err(|_| format!("`seed`: `{}` is not a seed", c[2]))?;
-    if !c[3].parse::<f64>().is_ok_and(f64::is_finite) {
-        return Err(format!("`direction_deg`: `{}` must be a finite number", c[3]));
-    }
-    if !c[5].parse::<f64>().is_ok_and(|x| x.is_finite() && x >= 0.0) {
-        return Err(format!("`threshold_m_s`: `{}` must be a finite number ≥ 0", c[5]));
-    }
-    if !c[6]
-        .parse::<u32>()
-        .is_ok_and(|r| (1..=MAX_BISECTION_STEPS + 2).contains(&r))
-    {
-        return Err(format!(
-            "`runs`: `{}` must be a count in 1..={}",
-            c[6],
-            MAX_BISECTION_STEPS + 2
-        ));
-    }
-    Ok(())
 }
 
 /// Run the jobs of shard (k, n) (k in 1..=n); `progress` after each job.
@@ -1110,7 +992,7 @@ pub fn csv(res: &Results) -> (String, String, String) {
 /// every field's type and range, that the identifying columns match the job, and that
 /// no job appears twice.
 pub fn read(dir: &Path, sweep: &Sweep) -> Result<Results> {
-    crate::outdir::verify(dir, Some("sweep"))?;
+    crate::output::outdir::verify(dir, Some("sweep"))?;
     let idp = dir.join("sweep.id");
     let id = std::fs::read_to_string(&idp).map_err(|source| Error::Read {
         path: idp.clone(),

@@ -9,7 +9,7 @@
 //!
 //! Convergence time: the first sample time from which max |φ| ≤ tol_φ to the end.
 
-use crate::trajectory::{Overlap, Trajectory};
+use crate::sim::trajectory::{Overlap, Trajectory};
 use crate::world::MetricsSpec;
 use serde::Serialize;
 

@@ -5,9 +5,9 @@
 //! In the eigenbasis of the symmetric L + B each eigenvalue λ gives the mode
 //! s² + γ₁λ s + γ₁γ₂λ = 0, stable for every γ₁, γ₂ > 0 iff λ > 0. The slowest decay
 //! rate is min over λ of −max Re(root) (1/s). The integration itself lives in
-//! [`crate::kinematic`].
+//! [`crate::plant::kinematic`].
 
-use crate::graph::Graph;
+use crate::guidance::graph::Graph;
 
 /// Eigen-analysis of L + B and the estimator's error modes.
 #[derive(Clone, Debug, serde::Serialize)]

@@ -2,11 +2,11 @@
 //! (`trajectory.csv`, `summary.json`, `world.ron`), each written to a temporary file
 //! and renamed, so an output is whole or absent.
 
-use crate::conditions::Assessment;
+use crate::analysis::metrics::Metrics;
 use crate::error::Result;
-use crate::integrator::Stats;
-use crate::metrics::Metrics;
-use crate::trajectory::Trajectory;
+use crate::plant::integrator::Stats;
+use crate::sim::trajectory::Trajectory;
+use crate::world::conditions::Assessment;
 use crate::world::{Controller, World};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -428,21 +428,20 @@ pub fn contacts_csv(sf: &crate::safety::SafetyReport) -> String {
     o
 }
 
-/// Write `contents` to `path` through a temporary file and a rename (see
-/// [`crate::outdir::write_atomic`]).
-pub fn write_atomic(path: &Path, contents: &str) -> Result<()> {
-    crate::outdir::write_atomic(path, contents)
-}
-
-/// Write the run's outputs into `dir`, whole (see [`crate::outdir`]).
+/// Write the run's outputs into `dir`, whole (see [`crate::output::outdir`]).
 pub fn write_outputs(dir: &Path, world: &World, traj: &Trajectory, s: &Summary) -> Result<()> {
-    let mut st = crate::outdir::Staging::new(dir, "run")?;
+    let mut st = crate::output::outdir::Staging::new(dir, "run")?;
     stage_outputs(&mut st, world, traj, s)?;
     st.commit()
 }
 
 /// Stage the run's files (trajectory.csv, world.ron, contacts.csv, summary.json).
-pub fn stage_outputs(st: &mut crate::outdir::Staging, world: &World, traj: &Trajectory, s: &Summary) -> Result<()> {
+pub fn stage_outputs(
+    st: &mut crate::output::outdir::Staging,
+    world: &World,
+    traj: &Trajectory,
+    s: &Summary,
+) -> Result<()> {
     st.write("trajectory.csv", "run", trajectory_csv(traj).as_bytes())?;
     st.write("world.ron", "run", crate::world::to_ron(&world.file).as_bytes())?;
     if let Some(sf) = &s.safety {

@@ -172,16 +172,7 @@ impl Vessel {
 
     /// Load `path` and apply `overrides`; errors name `path` (or `world` for overrides).
     pub fn load(path: &Path, overrides: Option<&VesselOverrides>, world: &Path) -> Result<Vessel> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let mut file: VesselFile = crate::world::ron_options().from_str(&text).map_err(|e| Error::Parse {
-            path: path.to_path_buf(),
-            line: e.position.line,
-            col: e.position.col,
-            msg: e.code.to_string(),
-        })?;
+        let mut file: VesselFile = crate::config::read_ron(path)?;
         validate(&file, path, "")?;
         if let Some(o) = overrides {
             if let Some(h) = &o.hull {

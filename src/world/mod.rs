@@ -6,9 +6,13 @@
 //! [`Error::Invalid`] naming the file and field. The commented example
 //! `worlds/example.ron` documents every field.
 
+pub(crate) mod conditions;
+pub use conditions::{assess, Assessment, Facts, HullGuarantee, Verdict};
+
+use crate::config::WorkLimits;
 use crate::error::{num, Bound, Error, Result};
-use crate::expr::Expr;
-use crate::graph::Graph;
+use crate::guidance::graph::Graph;
+use crate::path::expr::Expr;
 use crate::path::{Path, PeriodicSpline};
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -149,38 +153,6 @@ pub mod bounds {
     pub const HEADING: Bound = Bound::sym(100.0, "ψ", "rad; Rapier's f32 rotation loses precision beyond");
 }
 
-/// Limits on the work and memory of one run, checked at load (so `check` refuses what
-/// `run` would) from the world's own numbers, and the solver's step budget at run time.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct WorkLimits {
-    /// Largest number of solver steps × bodies: integrator steps (accepted and rejected)
-    /// × robots for single integrators; physics steps × vessels for pool worlds.
-    /// Default 10⁹ (roughly ten minutes of one core).
-    pub max_steps: u64,
-    /// Largest memory the recorded trajectory (and its CSV text) and the pool's
-    /// motion-capture history may take, in bytes. Default 2 GiB.
-    pub max_memory_bytes: u64,
-}
-
-impl Default for WorkLimits {
-    fn default() -> Self {
-        WorkLimits {
-            max_steps: 1_000_000_000,
-            max_memory_bytes: 2 << 30,
-        }
-    }
-}
-
-impl WorkLimits {
-    /// No limit (for re-reading a run directory's world.ron, which was already run).
-    pub fn unlimited() -> Self {
-        WorkLimits {
-            max_steps: u64::MAX,
-            max_memory_bytes: u64::MAX,
-        }
-    }
-}
-
 /// Bytes per recorded robot sample, in memory plus its line of trajectory.csv.
 const SAMPLE_BYTES: f64 = 300.0;
 /// The same for a pool vessel (vessel state columns too).
@@ -240,7 +212,7 @@ pub struct PoolSpec {
     /// Vessel file, relative to the world file.
     pub vessel: String,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub vessel_overrides: Option<crate::vessel::VesselOverrides>,
+    pub vessel_overrides: Option<crate::vessel::model::VesselOverrides>,
     /// Pool size (m), walls at ±size/2 around `center`; default (4, 4); each side in
     /// [0.1, 2000] m with the walls within ±1000 m of the origin (f32 resolution).
     #[serde(default = "d_pool_size")]
@@ -259,7 +231,7 @@ pub struct PoolSpec {
     #[serde(default)]
     pub mocap: MocapSpec,
     #[serde(default)]
-    pub currents: Vec<crate::current::CurrentSpec>,
+    pub currents: Vec<crate::vessel::current::CurrentSpec>,
 }
 
 /// The seed as a non-negative integer, with a message that says so (not "Expected comma").
@@ -713,14 +685,14 @@ impl Disturbance {
 /// A pool plant, validated.
 #[derive(Clone, Debug)]
 pub struct Pool {
-    pub vessel: crate::vessel::Vessel,
+    pub vessel: crate::vessel::model::Vessel,
     pub size: [f64; 2],
     pub center: [f64; 2],
     pub physics_dt: f64,
     /// Physics steps per guidance tick.
     pub guidance_every: usize,
     pub mocap: MocapSpec,
-    pub currents: Vec<crate::current::Current>,
+    pub currents: Vec<crate::vessel::current::Current>,
     pub headings: Vec<f64>,
 }
 
@@ -837,12 +809,7 @@ pub fn parse_unchecked(text: &str, path: &FsPath, seed: Option<u64>) -> Result<W
 
 /// [`parse_unchecked`] against the given work limits.
 pub fn parse_unchecked_with_limits(text: &str, path: &FsPath, seed: Option<u64>, limits: &WorkLimits) -> Result<World> {
-    let file: WorldFile = ron_options().from_str(text).map_err(|e| Error::Parse {
-        path: path.to_path_buf(),
-        line: e.position.line,
-        col: e.position.col,
-        msg: e.code.to_string(),
-    })?;
+    let file: WorldFile = crate::config::parse_ron(text, path)?;
     from_file_with_limits(file, path, seed, limits)
 }
 
@@ -869,21 +836,14 @@ pub fn load(path: &FsPath, seed: Option<u64>) -> Result<World> {
 /// [`load`] against the given work limits (`run --max-steps/--max-memory`).
 pub fn load_with_limits(path: &FsPath, seed: Option<u64>, limits: &WorkLimits) -> Result<World> {
     let w = load_unchecked_with_limits(path, seed, limits)?;
-    crate::conditions::assess(&w).require()?;
+    crate::world::conditions::assess(&w).require()?;
     Ok(w)
-}
-
-/// RON options shared by every file the crate reads: `Some(..)` may be omitted.
-pub fn ron_options() -> ron::Options {
-    ron::Options::default().with_default_extension(
-        ron::extensions::Extensions::IMPLICIT_SOME | ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES,
-    )
 }
 
 /// Serialise the resolved world file.
 pub fn to_ron(file: &WorldFile) -> String {
     let cfg = ron::ser::PrettyConfig::new().depth_limit(4).struct_names(true);
-    ron_options()
+    crate::config::ron_options()
         .to_string_pretty(file, cfg)
         .unwrap_or_else(|e| format!("// cannot serialise: {e}\n"))
 }
@@ -1586,7 +1546,7 @@ impl Validator<'_> {
         if let PlantSpec::Pool(p) = &mut file.plant {
             absolute(&mut p.vessel);
             for c in p.currents.iter_mut() {
-                if let crate::current::CurrentSpec::Grid { file } = c {
+                if let crate::vessel::current::CurrentSpec::Grid { file } = c {
                     absolute(file);
                 }
             }
@@ -1673,7 +1633,9 @@ impl Validator<'_> {
             (Some(HullSource::Shape(h)), _) => h.clone(),
             (Some(HullSource::Vessel(f)), _) => {
                 let dir = self.path.parent().unwrap_or(FsPath::new("."));
-                crate::vessel::Vessel::load(&dir.join(f), None, self.path)?.file.hull
+                crate::vessel::model::Vessel::load(&dir.join(f), None, self.path)?
+                    .file
+                    .hull
             }
             (None, Plant::Pool(p)) => p.vessel.file.hull.clone(),
             (None, Plant::SingleIntegrator) => {
@@ -1683,12 +1645,12 @@ impl Validator<'_> {
                 ))
             }
         };
-        if let crate::vessel::Hull::Box { length, width, height } = &hull {
+        if let crate::vessel::model::Hull::Box { length, width, height } = &hull {
             for (f, v) in [("length", length), ("width", width), ("height", height)] {
                 self.positive(&format!("safety.hull.Box.{f}"), *v)?;
             }
         }
-        let (outline, _) = crate::vessel::outline(&hull).map_err(|m| self.err("safety.hull", m))?;
+        let (outline, _) = crate::vessel::model::outline(&hull).map_err(|m| self.err("safety.hull", m))?;
         // planar worlds measure in the plane: a tall prism of the outline, so that the
         // penetration depth is the in-plane one (the height never separates coplanar hulls)
         let hull = if dim == 2 {
@@ -1738,7 +1700,7 @@ impl Validator<'_> {
                 ),
             ));
         }
-        let vessel = crate::vessel::Vessel::load(&vessel_path, p.vessel_overrides.as_ref(), self.path)?;
+        let vessel = crate::vessel::model::Vessel::load(&vessel_path, p.vessel_overrides.as_ref(), self.path)?;
         let size = [
             self.within("plant.Pool.size.0", p.size.0, &bounds::POOL_SIZE)?,
             self.within("plant.Pool.size.1", p.size.1, &bounds::POOL_SIZE)?,
@@ -1837,13 +1799,13 @@ impl Validator<'_> {
         );
         for (k, c) in p.currents.iter().enumerate() {
             let field = format!("plant.Pool.currents[{k}]");
-            let cur = crate::current::Current::from_spec(c, self.path, &field)?;
+            let cur = crate::vessel::current::Current::from_spec(c, self.path, &field)?;
             // the water the hulls can meet: speeds the vessel model and f32 represent
             let top = cur.bound(wlo, whi);
-            if let Some(msg) = crate::current::SPEED.complaint(top) {
+            if let Some(msg) = crate::vessel::current::SPEED.complaint(top) {
                 return Err(self.err(field, format!("the current's speed over the pool: {msg}")));
             }
-            if let crate::current::Current::Gust { w, .. } = &cur {
+            if let crate::vessel::current::Current::Gust { w, .. } = &cur {
                 let f = w / (2.0 * std::f64::consts::PI);
                 if f > 0.1 * physics_hz {
                     return Err(self.err(
@@ -1891,7 +1853,7 @@ impl Validator<'_> {
     /// twice the hull's radius keeps this linear in the number of robots.
     fn place_hulls(
         &self,
-        vessel: &crate::vessel::Vessel,
+        vessel: &crate::vessel::model::Vessel,
         wlo: [f64; 2],
         whi: [f64; 2],
         positions: &mut [[f64; 3]],
@@ -1938,7 +1900,7 @@ impl Validator<'_> {
                     for dy in -1..=1 {
                         if let Some(v) = grid.get(&(kx + dx, ky + dy)) {
                             for &i in v {
-                                if hit.is_none_or(|h| i < h) && crate::vessel::convex_overlap(&outlines[i], &o) {
+                                if hit.is_none_or(|h| i < h) && crate::vessel::model::convex_overlap(&outlines[i], &o) {
                                     hit = Some(i);
                                 }
                             }

@@ -1,6 +1,6 @@
 //! The pool plant on rapier2d: one dynamic rigid body per hull, four fixed walls,
 //! and the hydrodynamic force that makes each body obey its vessel's identified
-//! model on the velocity relative to the water (see [`crate::vessel`]).
+//! model on the velocity relative to the water (see [`crate::vessel::model`]).
 //!
 //! Physics in f32 (Rapier), forces computed in f64. Rapier integrates
 //! v ← v + dt F/m, x ← x + dt v; the force of each step is evaluated at the
@@ -8,8 +8,8 @@
 //! velocity update second order, so a vessel follows the identified model to well
 //! under a centimetre at the default 200 Hz (tests/pool_model.rs). Knows nothing of DGVF.
 
-use crate::current::Current;
-use crate::vessel::Vessel;
+use crate::vessel::current::Current;
+use crate::vessel::model::Vessel;
 use rapier2d::prelude::*;
 
 /// Coefficient of restitution of hulls and walls (Rapier combines two by their mean):

@@ -39,7 +39,7 @@
 //! It does not know what moves the hulls (kinematics, Rapier): it reads poses only.
 
 use crate::path::Path;
-use crate::vessel::Hull;
+use crate::vessel::model::Hull;
 pub use parry3d_f64::math::Rotation;
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
@@ -961,6 +961,53 @@ impl SafetyMonitor {
                     self.out.min_wall_clearance_m = Some(c);
                 }
                 self.observe(t, (i, WALL + k), c, pose.p, s);
+            }
+        }
+    }
+
+    /// Per hull, its smallest clearance now to another hull or a wall (m; negative
+    /// when overlapping, +∞ when alone in open water), for a caller reading the state
+    /// between ticks. Pairs whose bounding spheres are farther apart than the best so
+    /// far are skipped; the check of centres is O(N²), the exact queries few. A query
+    /// that fails leaves the entry at the bound from the spheres.
+    pub fn clearances(&self, poses: &[HullPose], out: &mut Vec<f64>) {
+        let n = poses.len();
+        out.clear();
+        out.resize(n, f64::INFINITY);
+        let rad = self.hull.radius;
+        if let Some(w) = self.walls {
+            let (geometry, unit) = (self.hull.geometry.clone(), self.hull.unit);
+            let sm: &dyn SupportMap = match &*geometry {
+                Geometry::Cuboid(c) => c,
+                Geometry::Polyhedron(p) => p,
+            };
+            let planes = [
+                ([1.0, 0.0, 0.0], w.lo[0]),
+                ([-1.0, 0.0, 0.0], -w.hi[0]),
+                ([0.0, 1.0, 0.0], w.lo[1]),
+                ([0.0, -1.0, 0.0], -w.hi[1]),
+            ];
+            for (i, pose) in poses.iter().enumerate() {
+                let local = pose.local(pose.p, unit);
+                for (nrm, d) in &planes {
+                    let sp = unit * sm.support_point(&local, Vector::new(-nrm[0], -nrm[1], -nrm[2]));
+                    let c = nrm[0] * (pose.p[0] + sp.x) + nrm[1] * (pose.p[1] + sp.y) - d;
+                    out[i] = out[i].min(c);
+                }
+            }
+        }
+        for i in 0..n {
+            for j in i + 1..n {
+                let (a, b) = (&poses[i], &poses[j]);
+                let centres =
+                    ((a.p[0] - b.p[0]).powi(2) + (a.p[1] - b.p[1]).powi(2) + (a.p[2] - b.p[2]).powi(2)).sqrt();
+                let lower = centres - 2.0 * rad;
+                if lower >= out[i] && lower >= out[j] {
+                    continue;
+                }
+                let c = hull_clearance(&self.hull, a, b).unwrap_or(lower);
+                out[i] = out[i].min(c);
+                out[j] = out[j].min(c);
             }
         }
     }

@@ -16,9 +16,9 @@
 //!   entries that fall outside a small band are left out of the iteration matrix
 //!   (a W-method approximation the error control absorbs).
 
-use crate::graph::Graph;
-use crate::guidance::{self, path_following};
-use crate::integrator::{Blocked, StiffSystem};
+use crate::guidance::dgvf::{self as guidance, path_following};
+use crate::guidance::graph::Graph;
+use crate::plant::integrator::{Blocked, StiffSystem};
 use crate::world::{Controller, Estimator, World};
 
 /// Offsets inside one robot's block of the state vector.
@@ -55,6 +55,8 @@ struct JRow {
     a: [f64; 3],
     /// local ∂ω̇/∂ω (without the coupling terms)
     jww: f64,
+    /// kⱼ in the robot's x rows of J (0 when frozen or commanded from outside).
+    kx: [f64; 3],
 }
 
 /// Symmetric band matrix with LDLᵀ factorisation; `a[p(b+1)+d]` holds entry (p, p−d).
@@ -158,9 +160,28 @@ pub struct Kinematic<'w> {
     kx: [f64; 3],
     /// Disturbance compensation d̂ᵢ subtracted from uᵢ (observer), held between updates.
     pub compensation: Vec<[f64; 3]>,
+    /// Velocities given from outside in place of the guidance law, per robot.
+    command: Vec<Option<[f64; 3]>>,
 }
 
 impl<'w> Kinematic<'w> {
+    /// The state layout of a world's system, and whether robots carry estimator states.
+    pub fn layout_of(world: &World) -> (Layout, bool) {
+        let est = matches!(
+            (&world.controller, &world.estimator),
+            (Controller::Dgvf { .. }, Estimator::Distributed { .. })
+        );
+        let dim = world.dim;
+        (
+            Layout {
+                dim,
+                stride: dim + 1 + if est { 2 } else { 0 },
+            },
+            est,
+        )
+    }
+
+    /// The closed-loop system of a single-integrator world.
     pub fn new(world: &'w World) -> Self {
         let n = world.len();
         let dim = world.dim;
@@ -199,6 +220,7 @@ impl<'w> Kinematic<'w> {
             frozen: false,
             kx: world.gains(),
             compensation: vec![[0.0; 3]; n],
+            command: vec![None; n],
         };
         // Full sort once (the start may be in any order); `resort` keeps it O(N) after.
         let y = sys.initial_state();
@@ -215,6 +237,12 @@ impl<'w> Kinematic<'w> {
         s.frozen = true;
         s.kx = [0.0; 3];
         s
+    }
+
+    /// Robot i moves at `v` (plus its disturbance) instead of the guidance law's
+    /// velocity, until changed (`None`: the law again). Its ω keeps its own dynamics.
+    pub fn set_command(&mut self, i: usize, v: Option<[f64; 3]>) {
+        self.command[i] = v;
     }
 
     /// Hold robot i's measured position in `y`.
@@ -361,8 +389,17 @@ impl StiffSystem for Kinematic<'_> {
             let p = w.path.eval(wi);
             let pf = path_following(&p, &y[l.x(i)..l.x(i) + l.dim], &self.k, self.s, l.dim);
             if !self.frozen {
-                for j in 0..l.dim {
-                    dy[l.x(i) + j] = pf.u[j] - self.compensation[i][j] + self.dist[i][j];
+                match self.command[i] {
+                    None => {
+                        for j in 0..l.dim {
+                            dy[l.x(i) + j] = pf.u[j] - self.compensation[i][j] + self.dist[i][j];
+                        }
+                    }
+                    Some(v) => {
+                        for j in 0..l.dim {
+                            dy[l.x(i) + j] = v[j] + self.dist[i][j];
+                        }
+                    }
                 }
             }
             let coord = match &w.controller {
@@ -432,15 +469,19 @@ impl StiffSystem for Kinematic<'_> {
         };
         for &i in &self.order {
             let p = w.path.eval(y[l.w(i)]);
+            let free = self.command[i].is_none();
             let mut row = JRow {
                 jww: -c,
+                kx: if free { self.kx } else { [0.0; 3] },
                 ..Default::default()
             };
             for j in 0..l.dim {
                 let phi = y[l.x(i) + j] - p.f[j];
                 if !self.frozen {
                     row.kfp[j] = self.k[j] * p.df[j];
-                    row.a[j] = self.s * p.ddf[j] + self.k[j] * p.df[j];
+                    if free {
+                        row.a[j] = self.s * p.ddf[j] + self.k[j] * p.df[j];
+                    }
                 }
                 row.jww += self.k[j] * (phi * p.ddf[j] - p.df[j] * p.df[j]);
             }
@@ -501,7 +542,7 @@ impl StiffSystem for Kinematic<'_> {
             let r = &self.jrows[i];
             let mut d = 1.0 - hd * r.jww;
             for j in 0..dim {
-                d -= hd * hd * r.kfp[j] * r.a[j] / (1.0 + hd * self.kx[j]);
+                d -= hd * hd * r.kfp[j] * r.a[j] / (1.0 + hd * r.kx[j]);
             }
             *self.band.at(p, p) = d;
         }
@@ -541,7 +582,7 @@ impl StiffSystem for Kinematic<'_> {
             let r = &self.jrows[i];
             let mut rho = b[l.w(i)];
             for j in 0..l.dim {
-                rho += hd * r.kfp[j] * b[l.x(i) + j] / (1.0 + hd * self.kx[j]);
+                rho += hd * r.kfp[j] * b[l.x(i) + j] / (1.0 + hd * r.kx[j]);
             }
             if self.est.is_some() {
                 rho += hd * c * x[l.hat(i)];
@@ -555,7 +596,7 @@ impl StiffSystem for Kinematic<'_> {
             let r = &self.jrows[i];
             x[l.w(i)] = dw;
             for j in 0..l.dim {
-                x[l.x(i) + j] = (b[l.x(i) + j] + hd * r.a[j] * dw) / (1.0 + hd * self.kx[j]);
+                x[l.x(i) + j] = (b[l.x(i) + j] + hd * r.a[j] * dw) / (1.0 + hd * r.kx[j]);
             }
         }
     }

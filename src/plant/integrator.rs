@@ -7,16 +7,9 @@
 //! error ≈ h/6 (k₁ − 2k₂ + k₃). f(tₙ₊₁, yₙ₊₁) is reused as the next f₀.
 //! The repulsion α makes the platoon stiff once gaps settle near r; an L-stable step
 //! is limited by accuracy, not stability. The linear solves are the system's own
-//! (structured, O(N) per solve), see [`crate::kinematic`].
+//! (structured, O(N) per solve), see [`crate::plant::kinematic`].
 
-/// A stage or step that would put two robots at or across the safety radius.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Blocked {
-    /// Robot indices (0-based) of the pair.
-    pub pair: (usize, usize),
-    /// Their |ωᵢ − ωₖ| in the offending state.
-    pub gap: f64,
-}
+pub use crate::guidance::Blocked;
 
 /// What a stiff system offers the integrator.
 pub trait StiffSystem {
@@ -130,6 +123,21 @@ impl Ode23s {
         t: &mut f64,
         y: &mut [f64],
         t_stop: f64,
+        on_step: impl FnMut(f64, &[f64], &[f64], f64, &[f64], &[f64]) -> Result<(), Stop>,
+    ) -> Result<(), Stop> {
+        self.advance_until(sys, t, y, t_stop, f64::INFINITY, on_step)
+    }
+
+    /// [`Ode23s::advance`] that also returns after the first accepted step reaching
+    /// `pause`. Steps are not shortened to `pause` (only to `t_stop`), so calling it
+    /// again with the same `t_stop` continues exactly as one uninterrupted `advance`.
+    pub fn advance_until<S: StiffSystem>(
+        &mut self,
+        sys: &mut S,
+        t: &mut f64,
+        y: &mut [f64],
+        t_stop: f64,
+        pause: f64,
         mut on_step: impl FnMut(f64, &[f64], &[f64], f64, &[f64], &[f64]) -> Result<(), Stop>,
     ) -> Result<(), Stop> {
         let n = sys.len();
@@ -247,6 +255,9 @@ impl Ode23s {
             if h == remaining && !rejected {
                 // A step cut short by t_stop says nothing about the next one.
                 self.h = self.h.max(proposed);
+            }
+            if *t >= pause {
+                break;
             }
         }
         Ok(())

@@ -14,7 +14,7 @@
 //! Thrust allocation: T_R − T_L = τ₂/b (yaw first), T_L + T_R = τ₁, each motor within
 //! [T_min, T_max], then a first-order lag Ṫ = (T_cmd − T)/τ_m.
 
-use crate::vessel::Vessel;
+use crate::vessel::model::Vessel;
 
 /// Wrap an angle to (−π, π].
 #[inline]

@@ -9,7 +9,15 @@
 //! −k_c Σ_{j∈Nᶜᵢ}(ωᵢ − ωⱼ − Δ*ᵢⱼ) instead of −c(ωᵢ − ω̂ᵢ) + ηᵢ.
 //! Units: x in m, ω dimensionless path coordinate, velocities in m/s and 1/s.
 
-use crate::integrator::Blocked;
+/// A state that puts (or a step that would put) two robots at or across the safety radius.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Blocked {
+    /// Robot indices (0-based) of the pair.
+    pub pair: (usize, usize),
+    /// Their |ωᵢ − ωₖ| in the offending state.
+    pub gap: f64,
+}
+
 use crate::path::PathPoint;
 
 /// α(σ) for σ > r (eq. potential_alpha).

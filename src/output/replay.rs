@@ -5,7 +5,7 @@
 //! gaps against the r–R band. `replay.html#play` starts playing at once at 64×.
 
 use crate::error::Result;
-use crate::rundir::RunData;
+use crate::output::rundir::RunData;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -122,7 +122,7 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
     let html = TEMPLATE
         .replace("__DATA__", &j)
         .replace("__TITLE__", &html_escape(&d.title()));
-    let mut st = crate::outdir::Staging::update(dir, "replay")?;
+    let mut st = crate::output::outdir::Staging::update(dir, "replay")?;
     st.write("replay.html", "replay", html.as_bytes())?;
     st.commit()?;
     Ok(dir.join("replay.html"))

@@ -42,7 +42,7 @@ fn read(p: &Path) -> Result<String> {
 impl RunData {
     /// Load a complete run directory: its manifest is checked first.
     pub fn load(dir: &Path) -> Result<RunData> {
-        crate::outdir::verify(dir, Some("run"))?;
+        crate::output::outdir::verify(dir, Some("run"))?;
         RunData::load_unverified(dir)
     }
 
@@ -52,7 +52,7 @@ impl RunData {
         let world = crate::world::load_unchecked_with_limits(
             &dir.join("world.ron"),
             None,
-            &crate::world::WorkLimits::unlimited(),
+            &crate::config::WorkLimits::unlimited(),
         )?;
         let sp = dir.join("summary.json");
         let summary: serde_json::Value = serde_json::from_str(&read(&sp)?).map_err(|e| Error::Parse {

@@ -1,0 +1,22 @@
+//! Guidance: the control laws of the paper, as plain functions over path points and
+//! robot states. See `docs/model.md` (DGVF, estimator, baseline, observer).
+//!
+//! Covered: the DGVF path-following and coordination terms, the repulsion α and its
+//! neighbour walk, the fixed-ordering baseline's consensus term, the distributed
+//! estimator's rates and eigen-analysis, the extended-state disturbance observer, the
+//! communication graphs, and the USV guidance law (body-frame references and
+//! turn-rate feedforward).
+//!
+//! Not covered: integration in time (`plant`), any physics engine, world files.
+
+pub(crate) mod dgvf;
+pub(crate) mod estimator;
+pub(crate) mod graph;
+pub(crate) mod observer;
+pub(crate) mod usv;
+
+pub use dgvf::*;
+pub use estimator::{leaderless_components, mode_rate, modes, EstimatorModes, MAX_EIGEN_N};
+pub use graph::Graph;
+pub use observer::Eso;
+pub use usv::{usv_reference, UsvReference};

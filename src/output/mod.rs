@@ -1,0 +1,18 @@
+//! Outputs: the run directory (written whole or not at all), the summary and CSV
+//! files, reading a run directory back, figures and the HTML replay.
+//!
+//! Not covered: simulation. Figures and replay read recorded files only.
+
+pub(crate) mod outdir;
+#[cfg(feature = "plot")]
+pub(crate) mod plot;
+pub(crate) mod replay;
+pub(crate) mod report;
+pub(crate) mod rundir;
+pub(crate) mod sweep_files;
+
+pub use outdir::{install_signal_cleanup, verify, write_atomic, Manifest, Staging};
+#[cfg(feature = "plot")]
+pub use plot::{plot_run, plot_sweep, render_run};
+pub use report::{check_text, contacts_csv, summary, text, to_json, trajectory_csv, write_outputs, Summary};
+pub use rundir::{ContactRow, RunData};

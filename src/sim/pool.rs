@@ -1,0 +1,508 @@
+//! Pool vessels: each guidance tick senses the hulls by motion capture (latency,
+//! noise), runs DGVF on the vessels' virtual coordinates, turns it into body-frame
+//! references (the USV guidance law), then runs the physics steps of the tick with the
+//! onboard trackers and motors, checking hulls and recording at every physics step.
+
+use crate::error::{Error, Result};
+use crate::guidance::{path_following, usv_reference, Eso, UsvReference};
+use crate::plant::integrator::{Ode23s, Stats, StiffSystem, Stop};
+use crate::plant::kinematic::Kinematic;
+use crate::plant::pool2d::PoolPhysics;
+use crate::safety::HullPose;
+use crate::sim::recorder::Recorder;
+use crate::sim::trajectory::VesselSample;
+use crate::sim::{Command, Plant, State};
+use crate::vessel::{track, Motors};
+use crate::world::{Pool, World};
+use rand::{Rng, SeedableRng};
+use std::collections::VecDeque;
+
+/// Largest hull speed over ground a pool run accepts (m/s): Rapier clamps bodies at
+/// 400 m/s, and no vessel or current within the file bounds comes near this.
+const MAX_POOL_SPEED: f64 = 150.0;
+
+/// Motion capture: per physics step and vessel, x, y, ψ and the velocity through the
+/// water (world frame), kept as long as the latency and one guidance period behind it
+/// (the observer's input); fixes are `lag` steps old, with Gaussian noise.
+struct MotionCapture {
+    history: VecDeque<Vec<[f64; 5]>>,
+    keep: usize,
+    lag: usize,
+    rng: rand_chacha::ChaCha8Rng,
+}
+
+impl MotionCapture {
+    fn new(world: &World, pool: &Pool) -> Self {
+        let lag = (pool.mocap.latency_s / pool.physics_dt).round() as usize;
+        let keep = lag + pool.guidance_every + 1;
+        MotionCapture {
+            history: VecDeque::with_capacity(keep + 1),
+            keep,
+            lag,
+            rng: rand_chacha::ChaCha8Rng::seed_from_u64(world.seed ^ 0x6d6f_6361_7000_0001),
+        }
+    }
+
+    /// Record the hulls' poses at this physics step (reusing the oldest buffer).
+    fn observe(&mut self, phys: &PoolPhysics) {
+        let n = phys.len();
+        let mut poses = if self.history.len() >= self.keep {
+            self.history.pop_front().unwrap_or_default()
+        } else {
+            vec![[0.0; 5]; n]
+        };
+        for (i, p) in poses.iter_mut().enumerate() {
+            let s = phys.state(i);
+            let (sn, cs) = s.psi.sin_cos();
+            *p = [s.pos[0], s.pos[1], s.psi, cs * s.u - sn * s.v, sn * s.u + cs * s.v];
+        }
+        self.history.push_back(poses);
+    }
+
+    /// Index in `history` of the fix motion capture delivers now.
+    fn fix_index(&self) -> usize {
+        self.history.len().saturating_sub(1 + self.lag)
+    }
+
+    /// Standard normal draw (Box–Muller).
+    fn gaussian(&mut self) -> f64 {
+        let u1: f64 = self.rng.random::<f64>().max(1e-300);
+        let u2: f64 = self.rng.random::<f64>();
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+}
+
+/// The pool plant of a world, ready to step.
+pub(crate) struct PoolVessels<'w> {
+    world: &'w World,
+    pool: &'w Pool,
+    phys: PoolPhysics,
+    /// The vessels' onboard virtual coordinates (ω, ω̂, ς̂), positions held at the fixes.
+    guide: Kinematic<'w>,
+    y: Vec<f64>,
+    f: Vec<f64>,
+    ode: Ode23s,
+    total: usize,
+    step: usize,
+    mocap: MotionCapture,
+    refs: Vec<UsvReference>,
+    t_tick: f64,
+    tick_len: f64,
+    y_tick: Vec<f64>,
+    y_rec: Vec<f64>,
+    motors: Vec<Motors>,
+    taus: Vec<(f64, f64)>,
+    sat: Vec<u64>,
+    alive_steps: Vec<u64>,
+    next_event: usize,
+    eso: Option<Eso>,
+    done: bool,
+    /// Commands for the next tick, and those held during the tick under way.
+    pending: Vec<Option<Command>>,
+    held: Vec<Option<Command>>,
+}
+
+impl<'w> PoolVessels<'w> {
+    pub(crate) fn new(world: &'w World, pool: &'w Pool, rec: &mut Recorder<'w>) -> Result<Self> {
+        let n = world.len();
+        let dt = pool.physics_dt;
+        let starts: Vec<_> = (0..n)
+            .map(|i| {
+                (
+                    pool.vessel.clone(),
+                    [world.positions[i][0], world.positions[i][1], pool.headings[i]],
+                )
+            })
+            .collect();
+        let phys = PoolPhysics::try_new(pool.size, pool.center, dt, pool.currents.clone(), starts)
+            .map_err(|msg| Error::Simulation { t: 0.0, msg })?;
+        let guide = Kinematic::guidance(world);
+        let len = guide.len();
+        let y = guide.initial_state();
+        let h_max = world.time.max_step.unwrap_or(f64::INFINITY);
+        let mut ode = Ode23s::new(len, world.time.rtol, world.time.atol, h_max);
+        ode.max_steps = world.solver_step_budget();
+        rec.traj.vessels.reserve(rec.times.len() * n);
+        rec.segment(&guide.alive, &guide.order);
+        Ok(PoolVessels {
+            world,
+            pool,
+            phys,
+            f: vec![0.0; len],
+            y_tick: y.clone(),
+            y_rec: y.clone(),
+            y,
+            guide,
+            ode,
+            total: (world.time.t_end / dt).round() as usize,
+            step: 0,
+            mocap: MotionCapture::new(world, pool),
+            refs: vec![UsvReference::default(); n],
+            t_tick: 0.0,
+            tick_len: 0.0,
+            motors: vec![Motors::default(); n],
+            taus: vec![(0.0, 0.0); n],
+            sat: vec![0; n],
+            alive_steps: vec![0; n],
+            next_event: 0,
+            eso: world.observer.map(|(w0, dt)| Eso::new(n, w0, dt)),
+            done: false,
+            pending: vec![None; n],
+            held: vec![None; n],
+        })
+    }
+
+    /// Breakdowns due at time t: the vessels' thrusters stop.
+    fn apply_events(&mut self, rec: &mut Recorder, t: f64) {
+        let dt = self.pool.physics_dt;
+        while let Some((te, ids)) = self.world.breakdowns.get(self.next_event) {
+            if *te > t + 0.5 * dt {
+                break;
+            }
+            self.guide.break_down(ids, &self.y);
+            self.ode.restart();
+            rec.segment(&self.guide.alive, &self.guide.order);
+            self.next_event += 1;
+        }
+    }
+
+    /// The guidance tick at time t: fixes into the virtual state, DGVF and the USV
+    /// guidance law per vessel, then the virtual coordinates over the tick.
+    /// Returns false when the run stops at the safety radius.
+    fn guidance_tick(&mut self, rec: &mut Recorder, t: f64) -> Result<bool> {
+        let (world, pool, n) = (self.world, self.pool, self.world.len());
+        let l = self.guide.layout;
+        let meas_at = self.mocap.fix_index();
+        for i in 0..n {
+            if !self.guide.alive[i] {
+                continue;
+            }
+            let meas = self.mocap.history[meas_at][i];
+            let p = [
+                meas[0] + pool.mocap.position_noise_m * self.mocap.gaussian(),
+                meas[1] + pool.mocap.position_noise_m * self.mocap.gaussian(),
+            ];
+            self.guide.set_position(&mut self.y, i, &p);
+        }
+        self.guide.rhs(t, &self.y, &mut self.f).map_err(|b| Error::Simulation {
+            t,
+            msg: format!(
+                "robots {} and {} at or inside the safety radius",
+                b.pair.0 + 1,
+                b.pair.1 + 1
+            ),
+        })?;
+        for i in 0..n {
+            rec.wdot[i] = self.f[l.w(i)];
+            if self.guide.alive[i] {
+                self.vessel_guidance(i, meas_at);
+            }
+        }
+        self.ode.restart();
+        self.t_tick = t;
+        self.y_tick.copy_from_slice(&self.y);
+        let t_next = (t + pool.guidance_every as f64 * pool.physics_dt).min(world.time.t_end);
+        let mut tg = t;
+        let res = self
+            .ode
+            .advance(&mut self.guide, &mut tg, &mut self.y, t_next, |_, _, _, t1, y1, _| {
+                rec.monitor(t1, y1);
+                Ok(())
+            });
+        match res {
+            Ok(()) => {}
+            Err(Stop::SafetyRadius { t: ts, blocked }) => {
+                rec.stop_at_safety_radius(ts, blocked);
+                record(rec, &self.phys, &self.motors, &self.y, t);
+                return Ok(false);
+            }
+            Err(Stop::Failure { t: ts, msg }) => return Err(Error::Simulation { t: ts, msg }),
+        }
+        // ω̇ recorded is the tick's mean rate: the recorded ω is linear over the tick
+        // (interpolated between ticks), so this is exactly the rate of the recorded ω
+        self.tick_len = t_next - t;
+        if self.tick_len > 0.0 {
+            for i in 0..n {
+                rec.wdot[i] = (self.y[l.w(i)] - self.y_tick[l.w(i)]) / self.tick_len;
+            }
+        }
+        Ok(true)
+    }
+
+    /// Vessel i's references for the tick: DGVF from its fix, the observer's estimate
+    /// subtracted, then the USV guidance law (or the command given from outside).
+    fn vessel_guidance(&mut self, i: usize, meas_at: usize) {
+        let (world, pool) = (self.world, self.pool);
+        let l = self.guide.layout;
+        let (y, dt, history) = (&self.y, pool.physics_dt, &self.mocap.history);
+        let p = world.path.eval(y[l.w(i)]);
+        let pf = path_following(&p, &y[l.x(i)..l.x(i) + 2], &world.gains(), world.direction, 2);
+        // disturbance observer: the hull's own motion through the water (onboard speed
+        // log and heading) is the known input, so d̂ is the current's drift
+        let mut u = [pf.u[0], pf.u[1]];
+        if let Some(obs) = &mut self.eso {
+            // motion through the water between the last two (delayed) fixes
+            let (cur, ge) = (meas_at, pool.guidance_every);
+            let moved = (cur >= ge).then(|| {
+                let mut m = [0.0; 2];
+                for e in history.range(cur + 1 - ge..=cur) {
+                    m[0] += dt * e[i][3];
+                    m[1] += dt * e[i][4];
+                }
+                m
+            });
+            let d = obs.update(i, &y[l.x(i)..l.x(i) + 2], moved.as_ref().map(|m| &m[..]));
+            u = [u[0] - d[0], u[1] - d[1]];
+        }
+        if let Some(Command::Velocity(v)) = self.held[i] {
+            u = [v[0], v[1]];
+        }
+        let psi_meas = history[meas_at][i][2] + pool.mocap.heading_noise_rad * self.mocap.gaussian();
+        let s = self.phys.state(i);
+        self.refs[i] = usv_reference(
+            u,
+            &p,
+            self.f[l.w(i)],
+            s.vel,
+            &world.gains(),
+            world.direction,
+            psi_meas,
+            s.psi,
+        );
+        if let Some(Command::SurgeYawRate { surge, yaw_rate }) = self.held[i] {
+            self.refs[i] = UsvReference {
+                velocity: [surge, 0.0],
+                turn_rate: yaw_rate,
+            };
+        }
+    }
+
+    /// Safety and recording at physics step `step` (time t), on the recorded poses.
+    fn observe(&mut self, rec: &mut Recorder, t: f64) {
+        let n = self.world.len();
+        let l = self.guide.layout;
+        let dt = self.pool.physics_dt;
+        // the virtual state between ticks, interpolated from the tick's integration
+        let a = if self.tick_len > 0.0 {
+            ((t - self.t_tick) / self.tick_len).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        if rec.safety.is_some() {
+            // hull clearance at every physics step, on the poses the trajectory records
+            rec.poses.clear();
+            rec.omegas.clear();
+            rec.xdot.clear();
+            for i in 0..n {
+                let s = self.phys.state(i);
+                rec.poses.push(HullPose::planar(s.pos[0], s.pos[1], s.psi));
+                rec.xdot.push([s.vel[0], s.vel[1], 0.0]);
+                let q = l.w(i);
+                rec.omegas.push((1.0 - a) * self.y_tick[q] + a * self.y[q]);
+            }
+            if let Some(m) = &mut rec.safety {
+                m.tick(t, &rec.poses, &rec.xdot, &rec.omegas);
+            }
+        }
+        if rec.next < rec.times.len() && t >= rec.times[rec.next] - 0.5 * dt {
+            for q in 0..self.y.len() {
+                self.y_rec[q] = (1.0 - a) * self.y_tick[q] + a * self.y[q];
+            }
+            record(rec, &self.phys, &self.motors, &self.y_rec, t);
+            rec.next += 1;
+        }
+    }
+
+    /// Trackers and motors, then one physics step from time t.
+    fn actuate(&mut self, t: f64) -> Result<()> {
+        let dt = self.pool.physics_dt;
+        for i in 0..self.world.len() {
+            let ves = self.phys.vessel(i);
+            let cmd = if self.guide.alive[i] {
+                let (t1, t2) = match self.held[i] {
+                    Some(Command::Wrench { tau1, tau2 }) => (tau1, tau2),
+                    _ => {
+                        let s = self.phys.state(i);
+                        let r = &self.refs[i];
+                        // the held reference keeps turning at the feedforward rate
+                        let (sn, cs) = (r.turn_rate * (t - self.t_tick)).sin_cos();
+                        let vd = r.velocity;
+                        let v = [cs * vd[0] - sn * vd[1], sn * vd[0] + cs * vd[1]];
+                        track(ves, v, r.turn_rate, s.psi, s.u, s.v, s.r)
+                    }
+                };
+                let (cmd, clipped) = Motors::allocate(ves, t1, t2);
+                self.alive_steps[i] += 1;
+                self.sat[i] += u64::from(clipped);
+                cmd
+            } else {
+                [0.0, 0.0]
+            };
+            self.motors[i].step(ves, cmd, dt);
+            self.taus[i] = self.motors[i].wrench(ves);
+        }
+        self.phys.step(&self.taus);
+        plausible(&self.phys, self.pool, t + dt)
+    }
+}
+
+impl Plant for PoolVessels<'_> {
+    fn time(&self) -> f64 {
+        self.step.min(self.total) as f64 * self.pool.physics_dt
+    }
+
+    fn done(&self) -> bool {
+        self.done
+    }
+
+    fn tick(&mut self, rec: &mut Recorder) -> Result<()> {
+        let dt = self.pool.physics_dt;
+        let ge = self.pool.guidance_every;
+        std::mem::swap(&mut self.held, &mut self.pending);
+        self.pending.iter_mut().for_each(|c| *c = None);
+        // physics steps from this tick's first up to the next tick's (the last step,
+        // at t_end, is only observed)
+        while !self.done {
+            let step = self.step;
+            let t = step as f64 * dt;
+            self.mocap.observe(&self.phys);
+            self.apply_events(rec, t);
+            if step % ge == 0 && step < self.total && !self.guidance_tick(rec, t)? {
+                self.done = true;
+                break;
+            }
+            self.observe(rec, t);
+            if step == self.total {
+                self.done = true;
+                break;
+            }
+            self.actuate(t)?;
+            self.step += 1;
+            if self.step % ge == 0 && self.step < self.total {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    fn state(&self, _rec: &Recorder, out: &mut State) {
+        let l = self.guide.layout;
+        let n = self.world.len();
+        let t = self.time();
+        let a = if self.tick_len > 0.0 {
+            ((t - self.t_tick) / self.tick_len).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        out.clear(t, n);
+        for i in 0..n {
+            let s = self.phys.state(i);
+            let w = |q: usize| (1.0 - a) * self.y_tick[q] + a * self.y[q];
+            let omega = w(l.w(i));
+            let p = self.world.path.eval(omega);
+            let hat = if self.guide.has_estimator_states() {
+                w(l.hat(i))
+            } else {
+                self.world.omega_star0 + self.world.direction * t
+            };
+            let wdot = if self.tick_len > 0.0 {
+                (self.y[l.w(i)] - self.y_tick[l.w(i)]) / self.tick_len
+            } else {
+                0.0
+            };
+            out.positions.push([s.pos[0], s.pos[1], 0.0]);
+            out.velocities.push([s.vel[0], s.vel[1], 0.0]);
+            out.headings.push(s.psi);
+            out.omega.push(omega);
+            out.omega_dot.push(wdot);
+            out.omega_hat.push(hat);
+            out.phi.push([s.pos[0] - p.f[0], s.pos[1] - p.f[1], 0.0]);
+            out.alive.push(self.guide.alive[i]);
+            out.body_velocity.push([s.u, s.v, s.r]);
+            out.thrusts.push(self.motors[i].thrust);
+            out.poses.push(HullPose::planar(s.pos[0], s.pos[1], s.psi));
+        }
+    }
+
+    fn command(&mut self, robot: usize, cmd: Command) -> Result<()> {
+        let finite = match cmd {
+            Command::Velocity(v) => v.iter().all(|x| x.is_finite()),
+            Command::SurgeYawRate { surge, yaw_rate } => surge.is_finite() && yaw_rate.is_finite(),
+            Command::Wrench { tau1, tau2 } => tau1.is_finite() && tau2.is_finite(),
+        };
+        if !finite {
+            return Err(Error::Command(format!("robot {}: {cmd:?} is not finite", robot + 1)));
+        }
+        self.pending[robot] = Some(cmd);
+        Ok(())
+    }
+
+    fn finish(&self) -> (Stats, Vec<f64>) {
+        let sat = (0..self.world.len())
+            .map(|i| {
+                if self.alive_steps[i] > 0 {
+                    self.sat[i] as f64 / self.alive_steps[i] as f64
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        (self.ode.stats, sat)
+    }
+}
+
+/// Stop a pool run whose physics left the range where its numbers mean anything: a
+/// non-finite state, a hull outside the pool (the walls did not hold it), or a speed no
+/// vessel reaches. Rapier runs in f32, so such states would otherwise go on silently.
+fn plausible(phys: &PoolPhysics, pool: &Pool, t: f64) -> Result<()> {
+    let (half, c) = ([0.5 * pool.size[0], 0.5 * pool.size[1]], pool.center);
+    for i in 0..phys.len() {
+        let s = phys.state(i);
+        let fail = |why: String| Error::Simulation {
+            t,
+            msg: format!("vessel {} {why}; the run stops here", i + 1),
+        };
+        if !(s.pos.iter().chain(&s.vel).all(|x| x.is_finite()) && s.psi.is_finite() && s.r.is_finite()) {
+            return Err(fail("has a non-finite state (the physics overflowed f32)".into()));
+        }
+        let r = phys.vessel(i).bounding_radius();
+        if (s.pos[0] - c[0]).abs() > half[0] + r || (s.pos[1] - c[1]).abs() > half[1] + r {
+            return Err(fail(format!(
+                "left the pool at ({:.3}, {:.3}) m: the walls did not hold it",
+                s.pos[0], s.pos[1]
+            )));
+        }
+        let speed = s.vel[0].hypot(s.vel[1]);
+        if speed > MAX_POOL_SPEED {
+            return Err(fail(format!(
+                "moves at {speed:.1} m/s, beyond {MAX_POOL_SPEED} m/s that no vessel or current reaches"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// One pool sample: true positions with the virtual coordinates, and the vessel states.
+fn record(rec: &mut Recorder, phys: &PoolPhysics, motors: &[Motors], y: &[f64], t: f64) {
+    let l = rec.l;
+    let mut buf = std::mem::take(&mut rec.buf);
+    buf.copy_from_slice(y);
+    for (i, m) in motors.iter().enumerate() {
+        let s = phys.state(i);
+        buf[l.x(i)] = s.pos[0];
+        buf[l.x(i) + 1] = s.pos[1];
+        let (tau1, tau2) = m.wrench(phys.vessel(i));
+        rec.traj.vessels.push(VesselSample {
+            heading: s.psi,
+            surge: s.u,
+            sway: s.v,
+            yaw_rate: s.r,
+            tau1,
+            tau2,
+            thrust_left: m.thrust[0],
+            thrust_right: m.thrust[1],
+        });
+    }
+    rec.sample(t, &buf);
+    rec.buf = buf;
+}
