@@ -40,7 +40,7 @@ pub use analysis::{evaluate, Claims, Metrics};
 pub use config::WorkLimits;
 pub use error::{Error, Result};
 pub use path::{Path, PathPoint};
-pub use sim::{run, run_kinematic, Run};
+pub use sim::{run, run_kinematic, Command, Run, Simulation, State};
 pub use sim::{RobotSample, Trajectory};
 pub use world::{assess, Assessment, Verdict};
 pub use world::{load as load_world, load_unchecked, parse_unchecked, World, WorldFile};
