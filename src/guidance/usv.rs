@@ -1,10 +1,10 @@
 //! The guidance law of a surface vessel (docs/model.md, "Guidance of a vessel").
 //!
 //! A vessel cannot take the DGVF velocity uᵢ directly: it carries it onboard as a
-//! body-frame velocity reference and a turn rate, held between guidance ticks.
-//! - Body frame: uᵢ (world frame) turned by the heading motion capture measured,
-//!   then held relative to the vessel's own heading at the tick:
-//!   vʳ = R(ψ_meas − ψ_now)ᵀ uᵢ.
+//! velocity reference and a turn rate, held between guidance ticks.
+//! - Reference: uᵢ (world frame, from the motion-capture fix) as the vessel's own
+//!   heading sees it, vʳ = R(ψ_now − ψ_meas) uᵢ: the onboard tracker steers from its
+//!   own heading, so the fix's heading error turns the reference with it.
 //! - Turn-rate feedforward: the rate at which V_d = s f′(ω) − Kφ turns along the
 //!   motion, r_ff = (V_d × V̇_d)/|V_d|², with V̇_d = s f″ ω̇ − K(ẋ − f′ ω̇) and ẋ the
 //!   hull's velocity over ground. Zero when |V_d|² ≤ 10⁻¹² (no direction to turn).
@@ -16,7 +16,7 @@ use crate::path::PathPoint;
 /// What a vessel's onboard tracker holds until the next guidance tick.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct UsvReference {
-    /// Desired velocity in the vessel's body frame at the tick (surge, sway), m/s.
+    /// Desired velocity over ground in the vessel's onboard frame at the tick (m/s).
     pub velocity: [f64; 2],
     /// Turn rate of the reference (rad/s), fed forward between ticks.
     pub turn_rate: f64,

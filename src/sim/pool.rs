@@ -12,7 +12,7 @@ use crate::safety::HullPose;
 use crate::sim::recorder::Recorder;
 use crate::sim::trajectory::VesselSample;
 use crate::sim::{Command, Plant, State};
-use crate::vessel::{track, Motors};
+use crate::vessel::{track, track_surge_yaw_rate, Motors};
 use crate::world::{Pool, World};
 use rand::{Rng, SeedableRng};
 use std::collections::VecDeque;
@@ -269,12 +269,6 @@ impl<'w> PoolVessels<'w> {
             psi_meas,
             s.psi,
         );
-        if let Some(Command::SurgeYawRate { surge, yaw_rate }) = self.held[i] {
-            self.refs[i] = UsvReference {
-                velocity: [surge, 0.0],
-                turn_rate: yaw_rate,
-            };
-        }
     }
 
     /// Safety and recording at physics step `step` (time t), on the recorded poses.
@@ -321,6 +315,10 @@ impl<'w> PoolVessels<'w> {
             let cmd = if self.guide.alive[i] {
                 let (t1, t2) = match self.held[i] {
                     Some(Command::Wrench { tau1, tau2 }) => (tau1, tau2),
+                    Some(Command::SurgeYawRate { surge, yaw_rate }) => {
+                        let s = self.phys.state(i);
+                        track_surge_yaw_rate(ves, surge, yaw_rate, s.u, s.v, s.r)
+                    }
                     _ => {
                         let s = self.phys.state(i);
                         let r = &self.refs[i];

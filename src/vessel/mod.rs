@@ -13,4 +13,4 @@ pub(crate) mod tracker;
 
 pub use current::{Current, CurrentSpec, Grid};
 pub use model::*;
-pub use tracker::{track, wrap, Motors};
+pub use tracker::{track, track_surge_yaw_rate, wrap, Motors};

@@ -46,6 +46,15 @@ pub fn track(vessel: &Vessel, vd: [f64; 2], r_ff: f64, psi: f64, u: f64, v: f64,
     } else {
         (0.0, 0.0)
     };
+    track_surge_yaw_rate(vessel, ud, rd, u, v, r)
+}
+
+/// (τ₁, τ₂) that make surge u and yaw rate r follow u_d and r_d (feedback
+/// linearisation of the model: the errors decay at the tracker's rates).
+#[inline]
+pub fn track_surge_yaw_rate(vessel: &Vessel, ud: f64, rd: f64, u: f64, v: f64, r: f64) -> (f64, f64) {
+    let g = &vessel.file.tracker;
+    let l = vessel.model();
     let tau1 = (-g.surge_rate * (u - ud) - l.l1 * u - l.l2 * v * r) / l.l3;
     let tau2 = (-g.yaw_rate_rate * (r - rd) - l.l4 * r) / l.l5;
     (tau1, tau2)
