@@ -11,3 +11,20 @@ if ! command -v chromium >/dev/null 2>&1 && ! command -v chromium-browser >/dev/
     DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq chromium >/dev/null
 fi
 cargo test --release "$@"
+
+# The Python front (python/): a virtual environment with maturin, numpy, pytest,
+# gymnasium, pandas and jsonschema; the package built in place; its tests.
+if [ ! -x .venv/bin/python ]; then
+    if ! python3 -m venv .venv 2>/dev/null; then
+        echo "installing Debian's python3-venv" >&2
+        SUDO=""
+        if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
+        $SUDO apt-get update -qq
+        DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq python3-venv >/dev/null
+        rm -rf .venv
+        python3 -m venv .venv
+    fi
+fi
+.venv/bin/pip install -q --disable-pip-version-check maturin numpy pytest gymnasium pandas jsonschema
+(cd python && VIRTUAL_ENV="$PWD/../.venv" ../.venv/bin/maturin develop --release -q)
+.venv/bin/python -m pytest -q python/tests

@@ -170,6 +170,9 @@ pub(crate) trait Plant {
     fn state(&self, rec: &Recorder, out: &mut State);
     /// Replace robot `robot`'s guidance for the next tick.
     fn command(&mut self, robot: usize, cmd: Command) -> Result<()>;
+    /// Called once by [`Simulation::finish`]: a run ended before its end checks and
+    /// records the current instant (plants whose steps already did, nothing).
+    fn close(&mut self, _rec: &mut Recorder) {}
     /// The integrator's work and the per-vessel saturated fractions.
     fn finish(&self) -> (Stats, Vec<f64>);
 }
@@ -277,6 +280,7 @@ impl<'w> Simulation<'w> {
 
     /// End the run here (or at once, if done) and return what [`run`] returns.
     pub fn finish(mut self) -> Result<Run> {
+        self.plant.close(&mut self.rec);
         let safety = recorder::finish_safety(&mut self.rec)?;
         let (stats, saturated_fraction) = self.plant.finish();
         Ok(Run {

@@ -254,9 +254,12 @@ impl<'w> PoolVessels<'w> {
             let d = obs.update(i, &y[l.x(i)..l.x(i) + 2], moved.as_ref().map(|m| &m[..]));
             u = [u[0] - d[0], u[1] - d[1]];
         }
-        if let Some(Command::Velocity(v)) = self.held[i] {
+        let commanded = if let Some(Command::Velocity(v)) = self.held[i] {
             u = [v[0], v[1]];
-        }
+            true
+        } else {
+            false
+        };
         let psi_meas = history[meas_at][i][2] + pool.mocap.heading_noise_rad * self.mocap.gaussian();
         let s = self.phys.state(i);
         self.refs[i] = usv_reference(
@@ -269,6 +272,10 @@ impl<'w> PoolVessels<'w> {
             psi_meas,
             s.psi,
         );
+        if commanded {
+            // a command holds still over the tick: the path's turn rate is not its own
+            self.refs[i].turn_rate = 0.0;
+        }
     }
 
     /// Safety and recording at physics step `step` (time t), on the recorded poses.
@@ -433,6 +440,14 @@ impl Plant for PoolVessels<'_> {
         }
         self.pending[robot] = Some(cmd);
         Ok(())
+    }
+
+    fn close(&mut self, rec: &mut Recorder) {
+        if !self.done {
+            // a run finished between ticks: its current instant is checked and recorded
+            let t = self.time();
+            self.observe(rec, t);
+        }
     }
 
     fn finish(&self) -> (Stats, Vec<f64>) {

@@ -1,0 +1,31 @@
+"""The Gymnasium environment passes gymnasium's own checker."""
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+
+from platoon.gym import PlatoonEnv  # noqa: E402
+
+
+@pytest.mark.parametrize("world", ["worlds/pool-circle.ron", "worlds/si-circle.ron"])
+def test_check_env(world):
+    env = PlatoonEnv(world, controlled=[0])
+    check_env(env, skip_render_check=True)
+
+
+def test_seeded_resets_repeat_and_episodes_end():
+    env = PlatoonEnv("worlds/pool-circle.ron", controlled=[1], max_steps=30)
+    o1, _ = env.reset(seed=4)
+    o2, _ = env.reset(seed=4)
+    assert np.array_equal(o1, o2)
+    total, steps, done = 0.0, 0, False
+    while not done:
+        o, r, term, trunc, info = env.step(np.zeros(env.action_space.shape))
+        total += r
+        steps += 1
+        done = term or trunc
+    assert steps == 30 and np.isfinite(total)
+    res = env.finish()
+    assert res.summary["t_final"] == pytest.approx(3.0)
