@@ -10,7 +10,9 @@
 pub(crate) mod integrator;
 pub(crate) mod kinematic;
 pub(crate) mod pool2d;
+pub(crate) mod tank3d;
 
 pub use integrator::{hermite, hermite_dot, Ode23s, Stats, StiffSystem, Stop, DEFAULT_MAX_STEPS};
 pub use kinematic::{Kinematic, Layout};
 pub use pool2d::{PoolPhysics, VesselState, HULL_FRICTION, HULL_RESTITUTION};
+pub use tank3d::{qrot, qrot_t, TankPhysics, VehicleState, TANK_FRICTION, TANK_RESTITUTION};

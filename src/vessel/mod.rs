@@ -9,8 +9,10 @@
 
 pub(crate) mod current;
 pub(crate) mod model;
+pub(crate) mod rov;
 pub(crate) mod tracker;
 
 pub use current::{Current, CurrentSpec, Grid};
 pub use model::*;
+pub use rov::{rov_track, BodyFrame, RovTrackerGains, ThrusterLimits, ThrusterSpec, Vehicle, VehicleFile};
 pub use tracker::{track, track_surge_yaw_rate, wrap, Motors};
