@@ -1,4 +1,7 @@
-//! Limits on the work one run may do, checked at load.
+//! Limits on the work and memory one run may take, checked at load.
+//!
+//! Not covered: the estimates themselves, which the world's validation makes from its
+//! own numbers (`crate::world`).
 
 /// Limits on the work and memory of one run, checked at load (so `check` refuses what
 /// `run` would) from the world's own numbers, and the solver's step budget at run time.

@@ -4,8 +4,14 @@
 //! Kinds: uniform; linear shear V = V₀ + G p; a Lamb–Oseen vortex (gyre)
 //! V_θ(ρ) = Γ/(2πρ) (1 − e^{−ρ²/ρ_c²}); time-varying gusts V = V₀ + A sin(2πft + φ);
 //! and a gridded field read from CSV (`x,y,vx,vy`, a regular grid) with bilinear
-//! interpolation, clamped at the edges. Several currents add up.
+//! interpolation, clamped at the edges. Several currents add up. See docs/model.md,
+//! "Currents".
+//!
+//! Not covered: how the pool applies a current to a hull (`crate::plant`), and the
+//! checks that need the pool (its speed over the walls, a gust against physics_hz),
+//! which the world's validation makes.
 
+use super::sign_then_range;
 use crate::error::{num, Bound, Error, Result};
 
 /// Largest current speed anywhere in the pool (m/s): the identified vessel model and
@@ -46,37 +52,51 @@ pub const GRID_MAX_POINTS: usize = 1_000_000;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
+/// A water current as a world file writes it.
+///
 /// Ranges: velocity components |v| ≤ 100 m/s; Shear gradients |G| ≤ 100 1/s; Vortex
 /// |Γ| ≤ 10⁴ m²/s, 10⁻² ≤ ρ_c ≤ 10⁴ m, peak speed 0.64·Γ/(2πρ_c) ≤ 100 m/s; Gust
 /// 0 ≤ frequency ≤ min(100, physics_hz/10) Hz; Grid points |x| ≤ 10³ m, at most 10⁶,
 /// spaced ≥ 1 mm; and every current's speed over the pool ≤ 100 m/s.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub enum CurrentSpec {
+    /// The same velocity everywhere.
     Uniform {
+        /// (m/s). Required.
         velocity: (f64, f64),
     },
     /// V = base + gradient · p, gradient = ((∂Vx/∂x, ∂Vx/∂y), (∂Vy/∂x, ∂Vy/∂y)) in 1/s.
     Shear {
+        /// Velocity at the origin (m/s). Required.
         base: (f64, f64),
+        /// (1/s). Required.
         gradient: ((f64, f64), (f64, f64)),
     },
     /// Circulation Γ (m²/s, positive counter-clockwise) around `center`, core radius ρ_c (m).
     Vortex {
+        /// (m). Required.
         center: (f64, f64),
+        /// Γ (m²/s). Required.
         circulation: f64,
+        /// ρ_c (m). Required.
         core_radius: f64,
     },
     /// base + amplitude · sin(2π frequency_hz t + phase).
     Gust {
+        /// (m/s). Required.
         base: (f64, f64),
+        /// (m/s). Required.
         amplitude: (f64, f64),
+        /// (Hz). Required.
         frequency_hz: f64,
+        /// (rad). Default 0.
         #[serde(default)]
         phase: f64,
     },
     /// A CSV file (relative to the world file) with header `x,y,vx,vy` on a regular grid.
     Grid {
+        /// The CSV file, relative to the world file. Required.
         file: String,
     },
 }
@@ -84,22 +104,36 @@ pub enum CurrentSpec {
 /// A validated current.
 #[derive(Clone, Debug)]
 pub enum Current {
+    /// Velocity (m/s).
     Uniform([f64; 2]),
+    /// V = base + g p.
     Shear {
+        /// Velocity at the origin (m/s).
         base: [f64; 2],
+        /// Gradient ∂Vᵢ/∂pⱼ (1/s).
         g: [[f64; 2]; 2],
     },
+    /// Lamb–Oseen vortex.
     Vortex {
+        /// Centre (m).
         c: [f64; 2],
+        /// Circulation Γ (m²/s).
         gamma: f64,
+        /// Core radius ρ_c (m).
         rc: f64,
     },
+    /// V = base + amp sin(w t + phase).
     Gust {
+        /// (m/s).
         base: [f64; 2],
+        /// (m/s).
         amp: [f64; 2],
+        /// Angular frequency (rad/s).
         w: f64,
+        /// (rad).
         phase: f64,
     },
+    /// A gridded field.
     Grid(Grid),
 }
 
@@ -215,10 +249,13 @@ impl Current {
                 circulation,
                 core_radius,
             } => {
-                if core_radius.is_finite() && *core_radius <= 0.0 {
-                    return Err(bad("Vortex.core_radius", format!("{} must be > 0", num(*core_radius))));
-                }
-                let rc = within("Vortex.core_radius", *core_radius, &CORE_RADIUS)?;
+                let rc = sign_then_range(
+                    world,
+                    &format!("{field}.Vortex.core_radius"),
+                    *core_radius,
+                    true,
+                    &CORE_RADIUS,
+                )?;
                 let gamma = within("Vortex.circulation", *circulation, &CIRCULATION)?;
                 // peak of Γ/(2πρ)(1 − e^{−ρ²/ρc²}) is 0.6382·Γ/(2πρc), at ρ = 1.1209 ρc
                 let peak = 0.6382 * gamma.abs() / (2.0 * std::f64::consts::PI * rc);
@@ -243,10 +280,13 @@ impl Current {
                 frequency_hz,
                 phase,
             } => {
-                if frequency_hz.is_finite() && *frequency_hz < 0.0 {
-                    return Err(bad("Gust.frequency_hz", format!("{} must be ≥ 0", num(*frequency_hz))));
-                }
-                let f = within("Gust.frequency_hz", *frequency_hz, &FREQUENCY)?;
+                let f = sign_then_range(
+                    world,
+                    &format!("{field}.Gust.frequency_hz"),
+                    *frequency_hz,
+                    false,
+                    &FREQUENCY,
+                )?;
                 Current::Gust {
                     base: [fin("Gust.base.0", base.0)?, fin("Gust.base.1", base.1)?],
                     amp: [
@@ -275,6 +315,7 @@ impl Grid {
         Grid::parse(&text, path)
     }
 
+    /// Parse `x,y,vx,vy` text on a regular grid; `path` names errors (with the line).
     pub fn parse(text: &str, path: &Path) -> Result<Grid> {
         let perr = |line: usize, msg: String| Error::Parse {
             path: path.to_path_buf(),

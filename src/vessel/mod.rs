@@ -1,9 +1,10 @@
 //! The vessel and its water: the identified surface-vessel model (hull, mass, damping,
 //! thrusters), its vessel file, the onboard velocity tracker and motors, and water
-//! currents. See `docs/model.md` (pool model, tracker, currents).
+//! currents. See docs/model.md, "Pool vessels" (with its "Tracker" and "Currents").
 //!
 //! Covered: the model's equations as functions (force, rates), thrust allocation and
-//! motor lag, current fields and their material derivative.
+//! motor lag, current fields and their material derivative, and the validation of
+//! vessel files and current specs.
 //!
 //! Not covered: rigid-body integration (`plant`), guidance laws (`guidance`).
 
@@ -14,3 +15,16 @@ pub(crate) mod tracker;
 pub use current::{Current, CurrentSpec, Grid};
 pub use model::*;
 pub use tracker::{track, wrap, Motors};
+
+use crate::error::{num, Bound, Error, Result};
+
+/// `x` within `b`, except that a finite `x` on the wrong side of zero is refused first
+/// as "x must be > 0" (`strict`) or "x must be ≥ 0", which says more than the range.
+pub(crate) fn sign_then_range(path: &std::path::Path, field: &str, x: f64, strict: bool, b: &Bound) -> Result<f64> {
+    let wrong_side = if strict { x <= 0.0 } else { x < 0.0 };
+    if x.is_finite() && wrong_side {
+        let sign = if strict { ">" } else { "≥" };
+        return Err(Error::invalid(path, field, format!("{} must be {sign} 0", num(x))));
+    }
+    b.check(path, field, x)
+}

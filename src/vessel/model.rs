@@ -1,5 +1,9 @@
 //! Vessel files (RON): hull, rigid-body mass and yaw inertia, the identified model
-//! l₁…l₇ (SPEC §3), twin thrusters and tracker gains.
+//! l₁…l₇ (docs/model.md, "Pool vessels"), twin thrusters and tracker gains; their
+//! validation, and the model's force and rates.
+//!
+//! Not covered: the tracker and motors that use these numbers (`tracker`), and the
+//! rigid-body integration in the pool (`crate::plant`).
 //!
 //! Identified model on the velocity relative to the water (u surge, v sway, r yaw rate):
 //! u̇ = l₁u + l₂vr + l₃τ₁, ṙ = l₄r + l₅τ₂, v̇ = l₆v + l₇ur, with
@@ -9,20 +13,29 @@
 //! Fₓ = m(l₁u + l₂vr + l₃τ₁ − vr), F_y = m(l₆v + l₇ur + ur), N = I_z(l₄r + l₅τ₂),
 //! see [`Vessel::body_force`].
 
-use crate::error::{Error, Result};
+use crate::error::{num, Bound, Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+/// The hull's shape, in the body frame.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub enum Hull {
     /// A box (m), x forward; each side in [10⁻³, 10³] m.
-    Box { length: f64, width: f64, height: f64 },
+    Box {
+        /// Along x (m).
+        length: f64,
+        /// Along y (m).
+        width: f64,
+        /// Along z (m).
+        height: f64,
+    },
     /// A convex hull of body-frame points (m): x forward, y to port, z up; 4 to 10,000
     /// points, each coordinate |p| ≤ 10³ m.
     Points(Vec<[f64; 3]>),
 }
 
+/// The identified model's coefficients (docs/model.md, "Pool vessels"). All required.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Model {
@@ -42,19 +55,23 @@ pub struct Model {
     pub l7: f64,
 }
 
+/// Twin propellers, one each side of the centre line. All required.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Thrusters {
     /// Lateral offset b of each propeller from the centre line (m): τ₂ = (T_R − T_L)·b;
     /// 0 < b ≤ 100.
     pub lateral_offset: f64,
-    /// Per-motor thrust limits (N), min < max, max > 0, each |T| ≤ 10⁶.
+    /// Lowest thrust of each motor (N), below max_thrust, |T| ≤ 10⁶.
     pub min_thrust: f64,
+    /// Highest thrust of each motor (N), > 0, |T| ≤ 10⁶.
     pub max_thrust: f64,
     /// First-order motor lag (s); 0 for none; 0 ≤ τ_m ≤ 100.
     pub time_constant: f64,
 }
 
+/// Gains and limits of the onboard velocity tracker (docs/model.md, "Tracker").
+/// All required.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct TrackerGains {
@@ -71,34 +88,48 @@ pub struct TrackerGains {
     pub max_yaw_rate: f64,
 }
 
+/// A vessel file (RON) as written.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, rename = "Vessel")]
 pub struct VesselFile {
+    /// Name of the vessel, for reports. Required.
     pub name: String,
+    /// The hull's shape. Required.
     pub hull: Hull,
     /// Rigid-body mass m (kg), 10⁻³ ≤ m ≤ 10⁶.
     pub mass: f64,
     /// Rigid-body yaw inertia I_z (kg·m²), 10⁻⁹ ≤ I_z ≤ 10⁸.
     pub yaw_inertia: f64,
+    /// The identified model. Required.
     pub model: Model,
+    /// The propellers. Required.
     pub thrusters: Thrusters,
+    /// The velocity tracker. Required.
     pub tracker: TrackerGains,
 }
 
-/// Fields a world may override in the vessel it refers to.
+/// Fields a world may override in the vessel it refers to; each replaces the vessel
+/// file's field whole and is checked as the file's is. Each defaults to none (the
+/// file's own).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
 pub struct VesselOverrides {
+    /// Replaces `hull`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hull: Option<Hull>,
+    /// Replaces `mass` (kg).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass: Option<f64>,
+    /// Replaces `yaw_inertia` (kg·m²).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub yaw_inertia: Option<f64>,
+    /// Replaces `model`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<Model>,
+    /// Replaces `thrusters`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub thrusters: Option<Thrusters>,
+    /// Replaces `tracker`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tracker: Option<TrackerGains>,
 }
@@ -106,7 +137,9 @@ pub struct VesselOverrides {
 /// A validated vessel.
 #[derive(Clone, Debug)]
 pub struct Vessel {
+    /// The vessel file it was read from.
     pub source: PathBuf,
+    /// The file's contents, with the world's overrides applied.
     pub file: VesselFile,
     /// Hull outline in the body frame (x forward, y port), counter-clockwise convex polygon (m).
     pub outline: Vec<[f64; 2]>,
@@ -115,6 +148,7 @@ pub struct Vessel {
 }
 
 impl Vessel {
+    /// The identified model.
     pub fn model(&self) -> &Model {
         &self.file.model
     }
@@ -215,132 +249,182 @@ impl Vessel {
 /// Documented ranges of the vessel file's numeric fields (see the field docs).
 pub mod bounds {
     use crate::error::Bound;
+    /// Rigid-body mass (kg).
     pub const MASS: Bound = Bound::closed(1e-3, 1e6, "m", "kg; Rapier's f32 mass and forces stay meaningful");
+    /// Rigid-body yaw inertia (kg·m²).
     pub const YAW_INERTIA: Bound = Bound::closed(1e-9, 1e8, "I_z", "kg·m²; Rapier's f32 inertia stays meaningful");
+    /// A damping coefficient l₁, l₄ or l₆ (1/s).
     pub const DAMPING: Bound = Bound::below(
         -1e3,
         0.0,
         "l",
         "1/s, −d/m: negative (damping; ≥ 0 makes the model unstable), and above −10³ 1/s so Rapier's explicit step can follow it",
     );
+    /// The mass ratio l₂.
     pub const L2: Bound = Bound::closed(0.0, 100.0, "l2", "m₂₂/m₁₁, a mass ratio: positive and at most 100");
+    /// The mass ratio l₇.
     pub const L7: Bound = Bound::closed(
         -100.0,
         0.0,
         "l7",
         "−m₁₁/m₂₂, a negative mass ratio of magnitude at most 100",
     );
+    /// l₃ = 1/m₁₁ (1/kg).
     pub const L3: Bound = Bound::above(
         0.0,
         1e3,
         "l3",
         "1/kg, 1/m₁₁: positive, at most 10³ (a hull of at least 1 g)",
     );
+    /// l₅ = 1/m₃₃ (1/(kg·m²)).
     pub const L5: Bound = Bound::above(0.0, 1e9, "l5", "1/(kg·m²), 1/m₃₃: positive and finite in f32 products");
+    /// The propellers' lateral offset b (m).
     pub const LATERAL_OFFSET: Bound = Bound::above(0.0, 100.0, "b", "m, propeller offset from the centre line");
+    /// A motor thrust limit (N).
     pub const THRUST: Bound = Bound::sym(1e6, "T", "N per motor; Rapier's f32 forces stay meaningful");
+    /// The motor lag τ_m (s).
     pub const TIME_CONSTANT: Bound = Bound::closed(0.0, 100.0, "τ_m", "s, motor lag; 0 for none");
+    /// A tracker rate or gain (1/s).
     pub const RATE: Bound = Bound::above(
         0.0,
         1e3,
         "λ",
         "1/s, a tracker decay rate; at most 10³ 1/s (and rate·dt ≤ 0.5 at the physics rate)",
     );
+    /// The largest surge speed asked for (m/s).
     pub const MAX_SURGE: Bound = Bound::above(0.0, 100.0, "u_max", "m/s, the largest surge speed asked for");
+    /// The largest yaw rate asked for (rad/s).
     pub const MAX_YAW_RATE: Bound = Bound::above(0.0, 100.0, "r_max", "rad/s, the largest yaw rate asked for");
+    /// A side of a box hull (m).
     pub const HULL_SIZE: Bound = Bound::closed(1e-3, 1e3, "size", "m; from a millimetre to the pool's ±1000 m");
+    /// A coordinate of a hull point (m).
     pub const HULL_POINT: Bound = Bound::sym(1e3, "p", "m, body-frame coordinates within the pool's scale");
+    /// Most points of a hull of points.
     pub const MAX_HULL_POINTS: usize = 10_000;
 }
 
+/// Where a vessel's fields are checked: the file that names them in errors, and the
+/// prefix of their names (`plant.Pool.vessel_overrides.` for a world's overrides).
+struct Fields<'a> {
+    path: &'a Path,
+    prefix: &'a str,
+}
+
+impl Fields<'_> {
+    fn name(&self, field: &str) -> String {
+        format!("{}{field}", self.prefix)
+    }
+    fn within(&self, field: &str, x: f64, b: &Bound) -> Result<f64> {
+        b.check(self.path, &self.name(field), x)
+    }
+    fn err(&self, field: &str, msg: String) -> Error {
+        Error::invalid(self.path, self.name(field), msg)
+    }
+}
+
+/// Every field of `f` within its range, in the order of the file.
 fn validate(f: &VesselFile, path: &Path, prefix: &str) -> Result<()> {
-    use crate::error::Bound;
-    let within = |field: &str, x: f64, b: &Bound| b.check(path, &format!("{prefix}{field}"), x);
-    let err = |field: &str, msg: String| Error::invalid(path, format!("{prefix}{field}"), msg);
-    within("mass", f.mass, &bounds::MASS)?;
-    within("yaw_inertia", f.yaw_inertia, &bounds::YAW_INERTIA)?;
-    let l = &f.model;
+    let at = Fields { path, prefix };
+    at.within("mass", f.mass, &bounds::MASS)?;
+    at.within("yaw_inertia", f.yaw_inertia, &bounds::YAW_INERTIA)?;
+    validate_model(&at, &f.model)?;
+    validate_thrusters(&at, &f.thrusters)?;
+    validate_tracker(&at, &f.tracker)?;
+    validate_hull(&at, &f.hull)
+}
+
+fn validate_model(at: &Fields, l: &Model) -> Result<()> {
     for (name, v) in [("l1", l.l1), ("l4", l.l4), ("l6", l.l6)] {
         if v.is_finite() && v >= 0.0 {
-            return Err(err(
+            return Err(at.err(
                 &format!("model.{name}"),
                 format!(
                     "{} makes the model unstable: {name} = −d/m must be < 0 (damping)",
-                    crate::error::num(v)
+                    num(v)
                 ),
             ));
         }
-        within(&format!("model.{name}"), v, &bounds::DAMPING.named(name))?;
+        at.within(&format!("model.{name}"), v, &bounds::DAMPING.named(name))?;
     }
-    within("model.l2", l.l2, &bounds::L2)?;
-    within("model.l3", l.l3, &bounds::L3)?;
-    within("model.l5", l.l5, &bounds::L5)?;
-    within("model.l7", l.l7, &bounds::L7)?;
-    let t = &f.thrusters;
-    within("thrusters.lateral_offset", t.lateral_offset, &bounds::LATERAL_OFFSET)?;
-    within(
+    at.within("model.l2", l.l2, &bounds::L2)?;
+    at.within("model.l3", l.l3, &bounds::L3)?;
+    at.within("model.l5", l.l5, &bounds::L5)?;
+    at.within("model.l7", l.l7, &bounds::L7)?;
+    Ok(())
+}
+
+fn validate_thrusters(at: &Fields, t: &Thrusters) -> Result<()> {
+    at.within("thrusters.lateral_offset", t.lateral_offset, &bounds::LATERAL_OFFSET)?;
+    at.within(
         "thrusters.min_thrust",
         t.min_thrust,
         &bounds::THRUST.named("min_thrust"),
     )?;
-    within(
+    at.within(
         "thrusters.max_thrust",
         t.max_thrust,
         &bounds::THRUST.named("max_thrust"),
     )?;
     if t.max_thrust <= 0.0 {
-        return Err(err(
+        return Err(at.err(
             "thrusters.max_thrust",
-            format!("{} must be > 0 (no forward thrust)", crate::error::num(t.max_thrust)),
+            format!("{} must be > 0 (no forward thrust)", num(t.max_thrust)),
         ));
     }
     if t.min_thrust >= t.max_thrust {
-        return Err(err(
+        return Err(at.err(
             "thrusters.min_thrust",
             format!(
                 "{} must be below max_thrust = {} (limits in the wrong order?)",
-                crate::error::num(t.min_thrust),
-                crate::error::num(t.max_thrust)
+                num(t.min_thrust),
+                num(t.max_thrust)
             ),
         ));
     }
-    if t.time_constant.is_finite() && t.time_constant < 0.0 {
-        return Err(err(
-            "thrusters.time_constant",
-            format!("{} must be ≥ 0", crate::error::num(t.time_constant)),
-        ));
-    }
-    within("thrusters.time_constant", t.time_constant, &bounds::TIME_CONSTANT)?;
-    let g = &f.tracker;
-    within("tracker.surge_rate", g.surge_rate, &bounds::RATE.named("surge_rate"))?;
-    within(
+    crate::vessel::sign_then_range(
+        at.path,
+        &at.name("thrusters.time_constant"),
+        t.time_constant,
+        false,
+        &bounds::TIME_CONSTANT,
+    )?;
+    Ok(())
+}
+
+fn validate_tracker(at: &Fields, g: &TrackerGains) -> Result<()> {
+    at.within("tracker.surge_rate", g.surge_rate, &bounds::RATE.named("surge_rate"))?;
+    at.within(
         "tracker.yaw_rate_rate",
         g.yaw_rate_rate,
         &bounds::RATE.named("yaw_rate_rate"),
     )?;
-    within(
+    at.within(
         "tracker.heading_gain",
         g.heading_gain,
         &bounds::RATE.named("heading_gain"),
     )?;
-    within("tracker.max_surge", g.max_surge, &bounds::MAX_SURGE)?;
-    within("tracker.max_yaw_rate", g.max_yaw_rate, &bounds::MAX_YAW_RATE)?;
-    match &f.hull {
+    at.within("tracker.max_surge", g.max_surge, &bounds::MAX_SURGE)?;
+    at.within("tracker.max_yaw_rate", g.max_yaw_rate, &bounds::MAX_YAW_RATE)?;
+    Ok(())
+}
+
+fn validate_hull(at: &Fields, h: &Hull) -> Result<()> {
+    match h {
         Hull::Box { length, width, height } => {
-            within("hull.Box.length", *length, &bounds::HULL_SIZE.named("length"))?;
-            within("hull.Box.width", *width, &bounds::HULL_SIZE.named("width"))?;
-            within("hull.Box.height", *height, &bounds::HULL_SIZE.named("height"))?;
+            at.within("hull.Box.length", *length, &bounds::HULL_SIZE.named("length"))?;
+            at.within("hull.Box.width", *width, &bounds::HULL_SIZE.named("width"))?;
+            at.within("hull.Box.height", *height, &bounds::HULL_SIZE.named("height"))?;
         }
         Hull::Points(p) => {
             if p.len() > bounds::MAX_HULL_POINTS {
-                return Err(err(
+                return Err(at.err(
                     "hull.Points",
                     format!("{} points: at most {} are allowed", p.len(), bounds::MAX_HULL_POINTS),
                 ));
             }
             for (k, q) in p.iter().enumerate() {
                 for (j, v) in q.iter().enumerate() {
-                    within(&format!("hull.Points[{k}][{j}]"), *v, &bounds::HULL_POINT)?;
+                    at.within(&format!("hull.Points[{k}][{j}]"), *v, &bounds::HULL_POINT)?;
                 }
             }
         }

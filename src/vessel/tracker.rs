@@ -8,11 +8,15 @@
 //! (ψ̇_d is the turn rate of V_d given by guidance as a feedforward). The hull slides
 //! outward in a turn (v̇ = l₆v + l₇ur); the sideslip is compensated by feedforward from
 //! ψ̇_d only: feeding back the measured v made the heading loop oscillate.
-//! and cancels the identified model by feedback linearisation:
+//! The tracker cancels the identified model by feedback linearisation:
 //! τ₁ = (−λ_u (u − u_d) − l₁u − l₂vr)/l₃, τ₂ = (−λ_r (r − r_d) − l₄r)/l₅,
 //! so that, without saturation or motor lag, u − u_d and r − r_d decay as e^{−λt}.
 //! Thrust allocation: T_R − T_L = τ₂/b (yaw first), T_L + T_R = τ₁, each motor within
-//! [T_min, T_max], then a first-order lag Ṫ = (T_cmd − T)/τ_m.
+//! [T_min, T_max], then a first-order lag Ṫ = (T_cmd − T)/τ_m. See docs/model.md,
+//! "Tracker".
+//!
+//! Not covered: where V_d comes from (`crate::guidance`) and how the thrusts move the
+//! hull (`crate::plant`).
 
 use crate::vessel::model::Vessel;
 

@@ -1,10 +1,15 @@
-//! The paper's conditions C1–C5 checked on a world, and what the world implies
-//! (path period and length, platoon span N·R, estimator eigenvalues).
+//! The paper's conditions C1–C5 checked on a validated world, and what the world
+//! implies (path period and length, platoon span N·R, estimator eigenvalues,
+//! self-intersections, what r guarantees for the hull), as `platoon check` reports.
 //!
 //! C1 |ωᵢ(0) − ωₖ(0)| > r and distinct positions; C2 bounded f', f''; C3 estimator
 //! stable (every component of Nᶜ hears ω*, all eigenvalues of L + B > 0); C4 a closed
 //! path's period exceeds N·R and its length exceeds the arc length of N·R;
 //! C5 bounded disturbances.
+//!
+//! Not covered: the field-by-field checks of loading (`validate`), which a world has
+//! passed before it is assessed; and the measured outcome of a run (Definition 2,
+//! `analysis`).
 
 use crate::error::{num, num4, Error, Result};
 use crate::guidance::estimator::{self, EstimatorModes};
@@ -13,27 +18,38 @@ use crate::world::{Estimator, World};
 /// One condition's verdict.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Verdict {
+    /// "C1" … "C5".
     pub name: &'static str,
+    /// Whether the condition holds.
     pub ok: bool,
     /// The world field the verdict is about.
     pub field: String,
+    /// Why it holds or fails, with the numbers.
     pub detail: String,
 }
 
 /// Quantities the world implies.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Facts {
+    /// Number of robots N.
     pub robots: usize,
+    /// The path's dimension.
     pub dim: usize,
+    /// The path's period in ω, for a closed path.
     pub period: Option<f64>,
+    /// Arc length of one period (m), for a closed path.
     pub path_length_m: Option<f64>,
     /// N·R
     pub platoon_span: f64,
     /// Largest arc length of an ω-span of N·R.
     pub platoon_arc_m: f64,
+    /// max |f'| (m per unit of ω).
     pub max_abs_df: f64,
+    /// max |f''| (m per unit of ω²).
     pub max_abs_ddf: f64,
+    /// The distributed estimator's modes, when computed.
     pub estimator: Option<EstimatorModes>,
+    /// sup |dᵢ| over time (m/s).
     pub disturbance_bound: f64,
     /// Self-intersections of the path.
     pub crossings: Vec<crate::safety::Crossing>,
@@ -47,23 +63,31 @@ pub struct Facts {
 /// in [r, span], over the whole path.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct HullGuarantee {
+    /// The smallest clearance (m); ≤ 0 when the hulls can touch.
     pub clearance_m: f64,
+    /// The ω of the first hull where it occurs.
     pub at_omega: f64,
+    /// The ω-spacing where it occurs.
     pub spacing: f64,
+    /// The largest ω-spacing considered.
     pub span: f64,
     /// False when hulls r apart (or farther, up to the span) can touch.
     pub guarantees_separation: bool,
 }
 
+/// The verdicts on C1–C5 and the facts, as `check` reports them.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Assessment {
+    /// C1 … C5, in order.
     pub verdicts: Vec<Verdict>,
+    /// What the world implies.
     pub facts: Facts,
     #[serde(skip)]
     source: std::path::PathBuf,
 }
 
 impl Assessment {
+    /// Whether every condition holds.
     pub fn ok(&self) -> bool {
         self.verdicts.iter().all(|v| v.ok)
     }
@@ -83,11 +107,58 @@ impl Assessment {
 /// Check C1–C5 on `w`.
 pub fn assess(w: &World) -> Assessment {
     let n = w.len();
-    let r = w.safety_radius;
-    let big_r = w.sensing_radius;
-    let mut verdicts = Vec::new();
+    let span = n as f64 * w.sensing_radius;
+    let (c2, m1, m2) = c2(w);
+    let (c3, modes) = c3(w);
+    let (c4, length, platoon_arc) = c4(w, span);
+    let (c5, bound) = c5(w);
+    let verdicts = vec![c1(w), c2, c3, c4, c5];
+    let crossings = crate::safety::crossings(&w.path, 1e-6 * (1.0 + m1));
+    let mut warnings = crossing_warnings(&crossings, span);
+    warnings.extend(breakdown_warnings(w));
+    if let (crate::world::Controller::FixedOrdering { .. }, Estimator::Distributed { .. }) =
+        (&w.controller, &w.estimator)
+    {
+        warnings.push(
+            "the fixed-ordering baseline does not use the estimator of ω*; estimator settings are ignored".into(),
+        );
+    }
+    let hull_guarantee = hull_guarantee(w);
+    if let Some(g) = &hull_guarantee {
+        if !g.guarantees_separation {
+            warnings.push(format!(
+                "r = {} guarantees no hull separation on this path: hulls tangent to the path at ω = {:.4} and ω + {:.4} touch",
+                w.safety_radius, g.at_omega, g.spacing
+            ));
+        }
+    }
 
-    // C1: sort ω, adjacent gaps; positions distinct.
+    Assessment {
+        verdicts,
+        facts: Facts {
+            robots: n,
+            dim: w.dim,
+            period: w.path.period(),
+            path_length_m: length,
+            platoon_span: span,
+            platoon_arc_m: platoon_arc,
+            max_abs_df: m1,
+            max_abs_ddf: m2,
+            estimator: modes,
+            disturbance_bound: bound,
+            crossings,
+            hull_guarantee,
+            warnings,
+        },
+        source: w.source.clone(),
+    }
+}
+
+/// C1: every pair of robots starts more than r apart in ω (adjacent gaps of the
+/// sorted ω), and no two at the same position.
+fn c1(w: &World) -> Verdict {
+    let n = w.len();
+    let r = w.safety_radius;
     let mut idx: Vec<usize> = (0..n).collect();
     idx.sort_by(|&a, &b| w.omegas[a].total_cmp(&w.omegas[b]).then(a.cmp(&b)));
     let mut c1 = Verdict {
@@ -113,25 +184,10 @@ pub fn assess(w: &World) -> Assessment {
         }
     }
     if c1.ok {
-        let mut pos_idx: Vec<usize> = (0..n).collect();
-        pos_idx.sort_by(|&a, &b| {
-            let (p, q) = (w.positions[a], w.positions[b]);
-            p[0].total_cmp(&q[0])
-                .then(p[1].total_cmp(&q[1]))
-                .then(p[2].total_cmp(&q[2]))
-        });
-        for k in 1..n {
-            let (a, b) = (pos_idx[k - 1], pos_idx[k]);
-            if w.positions[a] == w.positions[b] {
-                c1.ok = false;
-                c1.field = "robots.position".into();
-                c1.detail = format!(
-                    "robots {} and {} start at the same position",
-                    a.min(b) + 1,
-                    a.max(b) + 1
-                );
-                break;
-            }
+        if let Some((a, b)) = same_position(w) {
+            c1.ok = false;
+            c1.field = "robots.position".into();
+            c1.detail = format!("robots {} and {} start at the same position", a + 1, b + 1);
         }
     }
     if c1.ok {
@@ -141,12 +197,34 @@ pub fn assess(w: &World) -> Assessment {
             "one robot".into()
         };
     }
-    verdicts.push(c1);
+    c1
+}
 
-    // C2
+/// The first pair of robots (lower index first) that start at the same position, in
+/// the order of the sorted positions.
+fn same_position(w: &World) -> Option<(usize, usize)> {
+    let n = w.len();
+    let mut pos_idx: Vec<usize> = (0..n).collect();
+    pos_idx.sort_by(|&a, &b| {
+        let (p, q) = (w.positions[a], w.positions[b]);
+        p[0].total_cmp(&q[0])
+            .then(p[1].total_cmp(&q[1]))
+            .then(p[2].total_cmp(&q[2]))
+    });
+    for k in 1..n {
+        let (a, b) = (pos_idx[k - 1], pos_idx[k]);
+        if w.positions[a] == w.positions[b] {
+            return Some((a.min(b), a.max(b)));
+        }
+    }
+    None
+}
+
+/// C2: f' and f'' bounded; with max |f'| and max |f''|.
+fn c2(w: &World) -> (Verdict, f64, f64) {
     let (m1, m2) = w.path.derivative_bounds();
     let closed = w.path.period().is_some();
-    verdicts.push(Verdict {
+    let v = Verdict {
         name: "C2",
         ok: m1.is_finite() && m2.is_finite(),
         field: "path".into(),
@@ -160,72 +238,78 @@ pub fn assess(w: &World) -> Assessment {
                 "sampled on ω ∈ [−50, 50] (open path: bounded there, not proven beyond)"
             }
         ),
-    });
+    };
+    (v, m1, m2)
+}
 
-    // C3
-    let mut modes = None;
-    let c3 = match &w.estimator {
-        Estimator::Exact => Verdict {
+/// C3: the estimator is stable (every component of the graph hears ω*); with its
+/// modes when computed.
+fn c3(w: &World) -> (Verdict, Option<EstimatorModes>) {
+    let Estimator::Distributed {
+        gamma1,
+        gamma2,
+        graph,
+        leaders,
+        ..
+    } = &w.estimator
+    else {
+        let v = Verdict {
             name: "C3",
             ok: true,
             field: "estimator".into(),
             detail: "exact: ω̂ᵢ = ω* for every robot".into(),
-        },
-        Estimator::Distributed {
-            gamma1,
-            gamma2,
-            graph,
-            leaders,
-            ..
-        } => {
-            let bad = estimator::leaderless_components(graph, leaders);
-            if let Some(c) = bad.first() {
-                let ids: Vec<String> = c.iter().map(|i| (i + 1).to_string()).collect();
-                Verdict {
-                    name: "C3",
-                    ok: false,
-                    field: "estimator.Distributed.leaders".into(),
-                    detail: format!(
-                        "robots {{{}}} form a component of the communication graph in which no robot hears ω*; add one of them to leaders or connect the graph",
-                        ids.join(", ")
-                    ),
-                }
-            } else {
-                modes = estimator::modes(graph, leaders, *gamma1, *gamma2);
-                match &modes {
-                    Some(m) => Verdict {
-                        name: "C3",
-                        ok: m.eigenvalues[0] > 0.0,
-                        field: "estimator.Distributed".into(),
-                        detail: format!(
-                            "eigenvalues of L+B in [{}, {}], all > 0: stable for γ₁ = {}, γ₂ = {}; slowest error decay rate {} 1/s",
-                            num4(m.eigenvalues[0]),
-                            num4(m.eigenvalues[m.eigenvalues.len() - 1]),
-                            num(*gamma1),
-                            num(*gamma2),
-                            num4(m.slowest_rate)
-                        ),
-                    },
-                    None => Verdict {
-                        name: "C3",
-                        ok: true,
-                        field: "estimator.Distributed".into(),
-                        detail: format!(
-                            "every component hears ω*, so λ_min(L+B) > 0 and the estimator is stable; eigenvalues not computed above {} robots",
-                            estimator::MAX_EIGEN_N
-                        ),
-                    },
-                }
-            }
-        }
+        };
+        return (v, None);
     };
-    verdicts.push(c3);
+    let bad = estimator::leaderless_components(graph, leaders);
+    if let Some(c) = bad.first() {
+        let ids: Vec<String> = c.iter().map(|i| (i + 1).to_string()).collect();
+        let v = Verdict {
+            name: "C3",
+            ok: false,
+            field: "estimator.Distributed.leaders".into(),
+            detail: format!(
+                "robots {{{}}} form a component of the communication graph in which no robot hears ω*; add one of them to leaders or connect the graph",
+                ids.join(", ")
+            ),
+        };
+        return (v, None);
+    }
+    let modes = estimator::modes(graph, leaders, *gamma1, *gamma2);
+    let v = match &modes {
+        Some(m) => Verdict {
+            name: "C3",
+            ok: m.eigenvalues[0] > 0.0,
+            field: "estimator.Distributed".into(),
+            detail: format!(
+                "eigenvalues of L+B in [{}, {}], all > 0: stable for γ₁ = {}, γ₂ = {}; slowest error decay rate {} 1/s",
+                num4(m.eigenvalues[0]),
+                num4(m.eigenvalues[m.eigenvalues.len() - 1]),
+                num(*gamma1),
+                num(*gamma2),
+                num4(m.slowest_rate)
+            ),
+        },
+        None => Verdict {
+            name: "C3",
+            ok: true,
+            field: "estimator.Distributed".into(),
+            detail: format!(
+                "every component hears ω*, so λ_min(L+B) > 0 and the estimator is stable; eigenvalues not computed above {} robots",
+                estimator::MAX_EIGEN_N
+            ),
+        },
+    };
+    (v, modes)
+}
 
-    // C4
-    let span = n as f64 * big_r;
+/// C4: a closed path holds the platoon span N·R = `span`; with the path's length and
+/// the largest arc of the span.
+fn c4(w: &World, span: f64) -> (Verdict, Option<f64>, f64) {
+    let (n, big_r) = (w.len(), w.sensing_radius);
     let platoon_arc = w.path.max_arc_length_of_span(span);
     let length = w.path.period().map(|t| w.path.arc_length(0.0, t));
-    let c4 = match (w.path.period(), length) {
+    let v = match (w.path.period(), length) {
         (Some(t), Some(len)) => {
             let ok = t > span && len > platoon_arc;
             Verdict {
@@ -248,11 +332,13 @@ pub fn assess(w: &World) -> Assessment {
             detail: "open path: unbounded room along ω".into(),
         },
     };
-    verdicts.push(c4);
+    (v, length, platoon_arc)
+}
 
-    // C5
+/// C5: bounded disturbances; with the bound sup |dᵢ| (m/s).
+fn c5(w: &World) -> (Verdict, f64) {
     let bound: f64 = w.disturbances.iter().map(|d| d.bound()).sum();
-    verdicts.push(Verdict {
+    let v = Verdict {
         name: "C5",
         ok: bound.is_finite(),
         field: "disturbances".into(),
@@ -261,11 +347,14 @@ pub fn assess(w: &World) -> Assessment {
         } else {
             format!("constant and sinusoidal terms: sup |dᵢ| ≤ {} m/s", num4(bound))
         },
-    });
+    };
+    (v, bound)
+}
 
-    let crossings = crate::safety::crossings(&w.path, 1e-6 * (1.0 + m1));
+/// A warning for each self-intersection two robots of the platoon can meet at.
+fn crossing_warnings(crossings: &[crate::safety::Crossing], span: f64) -> Vec<String> {
     let mut warnings = Vec::new();
-    for c in &crossings {
+    for c in crossings {
         if span >= c.span {
             warnings.push(format!(
                 "the path crosses itself at ({:.3}, {:.3}, {:.3}) (ω = {:.4} and {:.4}); the platoon span N·R = {span:.3} ≥ {:.4}, the ω between the two passes, so two robots can be at the crossing at once",
@@ -273,9 +362,14 @@ pub fn assess(w: &World) -> Assessment {
             ));
         }
     }
-    // C3 again after each breakdown: the survivors' graph must still reach ω*.
+    warnings
+}
+
+/// C3 again after each breakdown: the survivors' graph must still reach ω*.
+fn breakdown_warnings(w: &World) -> Vec<String> {
+    let mut warnings = Vec::new();
     if let Estimator::Distributed { graph, leaders, .. } = &w.estimator {
-        let mut alive = vec![true; n];
+        let mut alive = vec![true; w.len()];
         for (t, ids) in &w.breakdowns {
             ids.iter().for_each(|&i| alive[i] = false);
             for comp in graph.components(&alive) {
@@ -289,14 +383,13 @@ pub fn assess(w: &World) -> Assessment {
             }
         }
     }
-    if let (crate::world::Controller::FixedOrdering { .. }, Estimator::Distributed { .. }) =
-        (&w.controller, &w.estimator)
-    {
-        warnings.push(
-            "the fixed-ordering baseline does not use the estimator of ω*; estimator settings are ignored".into(),
-        );
-    }
-    let hull_guarantee = w.safety.as_ref().map(|sf| {
+    warnings
+}
+
+/// What r guarantees for the hull, for worlds with hulls.
+fn hull_guarantee(w: &World) -> Option<HullGuarantee> {
+    let (n, r, big_r) = (w.len(), w.safety_radius, w.sensing_radius);
+    w.safety.as_ref().map(|sf| {
         let max_span = match w.path.period() {
             Some(t) => (t - r).min((n as f64 - 1.0) * big_r).max(r),
             None => ((n as f64 - 1.0) * big_r).max(r),
@@ -309,33 +402,5 @@ pub fn assess(w: &World) -> Assessment {
             span: max_span,
             guarantees_separation: c > 0.0,
         }
-    });
-    if let Some(g) = &hull_guarantee {
-        if !g.guarantees_separation {
-            warnings.push(format!(
-                "r = {r} guarantees no hull separation on this path: hulls tangent to the path at ω = {:.4} and ω + {:.4} touch",
-                g.at_omega, g.spacing
-            ));
-        }
-    }
-
-    Assessment {
-        verdicts,
-        facts: Facts {
-            robots: n,
-            dim: w.dim,
-            period: w.path.period(),
-            path_length_m: length,
-            platoon_span: span,
-            platoon_arc_m: platoon_arc,
-            max_abs_df: m1,
-            max_abs_ddf: m2,
-            estimator: modes,
-            disturbance_bound: bound,
-            crossings,
-            hull_guarantee,
-            warnings,
-        },
-        source: w.source.clone(),
-    }
+    })
 }
