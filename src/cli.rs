@@ -1,6 +1,11 @@
-//! The `platoon` command line (clap). Exit status: 0 success (whatever the claims
-//! say), 1 `check` found the world invalid, 2 an error (message on stderr),
-//! 3 `run --fail-on-contact` and a hull touched another hull or a wall.
+//! The `platoon` command line (clap): parses the arguments, runs one subcommand through
+//! the library, prints its report and returns the exit status. It holds no simulation,
+//! file format or figure code of its own; those live in [`crate::sim`],
+//! [`crate::output`] and [`crate::sweep`].
+//!
+//! Exit status: 0 success (whatever the claims say), 1 `check` found the world invalid,
+//! 2 an error (message on stderr), 3 `run --fail-on-contact` and a hull touched another
+//! hull or a wall.
 
 use crate::error::Result;
 use clap::{Parser, Subcommand};
@@ -11,10 +16,12 @@ use std::path::PathBuf;
 #[derive(Parser, Debug)]
 #[command(name = "platoon", version, about, long_about = None)]
 pub struct Cli {
+    /// The subcommand and its arguments.
     #[command(subcommand)]
     pub command: Command,
 }
 
+/// The subcommands: `run`, `plot`, `replay`, `sweep`, `merge`, `check`.
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Simulate a world and report Definition 2's claims (exit 0 whatever they say).
@@ -116,7 +123,7 @@ fn write_sweep(out: &std::path::Path, sw: &crate::sweep::Sweep, res: &crate::swe
     st.write("thresholds.csv", "sweep", thresholds.as_bytes())?;
     st.write("timing.csv", "sweep", timing.as_bytes())?;
     st.write("table.txt", "sweep", crate::sweep::table(sw, res).as_bytes())?;
-    st.write("sweep.id", "sweep", (sw.fingerprint() + "\n").as_bytes())?;
+    st.write("sweep.id", "sweep", (sw.fingerprint()? + "\n").as_bytes())?;
     st.commit()
 }
 
@@ -141,6 +148,8 @@ fn thread_count(sweep: &std::path::Path, n: Option<usize>) -> Result<usize> {
 /// Refuse an output directory that is, contains or lies inside one of the inputs.
 fn out_apart_from_inputs(out: &std::path::Path, inputs: &[PathBuf]) -> Result<()> {
     let abs = |p: &std::path::Path| p.canonicalize().or_else(|_| std::path::absolute(p));
+    // a path that cannot be resolved cannot be compared; writing or reading it then
+    // fails with its own error
     let Ok(o) = abs(out) else {
         return Ok(());
     };
@@ -172,6 +181,7 @@ fn out_apart_from_inputs(out: &std::path::Path, inputs: &[PathBuf]) -> Result<()
 /// Print to stdout; a closed pipe (`| head`) is not an error worth a panic.
 fn say(s: &str) {
     use std::io::Write;
+    // ignored on purpose: a reader that went away (EPIPE) ends the output, not the run
     let _ = std::io::stdout().lock().write_all(s.as_bytes());
 }
 
@@ -197,6 +207,7 @@ fn limits(max_steps: Option<u64>, max_memory_mib: Option<u64>) -> crate::config:
     }
 }
 
+/// Run the subcommand; returns the exit code (errors become status 2 in [`main`]).
 fn dispatch(cli: Cli) -> Result<i32> {
     match cli.command {
         Command::Run {
@@ -209,207 +220,288 @@ fn dispatch(cli: Cli) -> Result<i32> {
             plot,
             max_steps,
             max_memory,
-        } => {
-            let w = crate::world::load_with_limits(&world, seed, &limits(max_steps, max_memory))?;
-            let show = !quiet && std::io::stderr().is_terminal();
-            let bar = show.then(|| {
-                let pb = indicatif::ProgressBar::new(1000);
-                pb.set_style(
-                    indicatif::ProgressStyle::with_template(
-                        "{msg} [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})",
-                    )
-                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-                );
-                pb.set_message(format!("simulating {}", w.file.name));
-                pb
-            });
-            let t_end = w.time.t_end;
-            let mut last = 0u64;
-            let mut progress = |t: f64| {
-                if let Some(pb) = &bar {
-                    let p = ((t / t_end) * 1000.0) as u64;
-                    if p != last {
-                        last = p;
-                        pb.set_position(p);
-                    }
-                }
-            };
-            let started = std::time::Instant::now();
-            let run = crate::sim::run(&w, &mut progress)?;
-            let wall = started.elapsed().as_secs_f64();
-            if let Some(pb) = &bar {
-                pb.finish_and_clear();
-            }
-            let metrics =
-                crate::analysis::metrics::evaluate(&run.trajectory, &w.metrics, w.safety_radius, w.sensing_radius);
-            let s = crate::output::report::summary(&w, &run, metrics);
-            // the run's files and figures are staged and put in place together
-            let mut figures = 0;
-            if let Some(dir) = &out {
-                let mut st = crate::output::outdir::Staging::new(dir, "run")?;
-                crate::output::report::stage_outputs(&mut st, &w, &run.trajectory, &s)?;
-                if plot {
-                    let d = crate::output::rundir::RunData::load_unverified(st.dir())?;
-                    figures = crate::output::plot::render_run(&d, &mut st)?.len();
-                }
-                st.commit()?;
-            }
-            if json {
-                say(&(crate::output::report::to_json(&s) + "\n"));
-            } else {
-                say(&crate::output::report::text(&w, &s));
-                say(&format!("wall time: {wall:.3} s\n"));
-                if let Some(dir) = &out {
-                    say(&format!("outputs in {}\n", dir.display()));
-                }
-            }
-            if let (true, Some(dir)) = (plot, &out) {
-                say(&format!("{figures} figures in {}\n", dir.display()));
-            }
-            let touched = s.safety.as_ref().is_some_and(|sf| sf.contacts_total() > 0);
-            Ok(if fail_on_contact && touched { 3 } else { 0 })
-        }
+        } => cmd_run(RunArgs {
+            world,
+            out,
+            json,
+            seed,
+            quiet,
+            fail_on_contact,
+            plot,
+            limits: limits(max_steps, max_memory),
+        }),
         Command::Sweep {
             sweep,
             out,
             shard,
             threads,
             quiet,
-        } => {
-            let sw = crate::sweep::load(&sweep)?;
-            let shard = match shard {
-                None => (1, 1),
-                Some(s) => parse_shard(&s).ok_or_else(|| {
-                    crate::Error::invalid(
-                        &sweep,
-                        "--shard",
-                        format!("`{s}`: expected K/N with 1 ≤ K ≤ N, e.g. 2/8"),
-                    )
-                })?,
-            };
-            let threads_n = thread_count(&sweep, threads)?;
-            let mine = sw.jobs(shard).len() as u64;
-            let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
-                let pb = indicatif::ProgressBar::new(mine);
-                pb.set_style(
-                    indicatif::ProgressStyle::with_template(
-                        "{msg} [{bar:40}] {pos}/{len} cases {elapsed_precise} (eta {eta})",
-                    )
-                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-                );
-                pb.set_message(format!("sweep {}", sw.file.name));
-                pb
-            });
-            let tick = || {
-                if let Some(pb) = &bar {
-                    pb.inc(1);
-                }
-            };
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads_n)
-                .build()
-                .map_err(|e| crate::Error::Simulation {
-                    t: 0.0,
-                    msg: format!("cannot start worker threads: {e}"),
-                })?;
-            let started = std::time::Instant::now();
-            let res = pool.install(|| crate::sweep::run(&sw, shard, &tick))?;
-            let wall = started.elapsed().as_secs_f64();
-            if let Some(pb) = &bar {
-                pb.finish_and_clear();
-            }
-            write_sweep(&out, &sw, &res)?;
-            say(&crate::sweep::table(&sw, &res));
-            say(&format!(
-                "{} jobs in {wall:.2} s ({:.1} jobs/s); outputs in {}\n",
-                mine,
-                mine as f64 / wall.max(1e-9),
-                out.display()
-            ));
-            Ok(0)
-        }
-        Command::Merge { sweep, shards, out } => {
-            let sw = crate::sweep::load(&sweep)?;
-            out_apart_from_inputs(&out, &shards)?;
-            let mut all = crate::sweep::Results::default();
-            let mut owner: std::collections::HashMap<usize, usize> = Default::default();
-            for (k, d) in shards.iter().enumerate() {
-                let r = crate::sweep::read(d, &sw)?;
-                for &(j, _) in r.cases.iter().chain(&r.thresholds) {
-                    if let Some(o) = owner.insert(j, k) {
-                        return Err(crate::Error::invalid(
-                            &sweep,
-                            "shards",
-                            format!(
-                                "job {j} appears in two shards: {} and {}",
-                                shards[o].display(),
-                                d.display()
-                            ),
-                        ));
-                    }
-                }
-                all.cases.extend(r.cases);
-                all.thresholds.extend(r.thresholds);
-                all.timing.extend(r.timing);
-            }
-            let total = sw.cases.len() + sw.bisections.len();
-            if owner.len() != total {
-                let missing: Vec<String> = (0..total)
-                    .filter(|j| !owner.contains_key(j))
-                    .take(10)
-                    .map(|j| j.to_string())
-                    .collect();
-                return Err(crate::Error::invalid(
-                    &sweep,
-                    "shards",
-                    format!(
-                        "{} of {total} jobs present; missing e.g. {}",
-                        owner.len(),
-                        missing.join(", ")
-                    ),
-                ));
-            }
-            write_sweep(&out, &sw, &all)?;
-            say(&crate::sweep::table(&sw, &all));
-            Ok(0)
-        }
-        Command::Plot { dir } => {
-            let files = if crate::output::outdir::verify(&dir, None)?.kind == "sweep" {
-                crate::output::plot::plot_sweep(&dir)?
-            } else {
-                crate::output::plot::plot_run(&dir)?
-            };
-            for f in &files {
-                say(&format!("{}\n", f.display()));
-            }
-            Ok(0)
-        }
-        Command::Replay { dir } => {
-            let f = crate::output::replay::write(&dir)?;
-            say(&format!("{}\n", f.display()));
-            Ok(0)
-        }
+        } => cmd_sweep(&sweep, &out, shard, threads, quiet),
+        Command::Merge { sweep, shards, out } => cmd_merge(&sweep, &shards, &out),
+        Command::Plot { dir } => cmd_plot(&dir),
+        Command::Replay { dir } => cmd_replay(&dir),
         Command::Check {
             world,
             seed,
             json,
             max_steps,
             max_memory,
-        } => {
-            let w = match crate::world::load_unchecked_with_limits(&world, seed, &limits(max_steps, max_memory)) {
-                Ok(w) => w,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return Ok(1);
-                }
-            };
-            let a = crate::world::conditions::assess(&w);
-            if json {
-                say(&(serde_json::to_string_pretty(&a).unwrap_or_default() + "\n"));
-            } else {
-                say(&crate::output::report::check_text(&w, &a));
+        } => cmd_check(&world, seed, json, &limits(max_steps, max_memory)),
+    }
+}
+
+/// The arguments of `run`, with the work limits already built.
+struct RunArgs {
+    world: PathBuf,
+    out: Option<PathBuf>,
+    json: bool,
+    seed: Option<u64>,
+    quiet: bool,
+    fail_on_contact: bool,
+    plot: bool,
+    limits: crate::config::WorkLimits,
+}
+
+/// A progress bar on stderr with `template`, when it is a terminal and not `--quiet`.
+fn progress_bar(quiet: bool, len: u64, template: &str, msg: String) -> Option<indicatif::ProgressBar> {
+    (!quiet && std::io::stderr().is_terminal()).then(|| {
+        let pb = indicatif::ProgressBar::new(len);
+        pb.set_style(
+            indicatif::ProgressStyle::with_template(template)
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        pb.set_message(msg);
+        pb
+    })
+}
+
+/// `platoon run`: simulate, write the outputs (and figures) if asked, print the report.
+fn cmd_run(a: RunArgs) -> Result<i32> {
+    let w = crate::world::load_with_limits(&a.world, a.seed, &a.limits)?;
+    let bar = progress_bar(
+        a.quiet,
+        1000,
+        "{msg} [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})",
+        format!("simulating {}", w.file.name),
+    );
+    let t_end = w.time.t_end;
+    let mut last = 0u64;
+    let mut progress = |t: f64| {
+        if let Some(pb) = &bar {
+            let p = ((t / t_end) * 1000.0) as u64;
+            if p != last {
+                last = p;
+                pb.set_position(p);
             }
-            Ok(if a.ok() { 0 } else { 1 })
+        }
+    };
+    let started = std::time::Instant::now();
+    let run = crate::sim::run(&w, &mut progress)?;
+    let wall = started.elapsed().as_secs_f64();
+    if let Some(pb) = &bar {
+        pb.finish_and_clear();
+    }
+    let metrics = crate::analysis::metrics::evaluate(&run.trajectory, &w.metrics, w.safety_radius, w.sensing_radius);
+    let s = crate::output::report::summary(&w, &run, metrics);
+    let figures = match &a.out {
+        Some(dir) => write_run(dir, &w, &run, &s, a.plot)?,
+        None => 0,
+    };
+    if a.json {
+        say(&(crate::output::report::to_json(&s) + "\n"));
+    } else {
+        say(&crate::output::report::text(&w, &s));
+        say(&format!("wall time: {wall:.3} s\n"));
+        if let Some(dir) = &a.out {
+            say(&format!("outputs in {}\n", dir.display()));
         }
     }
+    if let (true, Some(dir)) = (a.plot, &a.out) {
+        say(&format!("{figures} figures in {}\n", dir.display()));
+    }
+    let touched = s.safety.as_ref().is_some_and(|sf| sf.contacts_total() > 0);
+    Ok(if a.fail_on_contact && touched { 3 } else { 0 })
+}
+
+/// Stage the run's files and, with `plot`, its figures, and put them in place together;
+/// returns the number of figure files.
+fn write_run(
+    dir: &std::path::Path,
+    w: &crate::World,
+    run: &crate::sim::Run,
+    s: &crate::output::report::Summary,
+    plot: bool,
+) -> Result<usize> {
+    let mut st = crate::output::outdir::Staging::new(dir, "run")?;
+    crate::output::report::stage_outputs(&mut st, w, &run.trajectory, s)?;
+    let mut figures = 0;
+    if plot {
+        let d = crate::output::rundir::RunData::load_unverified(st.dir())?;
+        figures = crate::output::plot::render_run(&d, &mut st)?.len();
+    }
+    st.commit()?;
+    Ok(figures)
+}
+
+/// `platoon sweep`: run this shard's jobs on the worker threads and write the results.
+fn cmd_sweep(
+    sweep: &std::path::Path,
+    out: &std::path::Path,
+    shard: Option<String>,
+    threads: Option<usize>,
+    quiet: bool,
+) -> Result<i32> {
+    let sw = crate::sweep::load(sweep)?;
+    let shard = match shard {
+        None => (1, 1),
+        Some(s) => parse_shard(&s).ok_or_else(|| {
+            crate::Error::invalid(
+                sweep,
+                "--shard",
+                format!("`{s}`: expected K/N with 1 ≤ K ≤ N, e.g. 2/8"),
+            )
+        })?,
+    };
+    let threads_n = thread_count(sweep, threads)?;
+    let mine = sw.jobs(shard).len() as u64;
+    let bar = progress_bar(
+        quiet,
+        mine,
+        "{msg} [{bar:40}] {pos}/{len} cases {elapsed_precise} (eta {eta})",
+        format!("sweep {}", sw.file.name),
+    );
+    let tick = || {
+        if let Some(pb) = &bar {
+            pb.inc(1);
+        }
+    };
+    let started = std::time::Instant::now();
+    let res = run_on_threads(threads_n, || crate::sweep::run(&sw, shard, &tick))?;
+    let wall = started.elapsed().as_secs_f64();
+    if let Some(pb) = &bar {
+        pb.finish_and_clear();
+    }
+    write_sweep(out, &sw, &res)?;
+    say(&crate::sweep::table(&sw, &res));
+    say(&format!(
+        "{} jobs in {wall:.2} s ({:.1} jobs/s); outputs in {}\n",
+        mine,
+        mine as f64 / wall.max(1e-9),
+        out.display()
+    ));
+    Ok(0)
+}
+
+/// Run `f` on a pool of `threads` workers (0: rayon's default).
+#[cfg(feature = "parallel")]
+fn run_on_threads<T: Send>(threads: usize, f: impl FnOnce() -> Result<T> + Send) -> Result<T> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| crate::Error::Simulation {
+            t: 0.0,
+            msg: format!("cannot start worker threads: {e}"),
+        })?;
+    pool.install(f)
+}
+
+/// Without the `parallel` feature the jobs run one after another on this thread
+/// (`--threads` is still checked, then has no effect).
+#[cfg(not(feature = "parallel"))]
+fn run_on_threads<T: Send>(_threads: usize, f: impl FnOnce() -> Result<T> + Send) -> Result<T> {
+    f()
+}
+
+/// `platoon merge`: join shard directories, each job exactly once, into one sweep output.
+fn cmd_merge(sweep: &std::path::Path, shards: &[PathBuf], out: &std::path::Path) -> Result<i32> {
+    let sw = crate::sweep::load(sweep)?;
+    out_apart_from_inputs(out, shards)?;
+    let mut all = crate::sweep::Results::default();
+    let mut owner: std::collections::HashMap<usize, usize> = Default::default();
+    for (k, d) in shards.iter().enumerate() {
+        let r = crate::sweep::read(d, &sw)?;
+        for &(j, _) in r.cases.iter().chain(&r.thresholds) {
+            if let Some(o) = owner.insert(j, k) {
+                return Err(crate::Error::invalid(
+                    sweep,
+                    "shards",
+                    format!(
+                        "job {j} appears in two shards: {} and {}",
+                        shards[o].display(),
+                        d.display()
+                    ),
+                ));
+            }
+        }
+        all.cases.extend(r.cases);
+        all.thresholds.extend(r.thresholds);
+        all.timing.extend(r.timing);
+    }
+    let total = sw.cases.len() + sw.bisections.len();
+    if owner.len() != total {
+        let missing: Vec<String> = (0..total)
+            .filter(|j| !owner.contains_key(j))
+            .take(10)
+            .map(|j| j.to_string())
+            .collect();
+        return Err(crate::Error::invalid(
+            sweep,
+            "shards",
+            format!(
+                "{} of {total} jobs present; missing e.g. {}",
+                owner.len(),
+                missing.join(", ")
+            ),
+        ));
+    }
+    write_sweep(out, &sw, &all)?;
+    say(&crate::sweep::table(&sw, &all));
+    Ok(0)
+}
+
+/// `platoon plot`: the figures of a run or sweep directory; prints the files written.
+fn cmd_plot(dir: &std::path::Path) -> Result<i32> {
+    let files = if crate::output::outdir::verify(dir, None)?.kind == "sweep" {
+        crate::output::plot::plot_sweep(dir)?
+    } else {
+        crate::output::plot::plot_run(dir)?
+    };
+    for f in &files {
+        say(&format!("{}\n", f.display()));
+    }
+    Ok(0)
+}
+
+/// `platoon replay`: write replay.html into a run directory; prints its path.
+fn cmd_replay(dir: &std::path::Path) -> Result<i32> {
+    let f = crate::output::replay::write(dir)?;
+    say(&format!("{}\n", f.display()));
+    Ok(0)
+}
+
+/// `platoon check`: assess the world; 0 when valid, 1 when not (or it cannot be loaded).
+fn cmd_check(
+    world: &std::path::Path,
+    seed: Option<u64>,
+    json: bool,
+    limits: &crate::config::WorkLimits,
+) -> Result<i32> {
+    let w = match crate::world::load_unchecked_with_limits(world, seed, limits) {
+        Ok(w) => w,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Ok(1);
+        }
+    };
+    let a = crate::world::conditions::assess(&w);
+    if json {
+        let text = serde_json::to_string_pretty(&a).map_err(|e| crate::Error::Write {
+            path: PathBuf::from("<stdout>"),
+            source: std::io::Error::other(format!("cannot encode the assessment as JSON: {e}")),
+        })?;
+        say(&(text + "\n"));
+    } else {
+        say(&crate::output::report::check_text(&w, &a));
+    }
+    Ok(if a.ok() { 0 } else { 1 })
 }

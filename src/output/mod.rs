@@ -6,6 +6,8 @@
 pub(crate) mod outdir;
 #[cfg(feature = "plot")]
 pub(crate) mod plot;
+// only the command line writes replays
+#[cfg_attr(not(feature = "cli"), allow(dead_code))]
 pub(crate) mod replay;
 pub(crate) mod report;
 pub(crate) mod rundir;

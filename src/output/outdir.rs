@@ -20,6 +20,9 @@
 //! anyone's files. SIGINT, SIGTERM and SIGHUP remove the temporaries before the process
 //! dies of the signal ([`install_signal_cleanup`]); leftovers of a SIGKILLed process are
 //! removed by the next write beside them.
+//!
+//! This module only stages, checks and swaps directories; what goes in them is written
+//! by `output::report`, `output::plot`, `output::replay` and the sweep.
 
 use crate::error::{Error, Result};
 use std::collections::BTreeMap;
@@ -70,6 +73,7 @@ fn unregister(p: &Path) {
 pub fn install_signal_cleanup() {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
     let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+        // no handler: a signal leaves the temporaries, which the next write beside them removes
         return;
     };
     std::thread::spawn(move || {
@@ -77,8 +81,10 @@ pub fn install_signal_cleanup() {
             TERMINATING.store(true, Ordering::SeqCst);
             let _g = lock(&IO);
             for p in lock(&TEMPS).drain(..) {
+                // best effort while dying: a leftover is removed by the next write beside it
                 let _ = std::fs::remove_dir_all(&p);
             }
+            // if the default action cannot be emulated, the exit below reports the signal
             let _ = signal_hook::low_level::emulate_default_handler(sig);
             std::process::exit(128 + sig);
         }
@@ -99,8 +105,11 @@ pub fn hash(bytes: &[u8]) -> String {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Entry {
+    /// File name inside the directory.
     pub name: String,
+    /// Size in bytes.
     pub bytes: u64,
+    /// FNV-1a 64 hash of the contents, 16 hex digits.
     pub fnv1a64: String,
     /// What wrote it: `run`, `plot`, `replay`, `sweep`.
     pub by: String,
@@ -110,14 +119,18 @@ pub struct Entry {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Manifest {
+    /// The format tag, `platoon-output/1`.
     pub format: String,
+    /// `platoon VERSION` that wrote the directory.
     pub program: String,
     /// `run` or `sweep`.
     pub kind: String,
+    /// Every file of the directory but the manifest, by name.
     pub files: Vec<Entry>,
 }
 
 impl Manifest {
+    /// Whether the manifest lists a file `name`.
     pub fn has(&self, name: &str) -> bool {
         self.files.iter().any(|e| e.name == name)
     }
@@ -261,6 +274,7 @@ fn werr(p: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
 fn fsync_dir(p: &Path) {
     // best effort: some filesystems refuse fsync on directories
     if let Ok(f) = std::fs::File::open(p) {
+        // ignored on purpose (see above)
         let _ = f.sync_all();
     }
 }
@@ -322,7 +336,7 @@ impl Staging {
             if std::fs::hard_link(&from, &to).is_err() {
                 std::fs::copy(&from, &to).map_err(werr(&to))?;
                 if let Ok(f) = std::fs::File::open(&to) {
-                    let _ = f.sync_all();
+                    f.sync_all().map_err(werr(&to))?;
                 }
             }
             st.files.insert(e.name.clone(), e.clone());
@@ -331,7 +345,7 @@ impl Staging {
     }
 
     /// The staging directory (for writers that need a path, e.g. PNG encoders; hold
-    /// [`io_lock`] while writing and call [`Staging::adopt`] after).
+    /// `io_lock` while writing and call [`Staging::adopt`] after).
     pub fn dir(&self) -> &Path {
         &self.tmp
     }
@@ -392,8 +406,11 @@ impl Staging {
             kind: self.kind.clone(),
             files: self.files.values().cloned().collect(),
         };
-        let text = serde_json::to_string_pretty(&m).unwrap_or_default() + "\n";
         let mp = self.tmp.join(MANIFEST);
+        let text = serde_json::to_string_pretty(&m).map_err(|e| Error::Write {
+            path: mp.clone(),
+            source: std::io::Error::other(format!("cannot encode the manifest: {e}")),
+        })? + "\n";
         {
             let _g = io_lock();
             let mut f = std::fs::File::create(&mp).map_err(werr(&mp))?;
@@ -407,8 +424,10 @@ impl Staging {
             if exchange(&self.tmp, &self.target).is_ok() {
                 // self.tmp now holds the previous outputs
                 fsync_dir(&parent);
+                // best-effort cleanup: the outputs are in place; a leftover is removed later
                 let _ = std::fs::remove_dir_all(&self.tmp);
             } else {
+                // the target always has a file name (checked by `Staging::new`)
                 let old = parent.join(format!(
                     ".{}.platoon-old-{}-{}",
                     self.target.file_name().map(|n| n.to_string_lossy()).unwrap_or_default(),
@@ -418,12 +437,13 @@ impl Staging {
                 register(&old);
                 std::fs::rename(&self.target, &old).map_err(werr(&self.target))?;
                 if let Err(e) = std::fs::rename(&self.tmp, &self.target) {
-                    // put the previous outputs back
+                    // put the previous outputs back (best effort: the rename's error is returned)
                     let _ = std::fs::rename(&old, &self.target);
                     unregister(&old);
                     return Err(werr(&self.target)(e));
                 }
                 fsync_dir(&parent);
+                // best-effort cleanup: the outputs are in place; a leftover is removed later
                 let _ = std::fs::remove_dir_all(&old);
                 unregister(&old);
             }
@@ -441,6 +461,7 @@ impl Drop for Staging {
     fn drop(&mut self) {
         if !self.done {
             let _g = lock(&IO);
+            // best-effort cleanup of an abandoned staging directory (nothing to report in drop)
             let _ = std::fs::remove_dir_all(&self.tmp);
             unregister(&self.tmp);
         }
@@ -476,12 +497,14 @@ fn exchange(_: &Path, _: &Path) -> std::io::Result<()> {
 
 /// Refuse to replace a directory holding files platoon did not write.
 fn check_replaceable(dir: &Path) -> Result<()> {
+    // an unreadable or foreign manifest: judge the names alone, as without one
     let m = read_manifest(dir).ok().flatten();
     let rd = std::fs::read_dir(dir).map_err(|source| Error::Read {
         path: dir.to_path_buf(),
         source,
     })?;
     let mut foreign = Vec::new();
+    // an entry that cannot be read is not listed, and the rename replaces it as a whole
     for e in rd.flatten() {
         let n = e.file_name().to_string_lossy().into_owned();
         let is_dir = e.file_type().map(|t| t.is_dir()).unwrap_or(true);
@@ -522,6 +545,7 @@ fn clean_leftovers(parent: &Path, name: &str) {
             if let Some(rest) = n.strip_prefix(&prefix) {
                 let pid = rest.split('-').next().and_then(|p| p.parse::<u32>().ok());
                 if pid.is_some_and(|p| p != std::process::id() && dead(p)) {
+                    // best-effort cleanup of another process's leftovers
                     let _ = std::fs::remove_dir_all(e.path());
                 }
             }
@@ -536,6 +560,7 @@ pub fn write_atomic(path: &Path, contents: &str) -> Result<()> {
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
+    // a path without a file name fails at the rename below, with its error
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -550,6 +575,7 @@ pub fn write_atomic(path: &Path, contents: &str) -> Result<()> {
         std::fs::rename(&tmp, path)
     })();
     if res.is_err() {
+        // best-effort cleanup of the temporary; the write's error is returned
         let _ = std::fs::remove_file(&tmp);
     }
     res.map_err(e)

@@ -4,6 +4,9 @@
 //! tolerance; ω̇(t); adjacent gaps(t) with r and R; the closest pair's hull clearance(t)
 //! with contacts marked. Sweeps: success rate against current speed per controller and
 //! the thresholds with their spread. Text is drawn with the bundled DejaVu Sans.
+//!
+//! Figures read recorded files only ([`RunData`], results.csv, thresholds.csv); this
+//! module does not simulate, and is built only with the `plot` feature.
 
 use crate::error::{Error, Result};
 use crate::output::rundir::RunData;
@@ -24,6 +27,8 @@ const H: u32 = 640;
 fn fonts() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
+        // ignored on purpose: without the font, drawing text fails, and that error is
+        // reported with the figure's path
         let _ = plotters::style::register_font(
             "sans-serif",
             FontStyle::Normal,
@@ -271,9 +276,22 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
 /// Draw the figures of `d` into the staging directory `st`; returns their names.
 pub fn render_run(d: &RunData, st: &mut crate::output::outdir::Staging) -> Result<Vec<String>> {
     fonts();
-    let dir = &d.dir;
     let mut out = Vec::new();
     let title = d.title();
+    render_views(d, st, &mut out, &title)?;
+    render_time_series(d, st, &mut out, &title)?;
+    render_clearance(d, st, &mut out, &title)?;
+    Ok(out)
+}
+
+/// The planar views: the top view, and for 3D worlds the side views and the isometric
+/// projection.
+fn render_views(
+    d: &RunData,
+    st: &mut crate::output::outdir::Staging,
+    out: &mut Vec<String>,
+    title: &str,
+) -> Result<()> {
     let views: Vec<View> = if d.dim == 3 {
         let c30 = 30f64.to_radians().cos();
         vec![
@@ -293,6 +311,16 @@ pub fn render_run(d: &RunData, st: &mut crate::output::outdir::Staging) -> Resul
         let t = format!("{title}: {}", name.replace('_', " "));
         render!(st, name, out, |root| plane(&root, d, &t, proj.as_ref(), *labels));
     }
+    Ok(())
+}
+
+/// maxⱼ|φᵢⱼ|(t) with the tolerance, ω̇(t), and the adjacent ω gaps(t) with r and R.
+fn render_time_series(
+    d: &RunData,
+    st: &mut crate::output::outdir::Staging,
+    out: &mut Vec<String>,
+    title: &str,
+) -> Result<()> {
     let ts = |v: &Vec<Vec<f64>>, i: usize| -> Vec<(f64, f64)> {
         d.times
             .iter()
@@ -352,7 +380,18 @@ pub fn render_run(d: &RunData, st: &mut crate::output::outdir::Staging) -> Resul
         &rl,
         &[]
     ));
-    // closest pair's clearance
+    Ok(())
+}
+
+/// The closest pair's hull clearance(t), contacts shaded (worlds with hulls whose
+/// summary names the pair).
+fn render_clearance(
+    d: &RunData,
+    st: &mut crate::output::outdir::Staging,
+    out: &mut Vec<String>,
+    title: &str,
+) -> Result<()> {
+    let dir = &d.dir;
     if let (Some(sf), Some(pair)) = (
         &d.world.safety,
         d.summary["safety"]["min_hull_clearance_pair"].as_array(),
@@ -407,7 +446,7 @@ pub fn render_run(d: &RunData, st: &mut crate::output::outdir::Staging) -> Resul
             &bands
         ));
     }
-    Ok(out)
+    Ok(())
 }
 
 /// Figures of a complete sweep output directory (results.csv, thresholds.csv), every
@@ -430,6 +469,7 @@ pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
             col: 1,
             msg,
         })?;
+        // check_case_row made it a finite number
         let speed: f64 = c[3].parse().unwrap_or(0.0);
         let e = rate
             .entry(c[1].to_string())
@@ -462,6 +502,7 @@ pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
             col: 1,
             msg,
         })?;
+        // check_threshold_row made c[5] a finite number
         th.entry(c[1].to_string())
             .or_default()
             .push(c[5].parse().unwrap_or(0.0));
@@ -530,6 +571,7 @@ fn threshold_chart<DB: DrawingBackend>(
         .x_desc("controller")
         .y_desc("threshold (m/s)")
         .x_labels(n)
+        // a tick between or beyond the controllers gets no label
         .x_label_formatter(&|x| names.get(x.round() as usize).cloned().unwrap_or_default())
         .label_style(("sans-serif", 14))
         .draw()?;

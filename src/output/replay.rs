@@ -3,6 +3,9 @@
 //! It shows the pool and the path, each hull with its id and heading, current arrows,
 //! contacts in red, a time slider, play/pause and speed, and a strip of the adjacent ω
 //! gaps against the r–R band. `replay.html#play` starts playing at once at 64×.
+//!
+//! It reads a complete run directory only ([`RunData::load`]); it does not simulate.
+//! Writing into a `String` (`write!`) cannot fail, so its result is ignored here.
 
 use crate::error::Result;
 use crate::output::rundir::RunData;
@@ -25,6 +28,7 @@ fn arr(o: &mut String, v: impl Iterator<Item = f64>) {
 fn num(o: &mut String, x: f64) {
     let r = (x * 1e4).round() / 1e4;
     if r.is_finite() {
+        // writing into a String cannot fail
         let _ = write!(o, "{r}");
     } else if x.is_finite() {
         o.push_str(ryu::Buffer::new().format_finite(x));
@@ -40,7 +44,9 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
     let w = &d.world;
     let n = d.robots;
     let mut j = String::with_capacity(64 * d.times.len() * n);
+    // a string always encodes as JSON; the fallback is never taken
     let title = serde_json::to_string(&d.title()).unwrap_or_else(|_| "\"\"".into());
+    // writing into a String cannot fail
     let _ = write!(j, "{{\"title\":{title},\"n\":{n},\"dim\":{},\"r\":", d.dim);
     num(&mut j, w.safety_radius);
     j.push_str(",\"R\":");
@@ -54,6 +60,7 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
         &[("x", 0), ("y", 1)]
     };
     for &(name, f) in axes {
+        // writing into a String cannot fail
         let _ = write!(j, ",\"{name}\":");
         arr(&mut j, d.pos.iter().flat_map(|s| s.iter().map(move |p| p[f])));
     }

@@ -1,6 +1,9 @@
 //! Reports: the readable text, the summary JSON, and the output directory
 //! (`trajectory.csv`, `summary.json`, `world.ron`), each written to a temporary file
 //! and renamed, so an output is whole or absent.
+//!
+//! Not covered: computing the metrics (`analysis`), putting directories in place
+//! (`output::outdir`), and reading the files back (`output::rundir`).
 
 use crate::analysis::metrics::Metrics;
 use crate::error::Result;
@@ -15,19 +18,30 @@ use std::path::Path;
 /// The object printed by `--json` and written to `summary.json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
+    /// The world's name.
     pub world: String,
+    /// The seed the run used.
     pub seed: u64,
+    /// Number of robots.
     pub robots: usize,
+    /// Dimension of the path (2 or 3).
     pub dim: usize,
+    /// `dgvf` or `fixed-ordering`.
     pub controller: &'static str,
+    /// Safety radius r (in ω).
     pub safety_radius: f64,
+    /// Sensing radius R (in ω).
     pub sensing_radius: f64,
+    /// End of the simulated time (s).
     pub t_end: f64,
+    /// Definition 2's claims and the measured values (flattened into the object).
     #[serde(flatten)]
     pub metrics: Metrics,
     /// When the run stopped before t_end: {t, reason}.
     pub stopped: Option<Stopped>,
+    /// The integrator's work.
     pub solver: Stats,
+    /// `single-integrator` or `pool`.
     pub plant: &'static str,
     /// Hull clearance (worlds with hulls).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -40,19 +54,25 @@ pub struct Summary {
     pub vessels: Vec<VesselReport>,
 }
 
+/// Per-vessel figures of a pool run.
 #[derive(Clone, Debug, Serialize)]
 pub struct VesselReport {
+    /// Robot id (from 1).
     pub id: usize,
     /// Fraction of physics steps with a motor command clipped by its limits.
     pub saturated_fraction: f64,
 }
 
+/// Why and when a run stopped before t_end.
 #[derive(Clone, Debug, Serialize)]
 pub struct Stopped {
+    /// Simulated time of the stop (s).
     pub t: f64,
+    /// What stopped it.
     pub reason: String,
 }
 
+/// The controller's name in the summary: `dgvf` or `fixed-ordering`.
 pub fn controller_name(w: &World) -> &'static str {
     match w.controller {
         Controller::Dgvf { .. } => "dgvf",
@@ -60,6 +80,7 @@ pub fn controller_name(w: &World) -> &'static str {
     }
 }
 
+/// The summary of a finished run of `world` with its `metrics`.
 pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summary {
     let traj = &run.trajectory;
     let spread: f64 = metrics.final_gaps.iter().sum();
@@ -107,6 +128,7 @@ pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summar
     }
 }
 
+/// The summary as pretty JSON (what `--json` prints and `summary.json` holds).
 pub fn to_json(s: &Summary) -> String {
     serde_json::to_string_pretty(s).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
 }
@@ -125,30 +147,62 @@ fn list_f(v: &[f64], prec: usize) -> String {
 
 /// The readable report of a run.
 pub fn text(world: &World, s: &Summary) -> String {
-    let m = &s.metrics;
     let mut o = String::new();
-    let _ = writeln!(
+    // writing into a String cannot fail
+    let _ = write_text(&mut o, world, s);
+    o
+}
+
+/// The text of [`text`] into `o`.
+fn write_text(o: &mut String, world: &World, s: &Summary) -> std::fmt::Result {
+    write_claims(o, world, s)?;
+    write_final(o, world, s)?;
+    if let Some(sf) = &s.safety {
+        write_safety(o, sf)?;
+    }
+    for wmsg in &s.crossing_warnings {
+        writeln!(o, "warning: {wmsg}")?;
+    }
+    for v in &s.vessels {
+        writeln!(
+            o,
+            "vessel {}: motors saturated {:.1} % of the time",
+            v.id,
+            100.0 * v.saturated_fraction
+        )?;
+    }
+    writeln!(
+        o,
+        "solver: {} steps ({} rejected), {} f-evals, {} Jacobians",
+        s.solver.steps, s.solver.rejected, s.solver.rhs_evals, s.solver.jacobians
+    )
+}
+
+/// The header, a stop, and Definition 2's four claims with the overlaps.
+fn write_claims(o: &mut String, world: &World, s: &Summary) -> std::fmt::Result {
+    let m = &s.metrics;
+    writeln!(
         o,
         "world {} (seed {}): {} robots in {}D, {}, t_end {} s",
         s.world, s.seed, s.robots, s.dim, s.controller, s.t_end
-    );
+    )?;
     if let Some(st) = &s.stopped {
-        let _ = writeln!(o, "STOPPED at t = {:.6} s: {}", st.t, st.reason);
+        writeln!(o, "STOPPED at t = {:.6} s: {}", st.t, st.reason)?;
     }
     let ms = &world.metrics;
-    let _ = writeln!(
+    writeln!(
         o,
         "Definition 2 over the final window [{:.2}, {:.2}] s, alive robots {:?}:",
         m.window_start_s, m.t_final, m.alive
-    );
-    let _ = writeln!(
+    )?;
+    writeln!(
         o,
         "  1 path convergence  {}  max|φ| = {:.3e} m (tol {})",
         yes(m.claims.path_convergence),
         m.window_max_abs_phi,
         ms.tol_phi
-    );
-    let _ = writeln!(
+    )?;
+    writeln!(
         o,
         "  2 common speed      {}  max|ω̇ᵢ−ω̇ₖ| = {:.3e} (tol {}), min|ω̇| = {:.4} (≥ {})",
         yes(m.claims.common_speed),
@@ -156,118 +210,118 @@ pub fn text(world: &World, s: &Summary) -> String {
         ms.tol_omega_dot,
         m.window_min_abs_omega_dot,
         ms.min_speed
-    );
+    )?;
     let gaps = match (m.window_min_gap, m.window_max_gap) {
         (Some(lo), Some(hi)) => format!("adjacent gaps in [{lo:.4}, {hi:.4}]"),
         _ => "no gaps: fewer than two robots alive".to_string(),
     };
-    let _ = writeln!(
+    writeln!(
         o,
         "  3 gaps in ({}, {})  {}  {gaps}",
         s.safety_radius,
         s.sensing_radius,
         yes(m.claims.gaps_in_band),
-    );
-    let _ = writeln!(
+    )?;
+    writeln!(
         o,
         "  4 no overlap        {}  min |ωᵢ−ωₖ| over the run = {} (r = {})",
         yes(m.claims.no_overlap),
         m.min_virtual_gap.map_or("n/a".into(), |g| format!("{g:.6}")),
         s.safety_radius
-    );
+    )?;
     for ov in m.overlaps.iter().take(10) {
-        let _ = writeln!(
+        writeln!(
             o,
             "    overlap: robots {} and {} at t = {:.4} s, |Δω| = {:.6}",
             ov.pair.0, ov.pair.1, ov.t, ov.gap
-        );
+        )?;
     }
     if m.overlaps.len() > 10 {
-        let _ = writeln!(o, "    … {} overlap onsets in all", m.overlaps.len());
+        writeln!(o, "    … {} overlap onsets in all", m.overlaps.len())?;
     }
-    let _ = writeln!(
+    Ok(())
+}
+
+/// The verdict, convergence time, ordering and final values.
+fn write_final(o: &mut String, world: &World, s: &Summary) -> std::fmt::Result {
+    let m = &s.metrics;
+    let ms = &world.metrics;
+    writeln!(
         o,
         "spontaneous-ordering platoon: {}",
         if m.platoon { "yes" } else { "no" }
-    );
-    let _ = writeln!(
+    )?;
+    writeln!(
         o,
         "convergence time (max|φ| ≤ {} to the end): {}",
         ms.tol_phi,
         m.convergence_time_s.map_or("never".into(), |t| format!("{t:.2} s"))
-    );
+    )?;
     let ord: Vec<String> = m.ordering.iter().map(|i| i.to_string()).collect();
-    let _ = writeln!(o, "ordering (ascending ω): {{{}}}", ord.join(","));
-    let _ = writeln!(o, "final gaps: {}", list_f(&m.final_gaps, 4));
-    let _ = writeln!(o, "final ω̇ (robots {:?}): {}", m.alive, list_f(&m.final_omega_dot, 4));
-    let _ = writeln!(o, "final max|φ|: {:.3e} m", m.final_max_abs_phi);
-    if let Some(sf) = &s.safety {
-        let f = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.4} m"));
-        let _ = writeln!(
-            o,
-            "hull clearance ({}, {} instants): min hull–hull {}{}, min hull–wall {}",
-            sf.hull,
-            sf.ticks,
-            f(sf.min_hull_clearance_m),
-            match (sf.min_hull_clearance_pair, sf.min_hull_clearance_t) {
-                (Some(p), Some(t)) => format!(" (robots {} and {} at t = {t:.3} s)", p.0, p.1),
-                _ => String::new(),
-            },
-            f(sf.min_wall_clearance_m)
-        );
-        let _ = writeln!(
-            o,
-            "contacts (clearance ≤ {} m): {} hull–hull, {} hull–wall; near misses (≤ {} m, no touch): {}; virtually safe but in contact: {} moments",
-            sf.margin_m,
-            sf.hull_contacts,
-            sf.wall_contacts,
-            sf.near_miss_distance_m,
-            sf.near_misses,
-            sf.virtual_safe_physically_unsafe
-        );
-        for c in sf.contacts.iter().take(10) {
-            let who = if c.kind == "wall" {
-                format!("vessel {} and a wall", c.a)
-            } else {
-                format!("robots {} and {}", c.a, c.b)
-            };
-            let _ = writeln!(
-                o,
-                "    contact: {who} from t = {:.3} s to {}, deepest penetration {:.4} m, impact at {:.3} m/s",
-                c.start,
-                c.end.map_or("the end".to_string(), |e| format!("{e:.3} s")),
-                c.max_penetration_m,
-                c.impact_speed_m_s
-            );
-        }
-        if sf.contacts.len() > 10 {
-            let _ = writeln!(o, "    … {} contacts in all (contacts.csv)", sf.contacts.len());
-        }
-    }
-    for wmsg in &s.crossing_warnings {
-        let _ = writeln!(o, "warning: {wmsg}");
-    }
-    for v in &s.vessels {
-        let _ = writeln!(
-            o,
-            "vessel {}: motors saturated {:.1} % of the time",
-            v.id,
-            100.0 * v.saturated_fraction
-        );
-    }
-    let _ = writeln!(
+    writeln!(o, "ordering (ascending ω): {{{}}}", ord.join(","))?;
+    writeln!(o, "final gaps: {}", list_f(&m.final_gaps, 4))?;
+    writeln!(o, "final ω̇ (robots {:?}): {}", m.alive, list_f(&m.final_omega_dot, 4))?;
+    writeln!(o, "final max|φ|: {:.3e} m", m.final_max_abs_phi)
+}
+
+/// Hull clearance and contacts.
+fn write_safety(o: &mut String, sf: &crate::safety::SafetyReport) -> std::fmt::Result {
+    let f = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.4} m"));
+    writeln!(
         o,
-        "solver: {} steps ({} rejected), {} f-evals, {} Jacobians",
-        s.solver.steps, s.solver.rejected, s.solver.rhs_evals, s.solver.jacobians
-    );
-    o
+        "hull clearance ({}, {} instants): min hull–hull {}{}, min hull–wall {}",
+        sf.hull,
+        sf.ticks,
+        f(sf.min_hull_clearance_m),
+        match (sf.min_hull_clearance_pair, sf.min_hull_clearance_t) {
+            (Some(p), Some(t)) => format!(" (robots {} and {} at t = {t:.3} s)", p.0, p.1),
+            _ => String::new(),
+        },
+        f(sf.min_wall_clearance_m)
+    )?;
+    writeln!(
+        o,
+        "contacts (clearance ≤ {} m): {} hull–hull, {} hull–wall; near misses (≤ {} m, no touch): {}; virtually safe but in contact: {} moments",
+        sf.margin_m,
+        sf.hull_contacts,
+        sf.wall_contacts,
+        sf.near_miss_distance_m,
+        sf.near_misses,
+        sf.virtual_safe_physically_unsafe
+    )?;
+    for c in sf.contacts.iter().take(10) {
+        let who = if c.kind == "wall" {
+            format!("vessel {} and a wall", c.a)
+        } else {
+            format!("robots {} and {}", c.a, c.b)
+        };
+        writeln!(
+            o,
+            "    contact: {who} from t = {:.3} s to {}, deepest penetration {:.4} m, impact at {:.3} m/s",
+            c.start,
+            c.end.map_or("the end".to_string(), |e| format!("{e:.3} s")),
+            c.max_penetration_m,
+            c.impact_speed_m_s
+        )?;
+    }
+    if sf.contacts.len() > 10 {
+        writeln!(o, "    … {} contacts in all (contacts.csv)", sf.contacts.len())?;
+    }
+    Ok(())
 }
 
 /// The readable report of `platoon check`.
 pub fn check_text(world: &World, a: &Assessment) -> String {
     let mut o = String::new();
+    // writing into a String cannot fail
+    let _ = write_check_text(&mut o, world, a);
+    o
+}
+
+/// The text of [`check_text`] into `o`.
+fn write_check_text(o: &mut String, world: &World, a: &Assessment) -> std::fmt::Result {
     let f = &a.facts;
-    let _ = writeln!(
+    writeln!(
         o,
         "world {} ({}): {} robots in {}D, {}",
         world.file.name,
@@ -275,64 +329,63 @@ pub fn check_text(world: &World, a: &Assessment) -> String {
         f.robots,
         f.dim,
         controller_name(world)
-    );
+    )?;
     for v in &a.verdicts {
-        let _ = writeln!(
+        writeln!(
             o,
             "  {} {}  [{}] {}",
             v.name,
             if v.ok { "ok  " } else { "FAIL" },
             v.field,
             v.detail
-        );
+        )?;
     }
-    let _ = writeln!(o, "implied:");
+    writeln!(o, "implied:")?;
     match (f.period, f.path_length_m) {
         (Some(t), Some(l)) => {
-            let _ = writeln!(o, "  path period {t:.6} in ω, length {l:.4} m");
+            writeln!(o, "  path period {t:.6} in ω, length {l:.4} m")?;
         }
         _ => {
-            let _ = writeln!(o, "  open path");
+            writeln!(o, "  open path")?;
         }
     }
-    let _ = writeln!(
+    writeln!(
         o,
         "  platoon span N·R = {:.4} (arc length up to {:.4} m)",
         f.platoon_span, f.platoon_arc_m
-    );
-    let _ = writeln!(
+    )?;
+    writeln!(
         o,
         "  max |f'| = {:.4} m, max |f''| = {:.4} m",
         f.max_abs_df, f.max_abs_ddf
-    );
+    )?;
     if let Some(e) = &f.estimator {
-        let _ = writeln!(o, "  estimator eigenvalues of L+B: {}", list_f(&e.eigenvalues, 4));
-        let _ = writeln!(
+        writeln!(o, "  estimator eigenvalues of L+B: {}", list_f(&e.eigenvalues, 4))?;
+        writeln!(
             o,
             "  estimator slowest decay rate: {} 1/s (time constant {} s)",
             crate::error::num4(e.slowest_rate),
             crate::error::fixed(1.0 / e.slowest_rate, 3)
-        );
+        )?;
     }
     for c in &f.crossings {
-        let _ = writeln!(
+        writeln!(
             o,
             "  self-intersection at ({:.4}, {:.4}, {:.4}): ω = {:.4} and {:.4} (span {:.4})",
             c.position[0], c.position[1], c.position[2], c.omega.0, c.omega.1, c.span
-        );
+        )?;
     }
     if let Some(g) = &f.hull_guarantee {
-        let _ = writeln!(
+        writeln!(
             o,
             "  hull clearance guaranteed by r: {:.4} m (worst: hulls tangent at ω = {:.4} and ω + {:.4}; spacings r to {:.4} checked)",
             g.clearance_m, g.at_omega, g.spacing, g.span
-        );
+        )?;
     }
     for wmsg in &f.warnings {
-        let _ = writeln!(o, "warning: {wmsg}");
+        writeln!(o, "warning: {wmsg}")?;
     }
-    let _ = writeln!(o, "valid: {}", if a.ok() { "yes" } else { "no" });
-    o
+    writeln!(o, "valid: {}", if a.ok() { "yes" } else { "no" })
 }
 
 /// Shortest round-trip text of a number (exponent form for tiny and huge values).
@@ -342,22 +395,29 @@ fn num(o: &mut String, x: f64) {
         let s = b.format_finite(x);
         o.push_str(s.strip_suffix(".0").unwrap_or(s));
     } else {
-        let _ = write!(o, "{x}");
+        o.push_str(&x.to_string());
     }
 }
 
 /// The trajectory as CSV: one row per sample and robot.
 pub fn trajectory_csv(traj: &Trajectory) -> String {
+    let mut o = String::with_capacity(traj.samples.len() * 120);
+    // writing into a String cannot fail
+    let _ = write_trajectory_csv(&mut o, traj);
+    o
+}
+
+/// The text of [`trajectory_csv`] into `o`.
+fn write_trajectory_csv(o: &mut String, traj: &Trajectory) -> std::fmt::Result {
     let d = traj.dim;
     let axes = ["x", "y", "z"];
-    let mut o = String::with_capacity(traj.samples.len() * 120);
     o.push_str("t,robot,alive");
     for a in &axes[..d] {
-        let _ = write!(o, ",{a}");
+        write!(o, ",{a}")?;
     }
     o.push_str(",omega,omega_hat");
     for a in &axes[..d] {
-        let _ = write!(o, ",phi_{a}");
+        write!(o, ",phi_{a}")?;
     }
     o.push_str(",omega_dot");
     let pool = !traj.vessels.is_empty();
@@ -368,21 +428,21 @@ pub fn trajectory_csv(traj: &Trajectory) -> String {
     for k in 0..traj.len() {
         let t = traj.times[k];
         for (i, s) in traj.at(k).iter().enumerate() {
-            num(&mut o, t);
-            let _ = write!(o, ",{},{}", i + 1, u8::from(s.alive));
+            num(o, t);
+            write!(o, ",{},{}", i + 1, u8::from(s.alive))?;
             let put = |o: &mut String, x: f64| {
                 o.push(',');
                 num(o, x);
             };
             for j in 0..d {
-                put(&mut o, s.x[j]);
+                put(o, s.x[j]);
             }
-            put(&mut o, s.omega);
-            put(&mut o, s.omega_hat);
+            put(o, s.omega);
+            put(o, s.omega_hat);
             for j in 0..d {
-                put(&mut o, s.phi[j]);
+                put(o, s.phi[j]);
             }
-            put(&mut o, s.omega_dot);
+            put(o, s.omega_dot);
             if pool {
                 let v = &traj.vessels[k * traj.robots + i];
                 for x in [
@@ -395,13 +455,13 @@ pub fn trajectory_csv(traj: &Trajectory) -> String {
                     v.thrust_left,
                     v.thrust_right,
                 ] {
-                    put(&mut o, x);
+                    put(o, x);
                 }
             }
             o.push('\n');
         }
     }
-    o
+    Ok(())
 }
 
 /// Each contact: kind, pair, start, end, deepest clearance, positions at the start.
@@ -409,7 +469,7 @@ pub fn contacts_csv(sf: &crate::safety::SafetyReport) -> String {
     let mut o =
         String::from("kind,a,b,start,end,min_clearance_m,x_a,y_a,z_a,x_b,y_b,z_b,max_penetration_m,impact_speed_m_s\n");
     for c in &sf.contacts {
-        let _ = write!(o, "{},{},{},", c.kind, c.a, c.b);
+        o.push_str(&format!("{},{},{},", c.kind, c.a, c.b));
         num(&mut o, c.start);
         o.push(',');
         if let Some(e) = c.end {
@@ -428,7 +488,7 @@ pub fn contacts_csv(sf: &crate::safety::SafetyReport) -> String {
     o
 }
 
-/// Write the run's outputs into `dir`, whole (see [`crate::output::outdir`]).
+/// Write the run's outputs into `dir`, whole (see `output::outdir`).
 pub fn write_outputs(dir: &Path, world: &World, traj: &Trajectory, s: &Summary) -> Result<()> {
     let mut st = crate::output::outdir::Staging::new(dir, "run")?;
     stage_outputs(&mut st, world, traj, s)?;

@@ -1,35 +1,110 @@
 //! Reading a run directory back (`trajectory.csv`, `summary.json`, `world.ron`,
-//! `contacts.csv`) for figures and replays: they only use what the run recorded.
+//! `contacts.csv`) for figures and replays: they only use what the run recorded. Every
+//! row is checked (width, numbers finite, robots in order, times increasing) and
+//! refused with its line.
+//!
+//! Not covered: writing these files (`output::report`) or checking the manifest
+//! (`output::outdir::verify`, which [`RunData::load`] calls first).
 
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 
 /// One recorded run.
 pub struct RunData {
+    /// The run directory.
     pub dir: PathBuf,
+    /// The world the run simulated (from `world.ron`).
     pub world: crate::World,
+    /// `summary.json` as read.
     pub summary: serde_json::Value,
+    /// Number of robots.
     pub robots: usize,
+    /// Dimension of the path (2 or 3).
     pub dim: usize,
+    /// Sample times (s), increasing.
     pub times: Vec<f64>,
-    /// [sample][robot] position (m)
+    /// Position (m), per sample and robot.
     pub pos: Vec<Vec<[f64; 3]>>,
+    /// Path parameter ω, per sample and robot.
     pub omega: Vec<Vec<f64>>,
+    /// maxⱼ |φᵢⱼ| (m), per sample and robot.
     pub phi: Vec<Vec<f64>>,
+    /// dω/dt (1/s), per sample and robot.
     pub omega_dot: Vec<Vec<f64>>,
+    /// Whether the robot is alive, per sample and robot.
     pub alive: Vec<Vec<bool>>,
     /// Pool runs: heading (rad); otherwise derived from the motion.
     pub heading: Vec<Vec<f64>>,
+    /// The rows of `contacts.csv` (empty without the file).
     pub contacts: Vec<ContactRow>,
 }
 
+/// One row of `contacts.csv` (the columns figures use).
 #[derive(Clone, Debug)]
 pub struct ContactRow {
+    /// `hull` or `wall`.
     pub kind: String,
+    /// First robot id (from 1).
     pub a: usize,
+    /// Second robot id (from 1); 0 for a wall.
     pub b: usize,
+    /// Start of the contact (s).
     pub start: f64,
+    /// End of the contact (s); none when it lasted to the end.
     pub end: Option<f64>,
+}
+
+/// Columns of `trajectory.csv` that figures use.
+struct Columns {
+    t: usize,
+    robot: usize,
+    alive: usize,
+    x: usize,
+    y: usize,
+    z: Option<usize>,
+    omega: usize,
+    omega_dot: usize,
+    phis: Vec<usize>,
+    heading: Option<usize>,
+}
+
+impl Columns {
+    /// Find the columns in `header` (the required ones in this order).
+    fn find(tp: &Path, header: &[&str]) -> Result<Columns> {
+        let col = |name: &str| header.iter().position(|h| *h == name);
+        let need = |name: &str| {
+            col(name).ok_or_else(|| Error::Parse {
+                path: tp.to_path_buf(),
+                line: 1,
+                col: 1,
+                msg: format!("no column `{name}`"),
+            })
+        };
+        let (t, robot, alive, x, y, omega) = (
+            need("t")?,
+            need("robot")?,
+            need("alive")?,
+            need("x")?,
+            need("y")?,
+            need("omega")?,
+        );
+        let z = col("z");
+        let omega_dot = need("omega_dot")?;
+        let phis: Vec<usize> = ["phi_x", "phi_y", "phi_z"].iter().filter_map(|n| col(n)).collect();
+        let heading = col("heading");
+        Ok(Columns {
+            t,
+            robot,
+            alive,
+            x,
+            y,
+            z,
+            omega,
+            omega_dot,
+            phis,
+            heading,
+        })
+    }
 }
 
 fn read(p: &Path) -> Result<String> {
@@ -63,29 +138,6 @@ impl RunData {
         })?;
         let tp = dir.join("trajectory.csv");
         let text = read(&tp)?;
-        let mut lines = text.lines();
-        let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-        let col = |name: &str| header.iter().position(|h| *h == name);
-        let need = |name: &str| {
-            col(name).ok_or_else(|| Error::Parse {
-                path: tp.clone(),
-                line: 1,
-                col: 1,
-                msg: format!("no column `{name}`"),
-            })
-        };
-        let (ct, cr, ca, cx, cy, cw) = (
-            need("t")?,
-            need("robot")?,
-            need("alive")?,
-            need("x")?,
-            need("y")?,
-            need("omega")?,
-        );
-        let cz = col("z");
-        let cd = need("omega_dot")?;
-        let phis: Vec<usize> = ["phi_x", "phi_y", "phi_z"].iter().filter_map(|n| col(n)).collect();
-        let ch = col("heading");
         let n = world.len();
         let dim = world.dim;
         let mut d = RunData {
@@ -103,186 +155,218 @@ impl RunData {
             heading: vec![],
             contacts: vec![],
         };
-        for (k, l) in lines.enumerate() {
-            let c: Vec<&str> = l.split(',').collect();
-            let bad = |m: &str| Error::Parse {
-                path: tp.clone(),
-                line: k + 2,
-                col: 1,
-                msg: m.to_string(),
-            };
-            if c.len() != header.len() {
-                return Err(bad(&format!(
-                    "{} columns, the header has {} (a row cut short or with extra fields)",
-                    c.len(),
-                    header.len()
-                )));
-            }
-            let f = |i: usize| {
-                let v = c.get(i).copied().unwrap_or("");
-                match v.parse::<f64>() {
-                    Ok(x) if x.is_finite() => Ok(x),
-                    Ok(_) => Err(Error::Parse {
-                        path: tp.clone(),
-                        line: k + 2,
-                        col: 1,
-                        msg: format!("column `{}`: `{v}` is not a finite number", header[i]),
-                    }),
-                    Err(_) => Err(Error::Parse {
-                        path: tp.clone(),
-                        line: k + 2,
-                        col: 1,
-                        msg: format!("column `{}`: `{v}` is not a number", header[i]),
-                    }),
-                }
-            };
-            let robot = c
-                .get(cr)
-                .and_then(|v| v.parse::<usize>().ok())
-                .filter(|r| (1..=n).contains(r))
-                .ok_or_else(|| bad("robot id"))?;
-            if robot == 1 {
-                let t = f(ct)?;
-                if d.times.last().is_some_and(|&p| t <= p) {
-                    return Err(bad(&format!("time {t} s does not follow the previous sample's")));
-                }
-                d.times.push(t);
-                for v in [&mut d.omega, &mut d.phi, &mut d.omega_dot, &mut d.heading] {
-                    v.push(vec![0.0; n]);
-                }
-                d.pos.push(vec![[0.0; 3]; n]);
-                d.alive.push(vec![true; n]);
-            }
-            let s = d
-                .times
-                .len()
-                .checked_sub(1)
-                .ok_or_else(|| bad("rows must start with robot 1"))?;
-            let i = robot - 1;
-            // rows come sample by sample, robots 1..N in order
-            if robot != k % n + 1 {
-                return Err(bad(&format!(
-                    "expected robot {} here (rows are sample-major, robots 1..{n})",
-                    k % n + 1
-                )));
-            }
-            d.pos[s][i] = [
-                f(cx)?,
-                f(cy)?,
-                match cz {
-                    Some(z) => f(z)?,
-                    None => 0.0,
-                },
-            ];
-            d.omega[s][i] = f(cw)?;
-            d.omega_dot[s][i] = f(cd)?;
-            d.alive[s][i] = match c.get(ca).copied() {
-                Some("1") => true,
-                Some("0") => false,
-                v => return Err(bad(&format!("column `alive`: {v:?} must be 0 or 1"))),
-            };
-            let mut m = 0.0_f64;
-            for &p in &phis {
-                m = m.max(f(p)?.abs());
-            }
-            d.phi[s][i] = m;
-            if let Some(h) = ch {
-                d.heading[s][i] = f(h)?;
-            }
+        let has_heading = d.read_trajectory(&tp, &text)?;
+        if !has_heading {
+            d.derive_heading();
         }
-        if !d.times.is_empty() && d.pos.len() * n != text.lines().count().saturating_sub(1) {
+        let cp = dir.join("contacts.csv");
+        if cp.exists() {
+            d.contacts = read_contacts(&cp, n)?;
+        }
+        Ok(d)
+    }
+
+    /// Fill the samples from the text of `trajectory.csv` at `tp`; returns whether it
+    /// has a heading column.
+    fn read_trajectory(&mut self, tp: &Path, text: &str) -> Result<bool> {
+        let n = self.robots;
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+        let cols = Columns::find(tp, &header)?;
+        for (k, l) in lines.enumerate() {
+            self.read_row(tp, &header, &cols, k, l)?;
+        }
+        if !self.times.is_empty() && self.pos.len() * n != text.lines().count().saturating_sub(1) {
             return Err(Error::Parse {
-                path: tp,
+                path: tp.to_path_buf(),
                 line: 1,
                 col: 1,
                 msg: format!("the last sample lacks robots (expected {n} rows per sample)"),
             });
         }
-        if d.times.is_empty() {
+        if self.times.is_empty() {
             return Err(Error::Parse {
-                path: tp,
+                path: tp.to_path_buf(),
                 line: 2,
                 col: 1,
                 msg: "no samples".into(),
             });
         }
-        if ch.is_none() {
-            // heading along the motion (kept while at rest)
-            for s in 0..d.times.len() {
-                for i in 0..n {
-                    let (a, b) = if s + 1 < d.times.len() {
-                        (s, s + 1)
-                    } else {
-                        (s.saturating_sub(1), s)
-                    };
-                    let (p, q) = (d.pos[a][i], d.pos[b][i]);
-                    let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-                    d.heading[s][i] = if dx.hypot(dy) > 1e-9 {
-                        dy.atan2(dx)
-                    } else if s > 0 {
-                        d.heading[s - 1][i]
-                    } else {
-                        0.0
-                    };
-                }
-            }
-        }
-        let cp = dir.join("contacts.csv");
-        if cp.exists() {
-            let text = read(&cp)?;
-            // the first five columns are what figures use; later ones may grow
-            let width = text.lines().next().map_or(0, |h| h.split(',').count());
-            if !text.starts_with("kind,a,b,start,end") {
-                return Err(Error::Parse {
-                    path: cp.clone(),
-                    line: 1,
-                    col: 1,
-                    msg: "the header must start with `kind,a,b,start,end`".into(),
-                });
-            }
-            for (k, l) in text.lines().enumerate().skip(1) {
-                let c: Vec<&str> = l.split(',').collect();
-                let bad = |m: String| Error::Parse {
-                    path: cp.clone(),
-                    line: k + 1,
-                    col: 1,
-                    msg: m,
-                };
-                if c.len() != width {
-                    return Err(bad(format!("{} columns, the header has {width}", c.len())));
-                }
-                let wall = c[0] == "wall";
-                if !wall && c[0] != "hull" {
-                    return Err(bad(format!("kind `{}` must be hull or wall", c[0])));
-                }
-                // a wall contact has b = 0
-                let id = |v: &str, zero: bool| {
-                    v.parse::<usize>()
-                        .ok()
-                        .filter(|r| (1..=n).contains(r) || (zero && *r == 0))
-                        .ok_or_else(|| bad(format!("`{v}` is not a robot id in 1..={n}")))
-                };
-                let time = |v: &str| {
-                    v.parse::<f64>()
-                        .ok()
-                        .filter(|x| x.is_finite())
-                        .ok_or_else(|| bad(format!("`{v}` is not a finite time")))
-                };
-                let (a, b, start) = (id(c[1], false)?, id(c[2], wall)?, time(c[3])?);
-                let end = if c[4].is_empty() { None } else { Some(time(c[4])?) };
-                d.contacts.push(ContactRow {
-                    kind: c[0].to_string(),
-                    a,
-                    b,
-                    start,
-                    end,
-                });
-            }
-        }
-        Ok(d)
+        Ok(cols.heading.is_some())
     }
 
+    /// Row `k` (0 for the first after the header) of `trajectory.csv`.
+    fn read_row(&mut self, tp: &Path, header: &[&str], cols: &Columns, k: usize, l: &str) -> Result<()> {
+        let n = self.robots;
+        let c: Vec<&str> = l.split(',').collect();
+        let bad = |m: &str| Error::Parse {
+            path: tp.to_path_buf(),
+            line: k + 2,
+            col: 1,
+            msg: m.to_string(),
+        };
+        if c.len() != header.len() {
+            return Err(bad(&format!(
+                "{} columns, the header has {} (a row cut short or with extra fields)",
+                c.len(),
+                header.len()
+            )));
+        }
+        let f = |i: usize| {
+            let v = c.get(i).copied().unwrap_or("");
+            match v.parse::<f64>() {
+                Ok(x) if x.is_finite() => Ok(x),
+                Ok(_) => Err(Error::Parse {
+                    path: tp.to_path_buf(),
+                    line: k + 2,
+                    col: 1,
+                    msg: format!("column `{}`: `{v}` is not a finite number", header[i]),
+                }),
+                Err(_) => Err(Error::Parse {
+                    path: tp.to_path_buf(),
+                    line: k + 2,
+                    col: 1,
+                    msg: format!("column `{}`: `{v}` is not a number", header[i]),
+                }),
+            }
+        };
+        let robot = c
+            .get(cols.robot)
+            .and_then(|v| v.parse::<usize>().ok())
+            .filter(|r| (1..=n).contains(r))
+            .ok_or_else(|| bad("robot id"))?;
+        if robot == 1 {
+            let t = f(cols.t)?;
+            if self.times.last().is_some_and(|&p| t <= p) {
+                return Err(bad(&format!("time {t} s does not follow the previous sample's")));
+            }
+            self.times.push(t);
+            for v in [&mut self.omega, &mut self.phi, &mut self.omega_dot, &mut self.heading] {
+                v.push(vec![0.0; n]);
+            }
+            self.pos.push(vec![[0.0; 3]; n]);
+            self.alive.push(vec![true; n]);
+        }
+        let s = self
+            .times
+            .len()
+            .checked_sub(1)
+            .ok_or_else(|| bad("rows must start with robot 1"))?;
+        let i = robot - 1;
+        // rows come sample by sample, robots 1..N in order
+        if robot != k % n + 1 {
+            return Err(bad(&format!(
+                "expected robot {} here (rows are sample-major, robots 1..{n})",
+                k % n + 1
+            )));
+        }
+        self.pos[s][i] = [
+            f(cols.x)?,
+            f(cols.y)?,
+            match cols.z {
+                Some(z) => f(z)?,
+                None => 0.0,
+            },
+        ];
+        self.omega[s][i] = f(cols.omega)?;
+        self.omega_dot[s][i] = f(cols.omega_dot)?;
+        self.alive[s][i] = match c.get(cols.alive).copied() {
+            Some("1") => true,
+            Some("0") => false,
+            v => return Err(bad(&format!("column `alive`: {v:?} must be 0 or 1"))),
+        };
+        let mut m = 0.0_f64;
+        for &p in &cols.phis {
+            m = m.max(f(p)?.abs());
+        }
+        self.phi[s][i] = m;
+        if let Some(h) = cols.heading {
+            self.heading[s][i] = f(h)?;
+        }
+        Ok(())
+    }
+
+    /// Heading along the motion (kept while at rest), for runs that did not record one.
+    fn derive_heading(&mut self) {
+        let d = self;
+        let n = d.robots;
+        for s in 0..d.times.len() {
+            for i in 0..n {
+                let (a, b) = if s + 1 < d.times.len() {
+                    (s, s + 1)
+                } else {
+                    (s.saturating_sub(1), s)
+                };
+                let (p, q) = (d.pos[a][i], d.pos[b][i]);
+                let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+                d.heading[s][i] = if dx.hypot(dy) > 1e-9 {
+                    dy.atan2(dx)
+                } else if s > 0 {
+                    d.heading[s - 1][i]
+                } else {
+                    0.0
+                };
+            }
+        }
+    }
+
+    /// "world name (seed N)", the title of figures and replays.
     pub fn title(&self) -> String {
         format!("{} (seed {})", self.world.file.name, self.world.seed)
     }
+}
+
+/// The rows of `contacts.csv` at `cp`, robot ids checked against `n` robots.
+fn read_contacts(cp: &Path, n: usize) -> Result<Vec<ContactRow>> {
+    let text = read(cp)?;
+    let mut out = Vec::new();
+    // the first five columns are what figures use; later ones may grow
+    let width = text.lines().next().map_or(0, |h| h.split(',').count());
+    if !text.starts_with("kind,a,b,start,end") {
+        return Err(Error::Parse {
+            path: cp.to_path_buf(),
+            line: 1,
+            col: 1,
+            msg: "the header must start with `kind,a,b,start,end`".into(),
+        });
+    }
+    for (k, l) in text.lines().enumerate().skip(1) {
+        let c: Vec<&str> = l.split(',').collect();
+        let bad = |m: String| Error::Parse {
+            path: cp.to_path_buf(),
+            line: k + 1,
+            col: 1,
+            msg: m,
+        };
+        if c.len() != width {
+            return Err(bad(format!("{} columns, the header has {width}", c.len())));
+        }
+        let wall = c[0] == "wall";
+        if !wall && c[0] != "hull" {
+            return Err(bad(format!("kind `{}` must be hull or wall", c[0])));
+        }
+        // a wall contact has b = 0
+        let id = |v: &str, zero: bool| {
+            v.parse::<usize>()
+                .ok()
+                .filter(|r| (1..=n).contains(r) || (zero && *r == 0))
+                .ok_or_else(|| bad(format!("`{v}` is not a robot id in 1..={n}")))
+        };
+        let time = |v: &str| {
+            v.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| bad(format!("`{v}` is not a finite time")))
+        };
+        let (a, b, start) = (id(c[1], false)?, id(c[2], wall)?, time(c[3])?);
+        let end = if c[4].is_empty() { None } else { Some(time(c[4])?) };
+        out.push(ContactRow {
+            kind: c[0].to_string(),
+            a,
+            b,
+            start,
+            end,
+        });
+    }
+    Ok(out)
 }

@@ -1,5 +1,8 @@
 //! The sweep's output files (results.csv, thresholds.csv) as a format: headers and
 //! row checks, shared by the sweep that writes them and the figures that read them.
+//!
+//! Not covered: building the rows (`sweep`) or putting the files in place
+//! (`output::outdir`).
 
 use crate::error::{Error, Result};
 use std::path::Path;
