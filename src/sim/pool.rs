@@ -372,7 +372,7 @@ impl Plant for PoolVessels<'_> {
             let t = step as f64 * dt;
             self.mocap.observe(&self.phys);
             self.apply_events(rec, t);
-            if step % ge == 0 && step < self.total && !self.guidance_tick(rec, t)? {
+            if step.is_multiple_of(ge) && step < self.total && !self.guidance_tick(rec, t)? {
                 self.done = true;
                 break;
             }
@@ -383,7 +383,7 @@ impl Plant for PoolVessels<'_> {
             }
             self.actuate(t)?;
             self.step += 1;
-            if self.step % ge == 0 && self.step < self.total {
+            if self.step.is_multiple_of(ge) && self.step < self.total {
                 break;
             }
         }
