@@ -1,13 +1,49 @@
-//! The distributed estimator of ω* (SPEC §2, Remark on C3), analysed.
+//! The distributed estimator of ω*: its rates, and the analysis of its error modes
+//! (docs/model.md, "Estimator of the virtual target ω*").
 //!
-//! eᵢ = Σ_{j∈Nᶜᵢ}(ω̂ⱼ − ω̂ᵢ) + bᵢ(ω* − ω̂ᵢ), ω̂̇ᵢ = γ₁eᵢ + ς̂ᵢ, ς̂̇ᵢ = γ₁γ₂eᵢ.
+//! Covered: the rates of one robot ([`estimator_rates`]), the eigenvalues of L + B and
+//! the slowest decay rate ([`modes`]), leaderless components. Not covered: the
+//! integration in time and its linear solves, which live in [`crate::plant::kinematic`].
+//!
+//! eᵢ = Σ_{j∈Nᶜᵢ}(ω̂ⱼ − ω̂ᵢ) + bᵢ(ω* − ω̂ᵢ), ω̂̇ᵢ = γ₁eᵢ + ς̂ᵢ, ς̂̇ᵢ = γ₁γ₂eᵢ (γ in 1/s).
 //! With χ = ω̂ − ω*, ζ = ς̂ − ω̇* the error obeys χ̇ = −γ₁(L+B)χ + ζ, ζ̇ = −γ₁γ₂(L+B)χ.
 //! In the eigenbasis of the symmetric L + B each eigenvalue λ gives the mode
 //! s² + γ₁λ s + γ₁γ₂λ = 0, stable for every γ₁, γ₂ > 0 iff λ > 0. The slowest decay
-//! rate is min over λ of −max Re(root) (1/s). The integration itself lives in
-//! [`crate::plant::kinematic`].
+//! rate is min over λ of −max Re(root) (1/s), computed without cancellation when
+//! b² ≫ 4c; the eigenvalues come from a dense symmetric eigen-decomposition (nalgebra,
+//! accurate to rounding relative to the largest), up to [`MAX_EIGEN_N`] robots.
 
 use crate::guidance::graph::Graph;
+
+/// The estimator's rates for robot i: (dω̂ᵢ/dt, dς̂ᵢ/dt) = (γ₁eᵢ + ς̂ᵢ, γ₁γ₂eᵢ) with
+/// eᵢ = bᵢ(ω* − ω̂ᵢ) + Σ_{j∈Nᶜᵢ, j alive}(ω̂ⱼ − ω̂ᵢ), the leader term first and the
+/// neighbours in the order given.
+///
+/// `gamma1`, `gamma2`: γ₁ (1/s), γ₂ (1/s); `leader`: bᵢ, whether robot i hears ω*;
+/// `omega_star`: ω*(t); `varsigma_hat`: ς̂ᵢ; `alive`: per robot; `omega_hat`: ω̂ⱼ of
+/// robot j (ω̂ᵢ at j = i). docs/model.md, "Distributed estimator".
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn estimator_rates(
+    gamma1: f64,
+    gamma2: f64,
+    i: usize,
+    leader: bool,
+    omega_star: f64,
+    varsigma_hat: f64,
+    neighbours: &[usize],
+    alive: &[bool],
+    omega_hat: impl Fn(usize) -> f64,
+) -> (f64, f64) {
+    let hi = omega_hat(i);
+    let mut e = if leader { omega_star - hi } else { 0.0 };
+    for &j in neighbours {
+        if alive[j] {
+            e += omega_hat(j) - hi;
+        }
+    }
+    (gamma1 * e + varsigma_hat, gamma1 * gamma2 * e)
+}
 
 /// Eigen-analysis of L + B and the estimator's error modes.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -84,6 +120,14 @@ mod tests {
         let r = mode_rate(1.0, 1e6, 1e-8);
         assert!((r - 1e-8).abs() < 1e-15, "{r}");
         assert!(r > 0.0);
+    }
+
+    #[test]
+    fn rates_of_a_leader_with_one_neighbour() {
+        let hat = [1.0, 1.5];
+        let (dh, ds) = estimator_rates(2.0, 3.0, 0, true, 2.0, 0.5, &[1], &[true, true], |j| hat[j]);
+        // e = (2 − 1) + (1.5 − 1) = 1.5
+        assert_eq!((dh, ds), (2.0 * 1.5 + 0.5, 6.0 * 1.5));
     }
 
     #[test]

@@ -1,5 +1,10 @@
 //! Fixed undirected communication graphs Nᶜ over robot indices (0-based here,
 //! 1-based in files and reports), stored as compressed adjacency (CSR).
+//!
+//! Covered: building graphs (edge lists, ring, chain, complete), neighbours, connected
+//! components, and the dense L + B of the estimator's analysis (docs/model.md,
+//! "Estimator of the virtual target ω*"). Not covered: which robots are alive (callers
+//! pass it) and the sensing neighbourhoods of DGVF, which are found by ω, not by graph.
 
 /// An undirected simple graph on `n` vertices.
 #[derive(Clone, Debug, PartialEq)]
@@ -57,10 +62,12 @@ impl Graph {
         Graph::from_edges(n, &edges)
     }
 
+    /// Number of vertices.
     pub fn len(&self) -> usize {
         self.offsets.len() - 1
     }
 
+    /// Whether the graph has no vertex.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }

@@ -1,5 +1,6 @@
 //! Guidance: the control laws of the paper, as plain functions over path points and
-//! robot states. See `docs/model.md` (DGVF, estimator, baseline, observer).
+//! robot states. See docs/model.md, "Guidance for single integrators" (DGVF,
+//! estimator, baseline, observer) and "Pool vessels" (guidance of a vessel).
 //!
 //! Covered: the DGVF path-following and coordination terms, the repulsion α and its
 //! neighbour walk, the fixed-ordering baseline's consensus term, the distributed
@@ -16,7 +17,7 @@ pub(crate) mod observer;
 pub(crate) mod usv;
 
 pub use dgvf::*;
-pub use estimator::{leaderless_components, mode_rate, modes, EstimatorModes, MAX_EIGEN_N};
+pub use estimator::{estimator_rates, leaderless_components, mode_rate, modes, EstimatorModes, MAX_EIGEN_N};
 pub use graph::Graph;
 pub use observer::Eso;
 pub use usv::{usv_reference, UsvReference};

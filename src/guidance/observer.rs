@@ -1,4 +1,9 @@
-//! Extended state observer of the disturbance velocity (beyond the paper; SPEC §2 d̂ᵢ).
+//! Extended state observer of the disturbance velocity (beyond the paper;
+//! docs/model.md, "Disturbance observer").
+//!
+//! Covered: one discrete observer per robot and axis, fed measured positions and the
+//! known input's displacement. Not covered: where the measurements come from (`sim`)
+//! and how the estimate is used (guidance commands u − d̂).
 //!
 //! For ẋ = u + d with d slowly varying, from measured positions x̃ at period T:
 //! eₖ = x̃ₖ − x̂ₖ, x̂ₖ₊₁ = x̂ₖ + ∫ₖ^{k+1} u dt + T(d̂ₖ + 2ω₀eₖ), d̂ₖ₊₁ = d̂ₖ + Tω₀²eₖ,
@@ -6,7 +11,7 @@
 //! would bias d̂ by T·u̇/2).
 //! The continuous error dynamics ë + 2ω₀ė + ω₀²e = ḋ have a double pole at −ω₀, so a
 //! constant d is estimated with error ∝ (1 + ω₀t)e^{−ω₀t} (2 % after ≈ 5.8/ω₀ s);
-//! ω₀T ≤ 0.5 keeps the Euler discretisation close to that. Guidance commands u − d̂.
+//! ω₀T ≤ 0.5 keeps the Euler discretisation close to that. Units: m, m/s, ω₀ in rad/s.
 
 /// One observer per robot and axis.
 #[derive(Clone, Debug)]
@@ -20,6 +25,7 @@ pub struct Eso {
 }
 
 impl Eso {
+    /// Observers for `n` robots with bandwidth ω₀ = `w0` (rad/s) and period T = `dt` (s).
     pub fn new(n: usize, w0: f64, dt: f64) -> Self {
         Eso {
             w0,

@@ -1,5 +1,9 @@
 //! The guidance law of a surface vessel (docs/model.md, "Guidance of a vessel").
 //!
+//! Covered: the body-frame velocity reference and the turn-rate feedforward a vessel
+//! holds between guidance ticks. Not covered: the DGVF velocity itself (`dgvf`), the
+//! tracker that follows the reference and the thrusters (`vessel::tracker`).
+//!
 //! A vessel cannot take the DGVF velocity uᵢ directly: it carries it onboard as a
 //! body-frame velocity reference and a turn rate, held between guidance ticks.
 //! - Body frame: uᵢ (world frame) turned by the heading motion capture measured,

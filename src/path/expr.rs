@@ -1,6 +1,11 @@
 //! Path coordinates written as expressions in `w` (the virtual coordinate ω),
 //! with exact first and second derivatives by forward-mode automatic
-//! differentiation on second-order jets.
+//! differentiation on second-order jets (docs/model.md, "Paths").
+//!
+//! Covered: the grammar, parsing with constant folding, evaluation on jets, and naming
+//! the first operation that leaves its domain. Not covered: the checks of the path
+//! the coordinates make (`path::check`). Derivatives are exact to rounding: no finite
+//! differences.
 //!
 //! A [`Jet`] carries (g, g', g'') of a function of ω. Products follow Leibniz,
 //! (ab)'' = a''b + 2a'b' + ab''; a unary function h composes by Faà di Bruno,
@@ -23,12 +28,16 @@ use std::collections::BTreeMap;
 /// Value and first two derivatives of a scalar function of ω.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Jet {
+    /// g(ω).
     pub v: f64,
+    /// dg/dω.
     pub d: f64,
+    /// d²g/dω².
     pub dd: f64,
 }
 
 impl Jet {
+    /// A constant: zero derivatives.
     pub const fn constant(v: f64) -> Self {
         Jet { v, d: 0.0, dd: 0.0 }
     }
@@ -46,50 +55,61 @@ impl Jet {
         }
     }
     #[inline]
+    /// sin g.
     pub fn sin(self) -> Self {
         let (s, c) = self.v.sin_cos();
         self.chain(s, c, -s)
     }
     #[inline]
+    /// cos g.
     pub fn cos(self) -> Self {
         let (s, c) = self.v.sin_cos();
         self.chain(c, -s, -c)
     }
+    /// tan g.
     pub fn tan(self) -> Self {
         let t = self.v.tan();
         let s2 = 1.0 + t * t;
         self.chain(t, s2, 2.0 * t * s2)
     }
+    /// sinh g.
     pub fn sinh(self) -> Self {
         let (s, c) = (self.v.sinh(), self.v.cosh());
         self.chain(s, c, s)
     }
+    /// cosh g.
     pub fn cosh(self) -> Self {
         let (s, c) = (self.v.sinh(), self.v.cosh());
         self.chain(c, s, c)
     }
+    /// tanh g.
     pub fn tanh(self) -> Self {
         let t = self.v.tanh();
         let s2 = 1.0 - t * t;
         self.chain(t, s2, -2.0 * t * s2)
     }
+    /// exp g.
     pub fn exp(self) -> Self {
         let e = self.v.exp();
         self.chain(e, e, e)
     }
+    /// ln g (not finite for g ≤ 0).
     pub fn ln(self) -> Self {
         let x = self.v;
         self.chain(x.ln(), 1.0 / x, -1.0 / (x * x))
     }
+    /// √g (derivatives not finite at g = 0).
     pub fn sqrt(self) -> Self {
         let s = self.v.sqrt();
         self.chain(s, 0.5 / s, -0.25 / (s * self.v))
     }
+    /// atan g.
     pub fn atan(self) -> Self {
         let x = self.v;
         let q = 1.0 / (1.0 + x * x);
         self.chain(x.atan(), q, -2.0 * x * q * q)
     }
+    /// 1/g.
     pub fn recip(self) -> Self {
         let x = self.v;
         let r = 1.0 / x;
@@ -316,7 +336,7 @@ impl Op {
 /// A parsed expression in `w`: a constant-folded postfix tape evaluated on a value
 /// stack. Every stage (parse, fold, evaluation, drop) is a loop, so no shape of
 /// expression can exhaust the call stack; evaluation of expressions whose stack fits
-/// [`INLINE_STACK`] slots (all but pathological right-nested ones) allocates nothing.
+/// `INLINE_STACK` slots (all but pathological right-nested ones) allocates nothing.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Expr {
     tape: Vec<Op>,
@@ -329,7 +349,9 @@ pub struct Expr {
 /// Where and why an expression failed to parse (column is 1-based, in characters).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExprError {
+    /// 1-based character column of the problem.
     pub col: usize,
+    /// What is wrong, for the user.
     pub msg: String,
 }
 
@@ -581,214 +603,254 @@ impl Emitter {
     }
 }
 
+/// The parser's state between tokens.
+struct Parser<'a> {
+    lex: Lexer<'a>,
+    out: Emitter,
+    ops: Vec<Pending>,
+    /// Open parentheses and calls.
+    nesting: usize,
+    tokens: usize,
+    /// Whether the next token must start an operand (else an operator, ')' or the end).
+    want_operand: bool,
+    params: &'a BTreeMap<String, f64>,
+}
+
+impl<'a> Parser<'a> {
+    /// A token where an operand is expected: a number, a name, '(', a unary sign.
+    fn operand(&mut self, next: Option<(Tok<'a>, usize)>, col: u32, prev: &str) -> Result<(), ExprError> {
+        match next {
+            Some((Tok::Num(x), _)) => {
+                self.out.push_value(Op::Const(x), col);
+                self.want_operand = false;
+            }
+            Some((Tok::Name(name), _)) => self.name(name, col)?,
+            Some((Tok::Open, _)) => {
+                self.nesting += 1;
+                if self.nesting > MAX_DEPTH {
+                    return Err(ExprError {
+                        col: col as usize,
+                        msg: format!("nested deeper than {MAX_DEPTH} levels"),
+                    });
+                }
+                self.ops.push(Pending::Paren(col));
+            }
+            Some((Tok::Sym('-'), _)) => self.ops.push(Pending::Neg(col)),
+            Some((Tok::Sym('+'), _)) => {}
+            Some((t, _)) => {
+                return Err(ExprError {
+                    col: col as usize,
+                    msg: format!("unexpected {} where a number, name or '(' was expected", describe(&t)),
+                })
+            }
+            None => {
+                return Err(ExprError {
+                    col: col as usize,
+                    msg: if prev.is_empty() {
+                        "expression ends where a number, name or '(' was expected (the expression is empty)".into()
+                    } else {
+                        format!("expression ends after {prev} where a number, name or '(' was expected")
+                    },
+                })
+            }
+        }
+        Ok(())
+    }
+
+    /// A name where an operand is expected: a function call if '(' follows, else w, pi,
+    /// e or a parameter.
+    fn name(&mut self, name: &str, col: u32) -> Result<(), ExprError> {
+        let save = (self.lex.i, self.lex.col);
+        if let Some((Tok::Open, _)) = self.lex.next()? {
+            self.tokens += 1;
+            let Some(f) = Func::from_name(name) else {
+                let hint = if matches!(name, "abs" | "min" | "max" | "floor" | "ceil" | "sign") {
+                    " (paths must be C²; non-smooth functions are refused)"
+                } else {
+                    ""
+                };
+                return Err(ExprError {
+                    col: col as usize,
+                    msg: format!(
+                        "unknown function '{name}'{hint}; allowed: sin cos tan sinh cosh tanh exp ln sqrt atan"
+                    ),
+                });
+            };
+            self.nesting += 1;
+            if self.nesting > MAX_DEPTH {
+                return Err(ExprError {
+                    col: col as usize,
+                    msg: format!("nested deeper than {MAX_DEPTH} levels"),
+                });
+            }
+            self.ops.push(Pending::Call(f, col));
+        } else {
+            (self.lex.i, self.lex.col) = save;
+            let op = match name {
+                "w" => Op::Var,
+                "pi" => Op::Const(std::f64::consts::PI),
+                "e" => Op::Const(std::f64::consts::E),
+                _ => match self.params.get(name) {
+                    Some(v) => Op::Const(*v),
+                    None => {
+                        let mut known = vec!["w".to_string(), "pi".into(), "e".into()];
+                        known.extend(self.params.keys().cloned());
+                        return Err(ExprError {
+                            col: col as usize,
+                            msg: format!("unknown name '{name}'; known names: {}", known.join(", ")),
+                        });
+                    }
+                },
+            };
+            self.out.push_value(op, col);
+            self.want_operand = false;
+        }
+        Ok(())
+    }
+
+    /// A token after an operand: an operator, ')', or the end. Ok(true) at the end of
+    /// the input, with every pending operator emitted.
+    fn operator(&mut self, next: Option<(Tok<'a>, usize)>, col: u32, prev: &str) -> Result<bool, ExprError> {
+        match next {
+            Some((Tok::Sym(c), _)) => {
+                let p = prec(c);
+                while let Some(&top) = self.ops.last() {
+                    let tp = match top {
+                        Pending::Bin(_, tp, _) => tp,
+                        Pending::Neg(_) => NEG_PREC,
+                        _ => break,
+                    };
+                    // `^` is right-associative: an equal `^` waits
+                    if tp > p || (tp == p && c != '^') {
+                        self.ops.pop();
+                        pop_into(&mut self.out, top)?;
+                    } else {
+                        break;
+                    }
+                }
+                let op = match c {
+                    '+' => Op::Add,
+                    '-' => Op::Sub,
+                    '*' => Op::Mul,
+                    '/' => Op::Div,
+                    _ => Op::Pow,
+                };
+                self.ops.push(Pending::Bin(op, p, col));
+                self.want_operand = true;
+            }
+            Some((Tok::Close, _)) => {
+                loop {
+                    match self.ops.pop() {
+                        Some(Pending::Paren(_)) => break,
+                        Some(Pending::Call(f, c)) => {
+                            self.out.push_op(Op::Call(f), c)?;
+                            break;
+                        }
+                        Some(top) => pop_into(&mut self.out, top)?,
+                        None => {
+                            return Err(ExprError {
+                                col: col as usize,
+                                msg: "unmatched ')'".into(),
+                            })
+                        }
+                    }
+                }
+                self.nesting -= 1;
+            }
+            Some((t, _)) => {
+                return Err(ExprError {
+                    col: col as usize,
+                    msg: format!(
+                        "unexpected {} after {prev}: expected an operator (+ - * / ^) or ')'",
+                        describe(&t)
+                    ),
+                })
+            }
+            None => {
+                while let Some(top) = self.ops.pop() {
+                    match top {
+                        Pending::Paren(c) => {
+                            return Err(ExprError {
+                                col: col as usize,
+                                msg: format!("expected ')' closing the '(' at column {c}"),
+                            })
+                        }
+                        Pending::Call(f, c) => {
+                            return Err(ExprError {
+                                col: col as usize,
+                                msg: format!("expected ')' closing {}( at column {c}", f.name()),
+                            })
+                        }
+                        top => pop_into(&mut self.out, top)?,
+                    }
+                }
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+}
+
 /// A value on which an operation left its domain (see [`Expr::domain_error`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct DomainError {
     /// 1-based character column of the operation in the source.
     pub col: usize,
+    /// Which operation left its domain, and how.
     pub msg: String,
 }
 
 impl Expr {
     /// Parse `src`; `params` are named constants the expression may use.
+    ///
+    /// Shunting-yard over the tokens with an explicit operator stack (no recursion, so
+    /// depth is bounded by [`MAX_DEPTH`], not by the thread's stack), emitting the tape
+    /// as it goes; at most [`MAX_TOKENS`] tokens.
     pub fn parse(src: &str, params: &BTreeMap<String, f64>) -> Result<Expr, ExprError> {
-        let mut lex = Lexer { src, i: 0, col: 1 };
-        let mut out = Emitter {
-            tape: Vec::new(),
-            cols: Vec::new(),
-            starts: Vec::new(),
-            stack: 0,
+        let mut p = Parser {
+            lex: Lexer { src, i: 0, col: 1 },
+            out: Emitter {
+                tape: Vec::new(),
+                cols: Vec::new(),
+                starts: Vec::new(),
+                stack: 0,
+            },
+            ops: Vec::new(),
+            nesting: 0,
+            tokens: 0,
+            want_operand: true,
+            params,
         };
-        let mut ops: Vec<Pending> = Vec::new();
-        let mut nesting = 0usize;
-        let mut tokens = 0usize;
-        let mut want_operand = true;
         // the previous token's text, for messages
         let mut prev = String::new();
         loop {
-            let next = lex.next()?;
+            let next = p.lex.next()?;
             if next.is_some() {
-                tokens += 1;
-                if tokens > MAX_TOKENS {
+                p.tokens += 1;
+                if p.tokens > MAX_TOKENS {
                     return Err(ExprError {
-                        col: lex.col,
+                        col: p.lex.col,
                         msg: format!(
                             "the expression has more than {MAX_TOKENS} tokens (numbers, names, operators, parentheses); the limit keeps checking and simulating the path fast: use fewer terms or named params"
                         ),
                     });
                 }
             }
-            let col = next.map_or(lex.col, |t| t.1) as u32;
-            if want_operand {
-                match next {
-                    Some((Tok::Num(x), _)) => {
-                        out.push_value(Op::Const(x), col);
-                        want_operand = false;
-                    }
-                    Some((Tok::Name(name), _)) => {
-                        let save = (lex.i, lex.col);
-                        if let Some((Tok::Open, _)) = lex.next()? {
-                            tokens += 1;
-                            let Some(f) = Func::from_name(name) else {
-                                let hint = if matches!(name, "abs" | "min" | "max" | "floor" | "ceil" | "sign") {
-                                    " (paths must be C²; non-smooth functions are refused)"
-                                } else {
-                                    ""
-                                };
-                                return Err(ExprError {
-                                    col: col as usize,
-                                    msg: format!(
-                                        "unknown function '{name}'{hint}; allowed: sin cos tan sinh cosh tanh exp ln sqrt atan"
-                                    ),
-                                });
-                            };
-                            nesting += 1;
-                            if nesting > MAX_DEPTH {
-                                return Err(ExprError {
-                                    col: col as usize,
-                                    msg: format!("nested deeper than {MAX_DEPTH} levels"),
-                                });
-                            }
-                            ops.push(Pending::Call(f, col));
-                        } else {
-                            (lex.i, lex.col) = save;
-                            let op = match name {
-                                "w" => Op::Var,
-                                "pi" => Op::Const(std::f64::consts::PI),
-                                "e" => Op::Const(std::f64::consts::E),
-                                _ => match params.get(name) {
-                                    Some(v) => Op::Const(*v),
-                                    None => {
-                                        let mut known = vec!["w".to_string(), "pi".into(), "e".into()];
-                                        known.extend(params.keys().cloned());
-                                        return Err(ExprError {
-                                            col: col as usize,
-                                            msg: format!("unknown name '{name}'; known names: {}", known.join(", ")),
-                                        });
-                                    }
-                                },
-                            };
-                            out.push_value(op, col);
-                            want_operand = false;
-                        }
-                    }
-                    Some((Tok::Open, _)) => {
-                        nesting += 1;
-                        if nesting > MAX_DEPTH {
-                            return Err(ExprError {
-                                col: col as usize,
-                                msg: format!("nested deeper than {MAX_DEPTH} levels"),
-                            });
-                        }
-                        ops.push(Pending::Paren(col));
-                    }
-                    Some((Tok::Sym('-'), _)) => ops.push(Pending::Neg(col)),
-                    Some((Tok::Sym('+'), _)) => {}
-                    Some((t, _)) => {
-                        return Err(ExprError {
-                            col: col as usize,
-                            msg: format!("unexpected {} where a number, name or '(' was expected", describe(&t)),
-                        })
-                    }
-                    None => {
-                        return Err(ExprError {
-                            col: col as usize,
-                            msg: if prev.is_empty() {
-                                "expression ends where a number, name or '(' was expected (the expression is empty)"
-                                    .into()
-                            } else {
-                                format!("expression ends after {prev} where a number, name or '(' was expected")
-                            },
-                        })
-                    }
-                }
-            } else {
-                match next {
-                    Some((Tok::Sym(c), _)) => {
-                        let p = prec(c);
-                        while let Some(&top) = ops.last() {
-                            let tp = match top {
-                                Pending::Bin(_, tp, _) => tp,
-                                Pending::Neg(_) => NEG_PREC,
-                                _ => break,
-                            };
-                            // `^` is right-associative: an equal `^` waits
-                            if tp > p || (tp == p && c != '^') {
-                                ops.pop();
-                                pop_into(&mut out, top)?;
-                            } else {
-                                break;
-                            }
-                        }
-                        let op = match c {
-                            '+' => Op::Add,
-                            '-' => Op::Sub,
-                            '*' => Op::Mul,
-                            '/' => Op::Div,
-                            _ => Op::Pow,
-                        };
-                        ops.push(Pending::Bin(op, p, col));
-                        want_operand = true;
-                    }
-                    Some((Tok::Close, _)) => {
-                        loop {
-                            match ops.pop() {
-                                Some(Pending::Paren(_)) => break,
-                                Some(Pending::Call(f, c)) => {
-                                    out.push_op(Op::Call(f), c)?;
-                                    break;
-                                }
-                                Some(top) => pop_into(&mut out, top)?,
-                                None => {
-                                    return Err(ExprError {
-                                        col: col as usize,
-                                        msg: "unmatched ')'".into(),
-                                    })
-                                }
-                            }
-                        }
-                        nesting -= 1;
-                    }
-                    Some((t, _)) => {
-                        return Err(ExprError {
-                            col: col as usize,
-                            msg: format!(
-                                "unexpected {} after {prev}: expected an operator (+ - * / ^) or ')'",
-                                describe(&t)
-                            ),
-                        })
-                    }
-                    None => {
-                        while let Some(top) = ops.pop() {
-                            match top {
-                                Pending::Paren(c) => {
-                                    return Err(ExprError {
-                                        col: col as usize,
-                                        msg: format!("expected ')' closing the '(' at column {c}"),
-                                    })
-                                }
-                                Pending::Call(f, c) => {
-                                    return Err(ExprError {
-                                        col: col as usize,
-                                        msg: format!("expected ')' closing {}( at column {c}", f.name()),
-                                    })
-                                }
-                                top => pop_into(&mut out, top)?,
-                            }
-                        }
-                        break;
-                    }
-                }
+            let col = next.map_or(p.lex.col, |t| t.1) as u32;
+            if p.want_operand {
+                p.operand(next, col, &prev)?;
+            } else if p.operator(next, col, &prev)? {
+                break;
             }
             if let Some((t, _)) = next {
                 prev = describe(&t);
             }
         }
-        debug_assert_eq!(out.starts.len(), 1);
+        debug_assert_eq!(p.out.starts.len(), 1);
         Ok(Expr {
-            tape: out.tape,
-            cols: out.cols,
-            stack: out.stack,
+            tape: p.out.tape,
+            cols: p.out.cols,
+            stack: p.out.stack,
         })
     }
 

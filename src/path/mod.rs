@@ -1,13 +1,23 @@
-//! Desired paths f: ℝ → ℝⁿ (n = 2 or 3) with exact f' and f'' (SPEC §1).
+//! Desired paths f: ℝ → ℝⁿ (n = 2 or 3) with exact f' and f'' (docs/model.md, "Paths").
+//!
+//! Covered: evaluating a path ([`Path::eval`]), its arc length, curvature and derivative
+//! bounds, the sampled checks a world's path must pass ([`check`]), and its
+//! self-intersections ([`crossings`]). Not covered: parsing world files (`world`),
+//! anything that moves along the path (`guidance`, `plant`).
 //!
 //! Built-ins from the paper, in metres:
 //! - circle: f(ω) = c + ρ (cos θ, sin θ), θ = 2πω/T (T = 2π by default);
 //! - lemniscate: f(ω) = a (cos ω, sin ω cos ω) / (1 + b sin²ω);
 //! - Lissajous 3D: f(ω) = (aₓ cos(ω/2), a_y cos(ω + π/2), a_z cos ω), period 4π;
 //!
-//! and user paths: expressions in `w` (derivatives by forward AD, see [`crate::path::expr`])
+//! and user paths: expressions in `w` (derivatives by forward AD, see [`Expr`])
 //! and closed waterways through waypoints (periodic C² cubic spline, knots at
 //! cumulative chord length scaled to the period).
+//!
+//! Accuracy: f, f', f'' are exact to rounding for every kind (closed forms, jets, the
+//! spline's own cubic); arc length is composite 5-point Gauss–Legendre (≥ 512 pieces
+//! per period); the checks and crossings are sampled (4096 samples per period, 8 per
+//! waypoint), crossings refined by Gauss–Newton to `tol` (m).
 
 pub(crate) mod expr;
 pub use expr::{DomainError, Expr, ExprError, Jet, MAX_DEPTH, MAX_TOKENS};
@@ -18,18 +28,50 @@ use std::f64::consts::PI;
 /// f, f', f'' at one ω. Unused trailing components (2D) are zero.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PathPoint {
+    /// f(ω) (m).
     pub f: [f64; 3],
+    /// f'(ω) (m per unit of ω).
     pub df: [f64; 3],
+    /// f''(ω) (m per unit of ω²).
     pub ddf: [f64; 3],
 }
 
 /// A desired path, ready to evaluate.
 #[derive(Clone, Debug)]
 pub enum Path {
-    Circle { radius: f64, center: [f64; 2], period: f64 },
-    Lemniscate { scale: f64, a: f64 },
-    Lissajous3d { ax: f64, ay: f64, az: f64 },
-    Expression { coords: Vec<Expr>, period: Option<f64> },
+    /// c + ρ (cos θ, sin θ), θ = 2πω/T.
+    Circle {
+        /// ρ (m).
+        radius: f64,
+        /// c (m).
+        center: [f64; 2],
+        /// T, in ω.
+        period: f64,
+    },
+    /// `scale` (cos ω, sin ω cos ω) / (1 + `a` sin²ω), period 2π.
+    Lemniscate {
+        /// Size (m).
+        scale: f64,
+        /// Shape: 0 gives Gerono's lemniscate.
+        a: f64,
+    },
+    /// (`ax` cos(ω/2), `ay` cos(ω + π/2), `az` cos ω), period 4π.
+    Lissajous3d {
+        /// Semi-axis along x (m).
+        ax: f64,
+        /// Semi-axis along y (m).
+        ay: f64,
+        /// Semi-axis along z (m).
+        az: f64,
+    },
+    /// One expression in `w` per coordinate.
+    Expression {
+        /// x, y[, z] (m).
+        coords: Vec<Expr>,
+        /// The period in ω if the path is closed.
+        period: Option<f64>,
+    },
+    /// A closed waterway through waypoints.
     Spline(PeriodicSpline),
 }
 
@@ -447,6 +489,7 @@ pub const DDF_MAX: f64 = 1e8;
 /// Period range in ω: below PERIOD_MIN the checks' ω resolution (~1e-12 relative)
 /// degrades; above PERIOD_MAX robots' ω grow past what f64 resolves per step.
 pub const PERIOD_MIN: f64 = 1e-3;
+/// See [`PERIOD_MIN`].
 pub const PERIOD_MAX: f64 = 1e6;
 /// Most waypoints: the checks sample 8 points per segment.
 pub const WAYPOINTS_MAX: usize = 10_000;
@@ -470,7 +513,9 @@ pub enum Part {
 /// A path that fails the sampled checks: where and why.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PathIssue {
+    /// Which part of the description the problem is in.
     pub part: Part,
+    /// What is wrong, with the ω where it was found.
     pub msg: String,
 }
 
@@ -479,7 +524,9 @@ pub struct PathIssue {
 pub struct PathScale {
     /// bounding-box diagonal of the samples (m)
     pub extent: f64,
+    /// Largest sampled |f'| (m per unit of ω).
     pub max_df: f64,
+    /// Largest sampled |f''| (m per unit of ω²).
     pub max_ddf: f64,
 }
 
@@ -500,7 +547,7 @@ fn issue(part: Part, msg: String) -> PathIssue {
 /// f, f', f'' finite (an expression names the operation that leaves its domain), the
 /// declared period closes the path, coordinates within ±LENGTH_MAX, not a point
 /// (f' ≡ 0) nor smaller than LENGTH_MIN, not on a line, |f'| ≤ DF_MAX, |f''| ≤ DDF_MAX,
-/// and (if `c2`) no jump in f, f' or f'' (see [`c2_check`]). Work: O(samples).
+/// and (if `c2`) no jump in f, f' or f'' (see `c2_check`). Work: O(samples).
 pub fn check(path: &Path, c2: bool) -> Result<PathScale, PathIssue> {
     let (lo, hi) = match path.period() {
         Some(t) => (0.0, t),
@@ -516,43 +563,89 @@ pub fn check(path: &Path, c2: bool) -> Result<PathScale, PathIssue> {
             return Err(e);
         }
     }
-    let (mut fmax, mut f1, mut f2) = ((0.0_f64, 0, 0), (0.0_f64, 0), (0.0_f64, 0));
-    for (k, p) in pts.iter().enumerate() {
-        for j in 0..dim {
-            if p.f[j].abs() > fmax.0 {
-                fmax = (p.f[j].abs(), j, k);
+    let mx = Maxima::of(&pts, dim);
+    if let (Path::Expression { .. }, Some(t)) = (path, path.period()) {
+        check_closed(path, t, &mx)?;
+    }
+    let extent = check_size(path, &pts, &mx, at, &range)?;
+    check_rates(path, &mx, at)?;
+    if c2 {
+        c2_check(path, &pts, lo, hi, &range)?;
+    }
+    Ok(PathScale {
+        extent,
+        max_df: mx.df.0,
+        max_ddf: mx.ddf.0,
+    })
+}
+
+/// The largest sampled |fⱼ| (value, axis, sample), |f'| and |f''| (value, sample): the
+/// first sample attaining each.
+struct Maxima {
+    f: (f64, usize, usize),
+    df: (f64, usize),
+    ddf: (f64, usize),
+}
+
+impl Maxima {
+    fn of(pts: &[PathPoint], dim: usize) -> Maxima {
+        let (mut fmax, mut f1, mut f2) = ((0.0_f64, 0, 0), (0.0_f64, 0), (0.0_f64, 0));
+        for (k, p) in pts.iter().enumerate() {
+            for j in 0..dim {
+                if p.f[j].abs() > fmax.0 {
+                    fmax = (p.f[j].abs(), j, k);
+                }
+            }
+            let (a, b) = (dist(&[0.0; 3], &p.df), dist(&[0.0; 3], &p.ddf));
+            if a > f1.0 {
+                f1 = (a, k);
+            }
+            if b > f2.0 {
+                f2 = (b, k);
             }
         }
-        let (a, b) = (dist(&[0.0; 3], &p.df), dist(&[0.0; 3], &p.ddf));
-        if a > f1.0 {
-            f1 = (a, k);
-        }
-        if b > f2.0 {
-            f2 = (b, k);
+        Maxima {
+            f: fmax,
+            df: f1,
+            ddf: f2,
         }
     }
-    if let (Path::Expression { coords, .. }, Some(t)) = (path, path.period()) {
-        let _ = coords;
-        for k in 0..=256 {
-            let w = t * k as f64 / 256.0;
-            let (a, b) = (path.eval(w), path.eval(w + t));
-            let gap = dist(&a.f, &b.f);
-            let tol = 1e-9 * fmax.0 + 8.0 * f64::EPSILON * (w.abs() + t) * f1.0;
-            if !(gap <= tol) {
-                return Err(issue(
-                    Part::Period,
-                    format!("f(w + {t}) differs from f(w) by {gap:.3e} m at w = {w}: the path is not closed with this period"),
-                ));
-            }
+}
+
+/// An expression path with a declared period `t` closes: f(w + t) = f(w) at 257 points
+/// of one period, within 10⁻⁹ of the largest |f| plus the rounding of w + t.
+fn check_closed(path: &Path, t: f64, mx: &Maxima) -> Result<(), PathIssue> {
+    for k in 0..=256 {
+        let w = t * k as f64 / 256.0;
+        let (a, b) = (path.eval(w), path.eval(w + t));
+        let gap = dist(&a.f, &b.f);
+        let tol = 1e-9 * mx.f.0 + 8.0 * f64::EPSILON * (w.abs() + t) * mx.df.0;
+        if !(gap <= tol) {
+            return Err(issue(
+                Part::Period,
+                format!(
+                    "f(w + {t}) differs from f(w) by {gap:.3e} m at w = {w}: the path is not closed with this period"
+                ),
+            ));
         }
     }
-    let part = |j: usize| match path {
-        Path::Expression { .. } => Part::Coord(j),
-        _ => Part::Path,
-    };
+    Ok(())
+}
+
+/// Coordinates within ±LENGTH_MAX, not a point (f' ≡ 0), not smaller than LENGTH_MIN,
+/// not on a line. Returns the samples' bounding-box diagonal (m).
+fn check_size(
+    path: &Path,
+    pts: &[PathPoint],
+    mx: &Maxima,
+    at: impl Fn(usize) -> f64,
+    range: &str,
+) -> Result<f64, PathIssue> {
+    let dim = path.dim();
+    let fmax = mx.f;
     if fmax.0 > LENGTH_MAX {
         return Err(issue(
-            part(fmax.1),
+            part_of(path, fmax.1),
             format!(
                 "|{}| reaches {:.3e} m at w = {:.6}; coordinates must stay within ±{LENGTH_MAX:e} m (keeps squares finite and f32 positions at mm resolution)",
                 AXES[fmax.1],
@@ -562,7 +655,7 @@ pub fn check(path: &Path, c2: bool) -> Result<PathScale, PathIssue> {
         ));
     }
     let extent = bbox_diagonal(pts.iter().map(|p| &p.f));
-    if f1.0 == 0.0 {
+    if mx.df.0 == 0.0 {
         let p = pts[0].f;
         return Err(issue(
             Part::Path,
@@ -589,6 +682,13 @@ pub fn check(path: &Path, c2: bool) -> Result<PathScale, PathIssue> {
             ));
         }
     }
+    Ok(extent)
+}
+
+/// |f'| ≤ DF_MAX and |f''| ≤ DDF_MAX (each with 10⁻⁹ relative slack), with a hint at
+/// what to change.
+fn check_rates(path: &Path, mx: &Maxima, at: impl Fn(usize) -> f64) -> Result<(), PathIssue> {
+    let (f1, f2) = (mx.df, mx.ddf);
     // a built-in with a fixed period is fixed through its size parameters instead
     let (where_t, hint) = match path {
         Path::Lemniscate { .. } | Path::Lissajous3d { .. } => (Part::Path, "use a smaller size (or a milder a)"),
@@ -615,14 +715,7 @@ pub fn check(path: &Path, c2: bool) -> Result<PathScale, PathIssue> {
             ),
         ));
     }
-    if c2 {
-        c2_check(path, &pts, lo, hi, &range)?;
-    }
-    Ok(PathScale {
-        extent,
-        max_df: f1.0,
-        max_ddf: f2.0,
-    })
+    Ok(())
 }
 
 fn non_finite(path: &Path, w: f64, p: &PathPoint, range: &str) -> Option<PathIssue> {
@@ -749,7 +842,9 @@ fn part_of(path: &Path, j: usize) -> Part {
 /// A self-intersection of a closed path: f(ω₁) = f(ω₂), ω₁ < ω₂ in one period.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Crossing {
+    /// (ω₁, ω₂) in [0, T), ω₁ < ω₂.
     pub omega: (f64, f64),
+    /// f(ω₁) (m).
     pub position: [f64; 3],
     /// min(ω₂ − ω₁, T − (ω₂ − ω₁)): the ω-span that puts two robots at the crossing at once.
     pub span: f64,
@@ -791,6 +886,55 @@ pub fn crossings(path: &Path, tol: f64) -> Vec<Crossing> {
     }
     let total = cum[m];
     let reach = 2.0 * seg_max;
+    let mut cand = crossing_candidates(&pts, &cum, total, reach);
+    // lexicographic order (as an all-pairs scan would meet them)
+    cand.sort_unstable();
+    let tol = tol.min(1e-3 * seg_max);
+    let step = t / m as f64;
+    let mut out: Vec<Crossing> = Vec::new();
+    let mut refined = 0usize;
+    for (i, j) in cand {
+        let (u0, v0) = (t * i as f64 / m as f64, t * j as f64 / m as f64);
+        if out.len() >= MAX_CROSSINGS || refined >= 16 * MAX_CROSSINGS {
+            break;
+        }
+        // a start this close to a known crossing converges to it
+        if out.iter().any(|c| {
+            (circ(c.omega.0, u0, t) < 4.0 * step && circ(c.omega.1, v0, t) < 4.0 * step)
+                || (circ(c.omega.1, u0, t) < 4.0 * step && circ(c.omega.0, v0, t) < 4.0 * step)
+        }) {
+            continue;
+        }
+        refined += 1;
+        let (u, v) = gauss_newton_crossing(path, u0, v0);
+        let (p, q) = (path.eval(u), path.eval(v));
+        let gap = dist(&p.f, &q.f);
+        let (u, v) = (u.rem_euclid(t), v.rem_euclid(t));
+        let (u, v) = if u <= v { (u, v) } else { (v, u) };
+        let sep = (v - u).min(t - (v - u));
+        if !(gap <= tol) || !(sep >= 1e-6 * t) {
+            continue;
+        }
+        if out
+            .iter()
+            .any(|c| (c.omega.0 - u).abs() < 1e-6 * t && (c.omega.1 - v).abs() < 1e-6 * t)
+        {
+            continue;
+        }
+        out.push(Crossing {
+            omega: (u, v),
+            position: p.f,
+            span: sep,
+        });
+    }
+    out.sort_by(|a, b| a.omega.0.total_cmp(&b.omega.0));
+    out
+}
+
+/// Sample pairs (i < j) of the closed polyline `pts` (cumulative length `cum`, total
+/// `total`) within `reach` of each other, in neighbouring grid cells `reach` wide, and
+/// more than 3·reach apart along the curve (both ways round). Unordered.
+fn crossing_candidates(pts: &[[f64; 3]], cum: &[f64], total: f64, reach: f64) -> Vec<(usize, usize)> {
     let lo = pts.iter().fold([f64::INFINITY; 3], |a, p| {
         [a[0].min(p[0]), a[1].min(p[1]), a[2].min(p[2])]
     });
@@ -829,62 +973,28 @@ pub fn crossings(path: &Path, tol: f64) -> Vec<Crossing> {
             }
         }
     }
-    // lexicographic order (as an all-pairs scan would meet them)
-    cand.sort_unstable();
-    let tol = tol.min(1e-3 * seg_max);
-    let step = t / m as f64;
-    let mut out: Vec<Crossing> = Vec::new();
-    let mut refined = 0usize;
-    for (i, j) in cand {
-        let (u0, v0) = (t * i as f64 / m as f64, t * j as f64 / m as f64);
-        if out.len() >= MAX_CROSSINGS || refined >= 16 * MAX_CROSSINGS {
+    cand
+}
+
+/// Gauss–Newton on |f(u) − f(v)|² from (u0, v0), at most 30 iterations; stops early
+/// when the tangents are parallel (relative to their size) or the system is not finite.
+fn gauss_newton_crossing(path: &Path, u0: f64, v0: f64) -> (f64, f64) {
+    let (mut u, mut v) = (u0, v0);
+    for _ in 0..30 {
+        let (p, q) = (path.eval(u), path.eval(v));
+        let r = [p.f[0] - q.f[0], p.f[1] - q.f[1], p.f[2] - q.f[2]];
+        // J = [f'(u), −f'(v)]; solve (JᵀJ) δ = −Jᵀ r
+        let (a11, a12, a22) = (dot(&p.df, &p.df), -dot(&p.df, &q.df), dot(&q.df, &q.df));
+        let (b1, b2) = (-dot(&p.df, &r), dot(&q.df, &r));
+        let det = a11 * a22 - a12 * a12;
+        // parallel tangents (relative to their size): no unique nearest pair
+        if !(det.abs() > 1e-14 * (a11 * a22).max(f64::MIN_POSITIVE)) || !det.is_finite() {
             break;
         }
-        // a start this close to a known crossing converges to it
-        if out.iter().any(|c| {
-            (circ(c.omega.0, u0, t) < 4.0 * step && circ(c.omega.1, v0, t) < 4.0 * step)
-                || (circ(c.omega.1, u0, t) < 4.0 * step && circ(c.omega.0, v0, t) < 4.0 * step)
-        }) {
-            continue;
-        }
-        refined += 1;
-        let (mut u, mut v) = (u0, v0);
-        for _ in 0..30 {
-            let (p, q) = (path.eval(u), path.eval(v));
-            let r = [p.f[0] - q.f[0], p.f[1] - q.f[1], p.f[2] - q.f[2]];
-            // J = [f'(u), −f'(v)]; solve (JᵀJ) δ = −Jᵀ r
-            let (a11, a12, a22) = (dot(&p.df, &p.df), -dot(&p.df, &q.df), dot(&q.df, &q.df));
-            let (b1, b2) = (-dot(&p.df, &r), dot(&q.df, &r));
-            let det = a11 * a22 - a12 * a12;
-            // parallel tangents (relative to their size): no unique nearest pair
-            if !(det.abs() > 1e-14 * (a11 * a22).max(f64::MIN_POSITIVE)) || !det.is_finite() {
-                break;
-            }
-            u += (b1 * a22 - a12 * b2) / det;
-            v += (a11 * b2 - a12 * b1) / det;
-        }
-        let (p, q) = (path.eval(u), path.eval(v));
-        let gap = dist(&p.f, &q.f);
-        let (u, v) = (u.rem_euclid(t), v.rem_euclid(t));
-        let (u, v) = if u <= v { (u, v) } else { (v, u) };
-        let sep = (v - u).min(t - (v - u));
-        if !(gap <= tol) || !(sep >= 1e-6 * t) {
-            continue;
-        }
-        if out
-            .iter()
-            .any(|c| (c.omega.0 - u).abs() < 1e-6 * t && (c.omega.1 - v).abs() < 1e-6 * t)
-        {
-            continue;
-        }
-        out.push(Crossing {
-            omega: (u, v),
-            position: p.f,
-            span: sep,
-        });
+        u += (b1 * a22 - a12 * b2) / det;
+        v += (a11 * b2 - a12 * b1) / det;
     }
-    out.sort_by(|a, b| a.omega.0.total_cmp(&b.omega.0));
-    out
+    (u, v)
 }
 
 /// Distance of a and b on the circle of circumference t.
@@ -1098,7 +1208,7 @@ mod tests {
         assert!((c[0].omega.0 - PI / 2.0).abs() < 1e-9 && (c[0].omega.1 - 1.5 * PI).abs() < 1e-9);
         assert!((c[0].span - PI).abs() < 1e-9);
         assert!(norm(&c[0].position) < 1e-12);
-        // SPEC: Lissajous 3D crosses itself at ω = π and 3π, at (0, 0, −a_z)
+        // Lissajous 3D crosses itself at ω = π and 3π, at (0, 0, −a_z)
         let p = Path::Lissajous3d {
             ax: 16.0,
             ay: 6.0,

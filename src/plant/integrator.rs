@@ -1,5 +1,13 @@
 //! Adaptive linearly-implicit integration (Rosenbrock 2(3), the Shampine–Reichelt
-//! "ode23s" triple) with step control that never steps across the safety radius.
+//! "ode23s" triple) with step control that never steps across the safety radius
+//! (docs/model.md, "Guidance for single integrators").
+//!
+//! Covered: the step, its error estimate and step-size control, the step budget and the
+//! collapse detector, cubic Hermite interpolation of accepted steps. Not covered: the
+//! system (a [`StiffSystem`], e.g. [`crate::plant::kinematic`]) and its linear algebra.
+//! Accuracy: each accepted step's error estimate is at most atol + rtol·max(|yₙ|, |yₙ₊₁|)
+//! in every component; the method is second order, and between steps the state is
+//! read from the cubic Hermite interpolant of (y, f) at both ends.
 //!
 //! With W = I − h d J, d = 1/(2+√2), e₃₂ = 6+√2, T = ∂f/∂t:
 //! k₁ = W⁻¹(f(tₙ,yₙ) + h d T), k₂ = W⁻¹(f(tₙ+h/2, yₙ+h k₁/2) − k₁) + k₁,
@@ -13,7 +21,9 @@ pub use crate::guidance::Blocked;
 
 /// What a stiff system offers the integrator.
 pub trait StiffSystem {
+    /// Length of the state vector.
     fn len(&self) -> usize;
+    /// Whether the state vector is empty.
     fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -35,25 +45,43 @@ pub trait StiffSystem {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Stop {
     /// The trajectory reaches the safety radius: no step however small avoids it.
-    SafetyRadius { t: f64, blocked: Blocked },
+    SafetyRadius {
+        /// Time reached (s).
+        t: f64,
+        /// The pair that reaches r, and its gap.
+        blocked: Blocked,
+    },
     /// Step size underflow or non-finite state for another reason.
-    Failure { t: f64, msg: String },
+    Failure {
+        /// Time reached (s).
+        t: f64,
+        /// What went wrong, with its likely causes.
+        msg: String,
+    },
 }
 
 /// Work counters.
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct Stats {
+    /// Accepted steps.
     pub steps: u64,
+    /// Rejected attempts (error too large or a stage outside the domain).
     pub rejected: u64,
+    /// Evaluations of f.
     pub rhs_evals: u64,
+    /// Jacobian evaluations (one per step).
     pub jacobians: u64,
+    /// Linear solves with W.
     pub solves: u64,
 }
 
 /// The ode23s integrator with its buffers (allocated once per system size).
 pub struct Ode23s {
+    /// Relative error tolerance per step.
     pub rtol: f64,
+    /// Absolute error tolerance per step (units of the state).
     pub atol: f64,
+    /// Largest step (s).
     pub h_max: f64,
     /// Step budget: attempted steps (accepted and rejected) over the integrator's life;
     /// past it `advance` stops with [`Stop::Failure`]. Default [`DEFAULT_MAX_STEPS`].
@@ -61,6 +89,7 @@ pub struct Ode23s {
     /// Accepted steps in a row shorter than [`STALL_STEP`].
     stalled: u64,
     h: f64,
+    /// Work done so far.
     pub stats: Stats,
     f0: Vec<f64>,
     f1: Vec<f64>,
@@ -88,6 +117,8 @@ const D: f64 = 0.292_893_218_813_452_5; // 1/(2+√2)
 const E32: f64 = 7.414_213_562_373_095; // 6+√2
 
 impl Ode23s {
+    /// An integrator for systems of `n` states, with tolerances `rtol`, `atol` and steps of at
+    /// most `h_max` s.
     pub fn new(n: usize, rtol: f64, atol: f64, h_max: f64) -> Self {
         let z = || vec![0.0; n];
         Ode23s {
@@ -140,27 +171,7 @@ impl Ode23s {
         pause: f64,
         mut on_step: impl FnMut(f64, &[f64], &[f64], f64, &[f64], &[f64]) -> Result<(), Stop>,
     ) -> Result<(), Stop> {
-        let n = sys.len();
-        if self.fresh {
-            sys.rhs(*t, y, &mut self.f0)
-                .map_err(|b| Stop::SafetyRadius { t: *t, blocked: b })?;
-            self.stats.rhs_evals += 1;
-            self.fresh = false;
-        }
-        if self.h <= 0.0 {
-            // Initial step: 1 % of the time over which y changes by its own size.
-            let (mut ny, mut nf) = (0.0_f64, 0.0_f64);
-            for i in 0..n {
-                let sc = self.atol + self.rtol * y[i].abs();
-                ny = ny.max(y[i].abs() / sc);
-                nf = nf.max(self.f0[i].abs() / sc);
-            }
-            self.h = if nf > 0.0 {
-                (0.01 * ny.max(1.0) / nf).clamp(1e-6, 0.1)
-            } else {
-                1e-3
-            };
-        }
+        self.start(sys, *t, y)?;
         while *t < t_stop {
             let remaining = t_stop - *t;
             if remaining <= 1e-12 * t.abs().max(1.0) {
@@ -176,70 +187,8 @@ impl Ode23s {
             sys.jacobian(*t, y);
             sys.dfdt(*t, y, &mut self.tv);
             self.stats.jacobians += 1;
-            let h_min = 1e-12 * t.abs().max(1.0);
-            let mut rejected = false;
-            let mut last_block: Option<Blocked> = None;
-            let err = loop {
-                if self.stats.steps + self.stats.rejected >= self.max_steps {
-                    return Err(Stop::Failure {
-                        t: *t,
-                        msg: format!(
-                            "the integrator used its budget of {} steps (step size now {} s); {COLLAPSE_CAUSES}; or raise --max-steps",
-                            crate::error::num(self.max_steps as f64),
-                            crate::error::num(h)
-                        ),
-                    });
-                }
-                if h < h_min {
-                    return Err(match last_block {
-                        Some(b) => Stop::SafetyRadius { t: *t, blocked: b },
-                        None => Stop::Failure {
-                            t: *t,
-                            msg: format!("step size underflow (h = {h:.3e} s); {COLLAPSE_CAUSES}"),
-                        },
-                    });
-                }
-                let hd = h * D;
-                if !sys.factor(hd) {
-                    h *= 0.5;
-                    rejected = true;
-                    continue;
-                }
-                match self.try_step(sys, *t, y, h, hd) {
-                    Ok(err) if err <= 1.0 => break err,
-                    Ok(err) => {
-                        self.stats.rejected += 1;
-                        rejected = true;
-                        h *= if err.is_finite() {
-                            (0.9 * err.powf(-1.0 / 3.0)).max(0.2)
-                        } else {
-                            0.2
-                        };
-                    }
-                    Err(b) => {
-                        self.stats.rejected += 1;
-                        rejected = true;
-                        last_block = Some(b);
-                        h *= 0.25;
-                    }
-                }
-            };
-            // a collapse crawls for hours: stop it while it is still cheap
-            if h < STALL_STEP && h < remaining {
-                self.stalled += 1;
-                if self.stalled >= STALL_COUNT {
-                    return Err(Stop::Failure {
-                        t: *t,
-                        msg: format!(
-                            "the step size collapsed to {} s for {} steps in a row; {COLLAPSE_CAUSES}",
-                            crate::error::num(h),
-                            crate::error::num(STALL_COUNT as f64)
-                        ),
-                    });
-                }
-            } else {
-                self.stalled = 0;
-            }
+            let (err, h, rejected) = self.accepted_step(sys, *t, y, h)?;
+            self.check_stall(*t, h, remaining)?;
             let t1 = if h == remaining { t_stop } else { *t + h };
             on_step(*t, y, &self.f0, t1, &self.ynew, &self.f2)?;
             y.copy_from_slice(&self.ynew);
@@ -259,6 +208,116 @@ impl Ode23s {
             if *t >= pause {
                 break;
             }
+        }
+        Ok(())
+    }
+
+    /// f₀ = f(t, y) after a restart, and the first step size: 1 % of the time over
+    /// which y changes by its own size, clamped to [10⁻⁶, 0.1] s (10⁻³ s when f₀ = 0).
+    fn start<S: StiffSystem>(&mut self, sys: &mut S, t: f64, y: &[f64]) -> Result<(), Stop> {
+        let n = sys.len();
+        if self.fresh {
+            sys.rhs(t, y, &mut self.f0)
+                .map_err(|b| Stop::SafetyRadius { t, blocked: b })?;
+            self.stats.rhs_evals += 1;
+            self.fresh = false;
+        }
+        if self.h <= 0.0 {
+            let (mut ny, mut nf) = (0.0_f64, 0.0_f64);
+            for i in 0..n {
+                let sc = self.atol + self.rtol * y[i].abs();
+                ny = ny.max(y[i].abs() / sc);
+                nf = nf.max(self.f0[i].abs() / sc);
+            }
+            self.h = if nf > 0.0 {
+                (0.01 * ny.max(1.0) / nf).clamp(1e-6, 0.1)
+            } else {
+                1e-3
+            };
+        }
+        Ok(())
+    }
+
+    /// Step-size control: try steps from (t, y), starting at `h` and shrinking it, until
+    /// one is accepted (its stages in `ynew`, `f2`). Returns (error norm, the step size
+    /// taken, whether any attempt was rejected). Stops on the step budget, or when h
+    /// falls below 10⁻¹² max(|t|, 1) s: at the safety radius if the last rejection was
+    /// a block, else as a step-size underflow.
+    fn accepted_step<S: StiffSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &[f64],
+        mut h: f64,
+    ) -> Result<(f64, f64, bool), Stop> {
+        let h_min = 1e-12 * t.abs().max(1.0);
+        let mut rejected = false;
+        let mut last_block: Option<Blocked> = None;
+        loop {
+            if self.stats.steps + self.stats.rejected >= self.max_steps {
+                return Err(Stop::Failure {
+                    t,
+                    msg: format!(
+                        "the integrator used its budget of {} steps (step size now {} s); {COLLAPSE_CAUSES}; or raise --max-steps",
+                        crate::error::num(self.max_steps as f64),
+                        crate::error::num(h)
+                    ),
+                });
+            }
+            if h < h_min {
+                return Err(match last_block {
+                    Some(b) => Stop::SafetyRadius { t, blocked: b },
+                    None => Stop::Failure {
+                        t,
+                        msg: format!("step size underflow (h = {h:.3e} s); {COLLAPSE_CAUSES}"),
+                    },
+                });
+            }
+            let hd = h * D;
+            if !sys.factor(hd) {
+                h *= 0.5;
+                rejected = true;
+                continue;
+            }
+            match self.try_step(sys, t, y, h, hd) {
+                Ok(err) if err <= 1.0 => return Ok((err, h, rejected)),
+                Ok(err) => {
+                    self.stats.rejected += 1;
+                    rejected = true;
+                    h *= if err.is_finite() {
+                        (0.9 * err.powf(-1.0 / 3.0)).max(0.2)
+                    } else {
+                        0.2
+                    };
+                }
+                Err(b) => {
+                    self.stats.rejected += 1;
+                    rejected = true;
+                    last_block = Some(b);
+                    h *= 0.25;
+                }
+            }
+        }
+    }
+
+    /// Count accepted steps shorter than [`STALL_STEP`] (and not cut short by the stop
+    /// time); [`STALL_COUNT`] in a row stop the run: a collapse crawls for hours, so it
+    /// is stopped while it is still cheap.
+    fn check_stall(&mut self, t: f64, h: f64, remaining: f64) -> Result<(), Stop> {
+        if h < STALL_STEP && h < remaining {
+            self.stalled += 1;
+            if self.stalled >= STALL_COUNT {
+                return Err(Stop::Failure {
+                    t,
+                    msg: format!(
+                        "the step size collapsed to {} s for {} steps in a row; {COLLAPSE_CAUSES}",
+                        crate::error::num(h),
+                        crate::error::num(STALL_COUNT as f64)
+                    ),
+                });
+            }
+        } else {
+            self.stalled = 0;
         }
         Ok(())
     }

@@ -1,13 +1,19 @@
-//! The single-integrator plant ẋᵢ = uᵢ + dᵢ, ω̇ᵢ = uᵢ^ω (eq. kinetic_F) closed with a
-//! guidance law, plus the distributed estimator, as one stiff ODE system.
+//! The single-integrator plant ẋᵢ = uᵢ + dᵢ, ω̇ᵢ = uᵢ^ω closed with a guidance law,
+//! plus the distributed estimator, as one stiff ODE system (docs/model.md, "Guidance
+//! for single integrators").
 //!
-//! State per robot: (xᵢ ∈ ℝⁿ, ωᵢ[, ω̂ᵢ, ς̂ᵢ]). Broken-down robots have zero derivative
-//! and are removed from every interaction.
+//! Covered: the right-hand side (the laws come from [`crate::guidance`]), its time
+//! derivative and Jacobian, the structured linear solves the integrator asks for, and
+//! the step admissibility at the safety radius. Not covered: the integrator itself
+//! ([`crate::plant::integrator`]), sensing, recording and hull clearance (`sim`, `safety`).
+//!
+//! State per robot: (xᵢ ∈ ℝⁿ in m, ωᵢ[, ω̂ᵢ, ς̂ᵢ]). Broken-down robots have zero
+//! derivative and are removed from every interaction.
 //!
 //! The implicit solves exploit the structure of J, so one solve costs O(N·b):
 //! - the estimator block is independent of (x, ω): eliminating ς̂ leaves the SPD system
 //!   (I + β(L+B)) Δω̂ = r_ω̂ + hd r_ς̂ with β = hdγ₁ + (hd)²γ₁γ₂, solved by Jacobi-
-//!   preconditioned conjugate gradients;
+//!   preconditioned conjugate gradients (to a residual of 10⁻¹⁴ of the right-hand side);
 //! - each xᵢ block is diagonal, (1 + hd kⱼ) Δxⱼ − hd aⱼ Δωᵢ = r_xⱼ with aⱼ = s f''ⱼ + kⱼ f'ⱼ,
 //!   so Δx is eliminated into the ω rows;
 //! - what remains couples ω only through the repulsion (a Laplacian weighted by
@@ -16,7 +22,8 @@
 //!   entries that fall outside a small band are left out of the iteration matrix
 //!   (a W-method approximation the error control absorbs).
 
-use crate::guidance::dgvf::{self as guidance, path_following};
+use crate::guidance::dgvf::{self as guidance, dgvf_coordination, fixed_ordering_coordination, path_following};
+use crate::guidance::estimator::estimator_rates;
 use crate::guidance::graph::Graph;
 use crate::plant::integrator::{Blocked, StiffSystem};
 use crate::world::{Controller, Estimator, World};
@@ -24,24 +31,30 @@ use crate::world::{Controller, Estimator, World};
 /// Offsets inside one robot's block of the state vector.
 #[derive(Clone, Copy, Debug)]
 pub struct Layout {
+    /// Dimension n of positions (2 or 3).
     pub dim: usize,
+    /// State entries per robot: n + 1, plus 2 with estimator states.
     pub stride: usize,
 }
 
 impl Layout {
     #[inline]
+    /// Index of robot i's position xᵢ (n entries).
     pub fn x(&self, i: usize) -> usize {
         i * self.stride
     }
     #[inline]
+    /// Index of robot i's ωᵢ.
     pub fn w(&self, i: usize) -> usize {
         i * self.stride + self.dim
     }
     #[inline]
+    /// Index of robot i's ω̂ᵢ (with estimator states only).
     pub fn hat(&self, i: usize) -> usize {
         i * self.stride + self.dim + 1
     }
     #[inline]
+    /// Index of robot i's ς̂ᵢ (with estimator states only).
     pub fn sig(&self, i: usize) -> usize {
         i * self.stride + self.dim + 2
     }
@@ -136,11 +149,13 @@ const BASELINE_BAND: usize = 4;
 /// The closed-loop single-integrator system of a world.
 pub struct Kinematic<'w> {
     world: &'w World,
+    /// Where each robot's states are in the state vector.
     pub layout: Layout,
     n: usize,
     s: f64,
     k: [f64; 3],
     est: Option<(f64, f64, &'w Graph, &'w [bool])>,
+    /// Robots not broken down.
     pub alive: Vec<bool>,
     /// Alive robots by ascending ω (fixed between events for DGVF: its ω never cross).
     pub order: Vec<usize>,
@@ -256,6 +271,7 @@ impl<'w> Kinematic<'w> {
         self.est.is_some()
     }
 
+    /// The state at t = 0: the world's positions and ω, and the estimator's ω̂₀, ς̂₀.
     pub fn initial_state(&self) -> Vec<f64> {
         let l = self.layout;
         let mut y = vec![0.0; self.n * l.stride];
@@ -362,7 +378,7 @@ impl StiffSystem for Kinematic<'_> {
         if !w.disturbances.is_empty() && !self.frozen {
             self.fill_disturbances(t, false);
         }
-        if let Controller::Dgvf { .. } = w.controller {
+        if dgvf_gain(&w.controller).is_some() {
             for &i in &self.order {
                 self.eta[i] = 0.0;
             }
@@ -403,28 +419,26 @@ impl StiffSystem for Kinematic<'_> {
                 }
             }
             let coord = match &w.controller {
-                Controller::Dgvf { c, .. } => -c * (wi - self.omega_hat(t, y, i)) + self.eta[i],
+                Controller::Dgvf { c, .. } => dgvf_coordination(*c, wi, self.omega_hat(t, y, i), self.eta[i]),
                 Controller::FixedOrdering { kc, spacing, graph, .. } => {
-                    let mut s = 0.0;
-                    for &j in graph.neighbours(i) {
-                        if self.alive[j] {
-                            s += wi - y[l.w(j)] - (i as f64 - j as f64) * spacing;
-                        }
-                    }
-                    -kc * s
+                    fixed_ordering_coordination(*kc, *spacing, i, graph.neighbours(i), &self.alive, |j| y[l.w(j)])
                 }
             };
             dy[l.w(i)] = pf.omega_rate + coord;
             if let Some((g1, g2, graph, leaders)) = self.est {
-                let hi = y[l.hat(i)];
-                let mut e = if leaders[i] { ws - hi } else { 0.0 };
-                for &j in graph.neighbours(i) {
-                    if self.alive[j] {
-                        e += y[l.hat(j)] - hi;
-                    }
-                }
-                dy[l.hat(i)] = g1 * e + y[l.sig(i)];
-                dy[l.sig(i)] = g1 * g2 * e;
+                let (dhat, dsig) = estimator_rates(
+                    g1,
+                    g2,
+                    i,
+                    leaders[i],
+                    ws,
+                    y[l.sig(i)],
+                    graph.neighbours(i),
+                    &self.alive,
+                    |j| y[l.hat(j)],
+                );
+                dy[l.hat(i)] = dhat;
+                dy[l.sig(i)] = dsig;
             }
         }
         Ok(())
@@ -437,8 +451,8 @@ impl StiffSystem for Kinematic<'_> {
         if any {
             self.fill_disturbances(t, true);
         }
-        let exact_rate = match (&self.world.controller, self.est) {
-            (Controller::Dgvf { c, .. }, None) => c * self.s,
+        let exact_rate = match (dgvf_gain(&self.world.controller), self.est) {
+            (Some(c), None) => c * self.s,
             _ => 0.0,
         };
         for i in 0..self.n {
@@ -463,10 +477,7 @@ impl StiffSystem for Kinematic<'_> {
     fn jacobian(&mut self, _t: f64, y: &[f64]) {
         let l = self.layout;
         let w = self.world;
-        let c = match w.controller {
-            Controller::Dgvf { c, .. } => c,
-            Controller::FixedOrdering { .. } => 0.0,
-        };
+        let c = dgvf_gain(&w.controller).unwrap_or(0.0);
         for &i in &self.order {
             let p = w.path.eval(y[l.w(i)]);
             let free = self.command[i].is_none();
@@ -525,9 +536,9 @@ impl StiffSystem for Kinematic<'_> {
     fn factor(&mut self, hd: f64) -> bool {
         self.hd = hd;
         let m = self.order.len();
-        let cap = match self.world.controller {
-            Controller::Dgvf { .. } => usize::MAX,
-            Controller::FixedOrdering { .. } => BASELINE_BAND,
+        let cap = match dgvf_gain(&self.world.controller) {
+            Some(_) => usize::MAX,
+            None => BASELINE_BAND,
         };
         let b = self
             .pairs
@@ -560,10 +571,7 @@ impl StiffSystem for Kinematic<'_> {
         let l = self.layout;
         let hd = self.hd;
         x.copy_from_slice(b);
-        let c = match self.world.controller {
-            Controller::Dgvf { c, .. } => c,
-            Controller::FixedOrdering { .. } => 0.0,
-        };
+        let c = dgvf_gain(&self.world.controller).unwrap_or(0.0);
         if let Some((g1, g2, graph, leaders)) = self.est {
             let beta = hd * g1 + hd * hd * g1 * g2;
             let [rhs, z, res, dir, aux] = &mut self.cg;
@@ -602,9 +610,9 @@ impl StiffSystem for Kinematic<'_> {
     }
 
     fn admissible(&mut self, y0: &[f64], y1: &[f64]) -> Result<(), Blocked> {
-        let Controller::Dgvf { .. } = self.world.controller else {
+        if dgvf_gain(&self.world.controller).is_none() {
             return Ok(());
-        };
+        }
         let l = self.layout;
         let r = self.world.safety_radius;
         for p in self.order.windows(2) {
@@ -619,6 +627,16 @@ impl StiffSystem for Kinematic<'_> {
             }
         }
         Ok(())
+    }
+}
+
+/// The DGVF coordination gain c; None for the fixed-ordering baseline (no c, no
+/// repulsion, no ordering to keep).
+#[inline]
+fn dgvf_gain(controller: &Controller) -> Option<f64> {
+    match controller {
+        Controller::Dgvf { c, .. } => Some(*c),
+        Controller::FixedOrdering { .. } => None,
     }
 }
 

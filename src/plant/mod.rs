@@ -5,6 +5,8 @@
 //! - [`PoolPhysics`]: surface vessels as rapier2d rigid bodies in a walled pool, driven
 //!   by (τ₁, τ₂) per vessel; the only user of rapier2d. It knows nothing of DGVF.
 //!
+//! See docs/model.md, "Guidance for single integrators" and "Pool vessels".
+//!
 //! Not covered: sensing, guidance ticks and recording (`sim`), clearance (`safety`).
 
 pub(crate) mod integrator;

@@ -1,6 +1,11 @@
 //! The pool plant on rapier2d: one dynamic rigid body per hull, four fixed walls,
 //! and the hydrodynamic force that makes each body obey its vessel's identified
-//! model on the velocity relative to the water (see [`crate::vessel::model`]).
+//! model on the velocity relative to the water (docs/model.md, "Pool vessels"; see
+//! [`crate::vessel::model`]).
+//!
+//! Covered: building the pool, stepping the physics with given (τ₁, τ₂), reading and
+//! setting vessel states, contacts as Rapier resolves them. Not covered: guidance,
+//! trackers and motors (`sim`, `vessel`), measured clearance (`safety`).
 //!
 //! Physics in f32 (Rapier), forces computed in f64. Rapier integrates
 //! v ← v + dt F/m, x ← x + dt v; the force of each step is evaluated at the
@@ -23,6 +28,7 @@ pub const HULL_FRICTION: f64 = 0.3;
 /// One vessel's state read from the physics (f64).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct VesselState {
+    /// Position of the body origin (m).
     pub pos: [f64; 2],
     /// Heading ψ (rad), unwrapped by Rapier's rotation (in (−π, π]).
     pub psi: f64,
@@ -30,8 +36,9 @@ pub struct VesselState {
     pub vel: [f64; 2],
     /// Yaw rate r (rad/s).
     pub r: f64,
-    /// Surge and sway relative to the water (m/s).
+    /// Surge relative to the water (m/s).
     pub u: f64,
+    /// Sway relative to the water (m/s).
     pub v: f64,
 }
 
@@ -39,11 +46,15 @@ pub struct VesselState {
 pub struct PoolPhysics {
     world: PhysicsWorld,
     bodies: Vec<RigidBodyHandle>,
+    /// Rapier colliders of the hulls, one per vessel.
     pub hull_colliders: Vec<ColliderHandle>,
+    /// Rapier colliders of the four walls.
     pub wall_colliders: Vec<ColliderHandle>,
     vessels: Vec<Vessel>,
     currents: Vec<Current>,
+    /// Physics step (s).
     pub dt: f64,
+    /// Simulated time (s).
     pub t: f64,
 }
 
@@ -160,13 +171,16 @@ impl PoolPhysics {
         })
     }
 
+    /// Number of vessels.
     pub fn len(&self) -> usize {
         self.bodies.len()
     }
+    /// Whether the pool has no vessel.
     pub fn is_empty(&self) -> bool {
         self.bodies.is_empty()
     }
 
+    /// Vessel i's model, hull and tracker.
     pub fn vessel(&self, i: usize) -> &Vessel {
         &self.vessels[i]
     }
