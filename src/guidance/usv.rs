@@ -1,5 +1,9 @@
 //! The guidance law of a surface vessel (docs/model.md, "Guidance of a vessel").
 //!
+//! Covered: the body-frame velocity reference and the turn-rate feedforward a vessel
+//! holds between guidance ticks. Not covered: the DGVF velocity itself (`dgvf`), the
+//! tracker that follows the reference and the thrusters (`vessel::tracker`).
+//!
 //! A vessel cannot take the DGVF velocity uᵢ directly: it carries it onboard as a
 //! velocity reference and a turn rate, held between guidance ticks.
 //! - Reference: uᵢ (world frame, from the motion-capture fix) as the vessel's own
