@@ -107,11 +107,17 @@ pub fn fixed(x: f64, prec: usize) -> String {
 /// "allowed 0 < c ≤ 1000"; `why` says what breaks outside the range.
 #[derive(Clone, Copy, Debug)]
 pub struct Bound {
+    /// Lower end.
     pub lo: f64,
+    /// Whether `lo` itself is excluded.
     pub lo_open: bool,
+    /// Upper end.
     pub hi: f64,
+    /// Whether `hi` itself is excluded.
     pub hi_open: bool,
+    /// The field's symbol in messages.
     pub sym: &'static str,
+    /// Unit and what breaks outside the range.
     pub why: &'static str,
 }
 
@@ -158,6 +164,7 @@ impl Bound {
         Bound { sym, ..self }
     }
 
+    /// Whether `x` lies in the range (NaN never does).
     pub fn contains(&self, x: f64) -> bool {
         let lo = if self.lo_open { x > self.lo } else { x >= self.lo };
         let hi = if self.hi_open { x < self.hi } else { x <= self.hi };

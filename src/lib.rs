@@ -19,6 +19,7 @@
 
 // Numerical loops index several arrays by the same robot or axis, as the equations do;
 // `!(a <= b)` is used on purpose so that NaN fails a test.
+#![warn(missing_docs)]
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod analysis;

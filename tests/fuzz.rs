@@ -636,6 +636,11 @@ fn corpus(root: &Path) -> Vec<Seed> {
         }
     }
     for p in ron_files(&root.join("vessels")) {
+        // 6-DOF vehicle files (`Vehicle(..)`) are not pool vessels: a pool host world
+        // would refuse them for their type, which says nothing about robustness
+        if read(&p).lines().any(|l| l.starts_with("Vehicle(")) {
+            continue;
+        }
         out.push(Seed {
             name: p.file_name().unwrap_or_default().to_string_lossy().to_string(),
             kind: FileKind::Vessel,

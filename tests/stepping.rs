@@ -125,7 +125,7 @@ fn commanded_wrench_moves_a_vessel_as_the_model_says() {
     let platoon::world::Plant::Pool(pool) = &w.plant else {
         panic!()
     };
-    let (m, th) = (pool.vessel.model().clone(), pool.vessel.file.thrusters.clone());
+    let (m, th) = (*pool.vessel.model(), pool.vessel.file.thrusters);
     let tau1 = 0.6;
     let mut sim = Simulation::new(&w).unwrap();
     let start = sim.state();

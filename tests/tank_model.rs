@@ -128,9 +128,7 @@ fn rk4(v: &Vehicle, s: &mut [f64; 13], tau: impl Fn(f64) -> [f64; 6], t: f64, h:
         s[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     }
     let n = (s[3] * s[3] + s[4] * s[4] + s[5] * s[5] + s[6] * s[6]).sqrt();
-    for i in 3..7 {
-        s[i] /= n;
-    }
+    s[3..7].iter_mut().for_each(|x| *x /= n);
 }
 
 /// Angle between two attitudes (rad).

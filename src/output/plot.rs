@@ -170,7 +170,7 @@ fn plane<DB: DrawingBackend>(
     labels: (&str, &str),
 ) -> DResult<DB> {
     let w = &d.world;
-    let period = w.path.period().unwrap_or(20.0);
+    let period = w.path.period().unwrap_or(crate::path::OPEN_SPAN);
     let path: Vec<(f64, f64)> = (0..=800)
         .map(|k| proj(w.path.eval(period * k as f64 / 800.0).f))
         .collect();

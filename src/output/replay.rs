@@ -70,7 +70,7 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
     arr(&mut j, d.omega.iter().flatten().copied());
     j.push_str(",\"alive\":");
     arr(&mut j, d.alive.iter().flatten().map(|&a| if a { 1.0 } else { 0.0 }));
-    let period = w.path.period().unwrap_or(20.0);
+    let period = w.path.period().unwrap_or(crate::path::OPEN_SPAN);
     j.push_str(",\"path\":");
     arr(
         &mut j,

@@ -340,7 +340,7 @@ pub fn hull_distance(h: &HullShape, a: &HullPose, b: &HullPose) -> f64 {
 /// times up to 64 spacings. Returns (clearance, ω, Δ) of the worst placement; a placement
 /// whose query fails counts as clearance 0, so the guarantee is never overstated.
 pub fn guaranteed_clearance(path: &Path, dim: usize, hull: &HullShape, r: f64, span_max: f64) -> (f64, f64, f64) {
-    let t = path.period().unwrap_or(20.0);
+    let t = path.period().unwrap_or(crate::path::OPEN_SPAN);
     let pose = |w: f64| {
         let p = path.eval(w);
         if dim == 2 {

@@ -4,7 +4,7 @@
 use crate::error::{Error, Result};
 use crate::plant::integrator::{hermite, hermite_dot};
 use crate::plant::kinematic::Layout;
-use crate::safety::{HullPose, SafetyMonitor, Walls};
+use crate::safety::{HullPose, SafetyMonitor};
 use crate::sim::trajectory::{Overlap, RobotSample, Trajectory};
 use crate::world::{Controller, Plant, World};
 
@@ -53,10 +53,7 @@ impl<'a> Recorder<'a> {
             alive: Vec::with_capacity(n),
             safety: world.safety.as_ref().map(|sf| {
                 let walls = match &world.plant {
-                    Plant::Pool(p) => Some(Walls {
-                        lo: [p.center[0] - 0.5 * p.size[0], p.center[1] - 0.5 * p.size[1]],
-                        hi: [p.center[0] + 0.5 * p.size[0], p.center[1] + 0.5 * p.size[1]],
-                    }),
+                    Plant::Pool(p) => Some(p.walls()),
                     Plant::SingleIntegrator => None,
                 };
                 let monitor = SafetyMonitor::new(

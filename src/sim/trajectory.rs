@@ -5,6 +5,7 @@
 pub struct RobotSample {
     /// Position (m); unused components zero.
     pub x: [f64; 3],
+    /// ω, the virtual path coordinate.
     pub omega: f64,
     /// ω̂ (ω* itself with the exact estimator).
     pub omega_hat: f64,
@@ -12,6 +13,7 @@ pub struct RobotSample {
     pub phi: [f64; 3],
     /// ω̇ (1/s).
     pub omega_dot: f64,
+    /// Whether the robot still works (not broken down).
     pub alive: bool,
 }
 
@@ -30,15 +32,19 @@ impl RobotSample {
 pub struct VesselSample {
     /// ψ (rad)
     pub heading: f64,
-    /// u, v relative to the water (m/s), r (rad/s)
+    /// u, surge relative to the water (m/s).
     pub surge: f64,
+    /// v, sway relative to the water (m/s).
     pub sway: f64,
+    /// r (rad/s).
     pub yaw_rate: f64,
-    /// τ₁ (N), τ₂ (N·m) of the actual thrusts
+    /// τ₁ (N) of the actual thrusts.
     pub tau1: f64,
+    /// τ₂ (N·m) of the actual thrusts.
     pub tau2: f64,
-    /// T_L, T_R (N)
+    /// T_L (N).
     pub thrust_left: f64,
+    /// T_R (N).
     pub thrust_right: f64,
 }
 
@@ -46,17 +52,22 @@ pub struct VesselSample {
 /// integrator's step monitor.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Overlap {
+    /// Onset time (s).
     pub t: f64,
     /// 1-based robot ids.
     pub pair: (usize, usize),
+    /// |ωᵢ − ωₖ| then.
     pub gap: f64,
 }
 
 /// States sampled at fixed times, plus what happened between samples.
 #[derive(Clone, Debug, Default)]
 pub struct Trajectory {
+    /// Number of robots.
     pub robots: usize,
+    /// Dimension of the space (2 or 3).
     pub dim: usize,
+    /// Sample times (s).
     pub times: Vec<f64>,
     /// `times.len() × robots`, sample-major.
     pub samples: Vec<RobotSample>,
@@ -72,6 +83,7 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    /// An empty trajectory.
     pub fn new(robots: usize, dim: usize) -> Self {
         Trajectory {
             robots,
@@ -83,9 +95,11 @@ impl Trajectory {
     pub fn at(&self, k: usize) -> &[RobotSample] {
         &self.samples[k * self.robots..(k + 1) * self.robots]
     }
+    /// Number of samples.
     pub fn len(&self) -> usize {
         self.times.len()
     }
+    /// Whether nothing was recorded.
     pub fn is_empty(&self) -> bool {
         self.times.is_empty()
     }
