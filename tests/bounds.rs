@@ -274,7 +274,7 @@ fn grid_current_velocity_1e308() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(
-        err.contains("current.csv:3:1") && err.contains("column 3 (vx)") && err.contains("|v| ≤ 100"),
+        err.contains("current.csv:3:3") && err.contains("column 3 (vx)") && err.contains("|v| ≤ 100"),
         "{err}"
     );
 }

@@ -220,7 +220,13 @@ fn finished(world: Arc<platoon::World>, run: platoon::Run) -> PyResult_ {
     PyResult_ { world, run, summary }
 }
 
-/// CSV text as columns: numbers as float64 arrays, others as lists of str.
+/// Integer columns of the output files (docs/outputs.md); every other number is float64.
+const INT_COLUMNS: [&str; 4] = ["robot", "alive", "a", "b"];
+/// Text columns.
+const STR_COLUMNS: [&str; 1] = ["kind"];
+
+/// CSV text as columns, typed as docs/outputs.md says: int64, float64 (empty: NaN),
+/// or lists of str.
 fn columns<'py>(py: Python<'py>, csv: &str) -> PyResult<Bound<'py, PyDict>> {
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
@@ -232,15 +238,20 @@ fn columns<'py>(py: Python<'py>, csv: &str) -> PyResult<Bound<'py, PyDict>> {
     }
     let d = PyDict::new(py);
     for (name, c) in header.iter().zip(cols) {
-        let nums: Option<Vec<f64>> = c.iter().map(|v| v.parse::<f64>().ok()).collect();
-        match nums {
-            Some(v) if !c.is_empty() || *name != "kind" => {
+        if INT_COLUMNS.contains(name) {
+            let ints: Option<Vec<i64>> = c.iter().map(|v| v.parse::<i64>().ok()).collect();
+            if let Some(v) = ints {
                 d.set_item(*name, PyArray1::from_vec(py, v))?;
-            }
-            _ => {
-                d.set_item(*name, PyList::new(py, c)?)?;
+                continue;
             }
         }
+        if STR_COLUMNS.contains(name) {
+            d.set_item(*name, PyList::new(py, c)?)?;
+            continue;
+        }
+        // an empty field is "none": NaN, as pandas reads it
+        let v: Vec<f64> = c.iter().map(|v| v.parse::<f64>().unwrap_or(f64::NAN)).collect();
+        d.set_item(*name, PyArray1::from_vec(py, v))?;
     }
     Ok(d)
 }

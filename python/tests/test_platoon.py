@@ -168,3 +168,47 @@ def test_seeded_worlds():
     a = platoon.run("worlds/contact-crossing.ron", seed=3).summary
     b = platoon.run("worlds/contact-crossing.ron", seed=3).summary
     assert a == b
+
+
+def shipped_worlds(root):
+    return sorted(p for p in (root / "worlds").glob("*.ron") if not p.name.startswith("sweep-"))
+
+
+def test_every_shipped_summary_matches_the_json_schema(root):
+    jsonschema = pytest.importorskip("jsonschema")
+    schema = json.loads((root / "docs" / "summary.schema.json").read_text())
+    jsonschema.Draft202012Validator.check_schema(schema)
+    for w in shipped_worlds(root):
+        s = platoon.run(str(w.relative_to(root))).summary
+        jsonschema.validate(s, schema)
+        assert s["schema_version"] == schema["properties"]["schema_version"]["const"]
+
+
+TRAJECTORY_INT = {"robot", "alive"}
+CONTACT_INT = {"a", "b"}
+
+
+@pytest.mark.parametrize("world", ["worlds/contact-crossing.ron", "worlds/pool-breakdown.ron", "worlds/lissajous3d.ron"])
+def test_output_files_load_in_pandas_with_the_documented_dtypes(world, tmp_path):
+    pd = pytest.importorskip("pandas")
+    r = platoon.run(world)
+    r.write(str(tmp_path / "run"))
+    t = pd.read_csv(tmp_path / "run" / "trajectory.csv")
+    for c in t.columns:
+        want = "int64" if c in TRAJECTORY_INT else "float64"
+        assert str(t[c].dtype) == want, (c, t[c].dtype)
+    # the Python columns are the file's, with the same types
+    df = r.to_pandas()
+    assert list(df.columns) == list(t.columns)
+    assert all(str(df[c].dtype) == str(t[c].dtype) for c in t.columns)
+    assert np.array_equal(df.to_numpy(), t.to_numpy())
+    p = tmp_path / "run" / "contacts.csv"
+    if p.exists():
+        c = pd.read_csv(p)
+        for col in c.columns:
+            want = "int64" if col in CONTACT_INT else ("object" if col == "kind" else "float64")
+            if col == "kind" and str(c[col].dtype) in ("str", "string"):
+                continue  # pandas ≥ 3 infers a string dtype
+            if len(c) == 0:
+                continue  # no rows: pandas cannot infer anything
+            assert str(c[col].dtype) == want, (col, c[col].dtype)

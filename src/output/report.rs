@@ -15,9 +15,15 @@ use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
 
+/// Version of the output files' contract, written as `schema_version` in summary.json.
+pub const SCHEMA_VERSION: u32 = 1;
+
 /// The object printed by `--json` and written to `summary.json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
+    /// Version of the output contract (docs/outputs.md, docs/summary.schema.json):
+    /// it changes when a key or a column changes name, meaning or type.
+    pub schema_version: u32,
     /// The world's name.
     pub world: String,
     /// The seed the run used.
@@ -85,6 +91,7 @@ pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summar
     let traj = &run.trajectory;
     let spread: f64 = metrics.final_gaps.iter().sum();
     Summary {
+        schema_version: SCHEMA_VERSION,
         world: world.file.name.clone(),
         seed: world.seed,
         robots: world.len(),
@@ -392,11 +399,19 @@ fn write_check_text(o: &mut String, world: &World, a: &Assessment) -> std::fmt::
 fn num(o: &mut String, x: f64) {
     if x.is_finite() {
         let mut b = ryu::Buffer::new();
-        let s = b.format_finite(x);
-        o.push_str(s.strip_suffix(".0").unwrap_or(s));
+        o.push_str(b.format_finite(x));
     } else {
         o.push_str(&x.to_string());
     }
+}
+
+/// A float as every output file writes it: the shortest text that reads back to the
+/// same f64, always with a decimal point or an exponent (`0.0`, `-0.0`, `1e-7`), so a
+/// float column never looks like an integer one (docs/outputs.md).
+pub fn float_text(x: f64) -> String {
+    let mut o = String::new();
+    num(&mut o, x);
+    o
 }
 
 /// The trajectory as CSV: one row per sample and robot.

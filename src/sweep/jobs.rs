@@ -99,8 +99,11 @@ fn kind_label(k: &CurrentKind) -> String {
 
 /// A number, or an empty field when there is none (or it is not finite: a case that
 /// could not finish).
+use crate::output::report::float_text;
+
 fn opt(v: Option<f64>) -> String {
-    v.filter(|x| x.is_finite()).map_or(String::new(), |x| format!("{x}"))
+    v.filter(|x| x.is_finite())
+        .map_or(String::new(), crate::output::report::float_text)
 }
 
 impl Sweep {
@@ -112,8 +115,8 @@ impl Sweep {
             c.index,
             f.controllers[c.controller].label(),
             kind_label(&f.current_kind[c.kind]),
-            c.speed,
-            c.direction_deg,
+            float_text(c.speed),
+            float_text(c.direction_deg),
             c.seed,
             f.perturbations[c.perturbation].name
         )
@@ -123,8 +126,9 @@ impl Sweep {
     pub fn threshold_prefix(&self, j: usize) -> String {
         let (c, seed, dir) = self.bisections[j - self.cases.len()];
         format!(
-            "{j},{},{seed},{dir},{}",
+            "{j},{},{seed},{},{}",
             self.file.controllers[c].label(),
+            float_text(dir),
             kind_label(&self.file.current_kind[0])
         )
     }
@@ -170,7 +174,7 @@ fn job(sweep: &Sweep, j: usize, progress: &(dyn Fn() + Sync)) -> Result<Row> {
     } else {
         let (c, seed, dir) = sweep.bisections[j - sweep.cases.len()];
         let (v, runs) = sweep.threshold(c, seed, dir)?;
-        let row = format!("{},{v},{runs}", sweep.threshold_prefix(j));
+        let row = format!("{},{},{runs}", sweep.threshold_prefix(j), float_text(v));
         (j, None, Some(row))
     };
     progress();

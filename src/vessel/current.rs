@@ -305,6 +305,25 @@ impl Current {
     }
 }
 
+/// The columns of x, y, vx, vy in a grid CSV header, its width and its text; None
+/// unless each of them appears once and nothing else does (an unnamed, `Unnamed: 0` or
+/// `index` first column excepted).
+fn grid_header(rec: &csv::StringRecord) -> Option<([usize; 4], usize, String)> {
+    let names: Vec<&str> = rec.iter().collect();
+    let skip = usize::from(matches!(names.first(), Some(&("" | "Unnamed: 0" | "index"))));
+    let mut at = [usize::MAX; 4];
+    for (c, n) in names.iter().enumerate().skip(skip) {
+        let k = ["x", "y", "vx", "vy"].iter().position(|w| w == n)?;
+        if at[k] != usize::MAX {
+            return None;
+        }
+        at[k] = c;
+    }
+    at.iter()
+        .all(|&c| c != usize::MAX)
+        .then(|| (at, names.len(), names.join(",")))
+}
+
 impl Grid {
     /// Read `x,y,vx,vy` rows on a regular grid; every error names the file and line.
     pub fn load(path: &Path) -> Result<Grid> {
@@ -315,57 +334,103 @@ impl Grid {
         Grid::parse(&text, path)
     }
 
-    /// Parse `x,y,vx,vy` text on a regular grid; `path` names errors (with the line).
+    /// Parse grid CSV text (read with the `csv` crate): a header naming `x`, `y`, `vx`,
+    /// `vy` in any order (an unnamed or `Unnamed: 0`/`index` first column, as pandas'
+    /// `to_csv` writes, is skipped), then one row per grid point of a regular grid.
+    /// A UTF-8 byte-order mark, blank lines and `#` comment lines are allowed. `path`
+    /// names errors, with the line and column.
     pub fn parse(text: &str, path: &Path) -> Result<Grid> {
+        let perr = |line: usize, col: usize, msg: String| Error::Parse {
+            path: path.to_path_buf(),
+            line,
+            col,
+            msg,
+        };
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        // comment lines become blank lines, so that line numbers stay the file's (the
+        // reader's own comment handling does not count them)
+        let text: String = text
+            .split_inclusive('\n')
+            .map(|l| if l.trim_start().starts_with('#') { "\n" } else { l })
+            .collect();
+        let mut rd = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
+        const NAMES: [&str; 4] = ["x", "y", "vx", "vy"];
+        // column of x, y, vx, vy in the file, and the header's width
+        let mut cols: Option<([usize; 4], usize, String)> = None;
+        let mut rows: Vec<[f64; 4]> = Vec::new();
+        let mut rec = csv::StringRecord::new();
+        loop {
+            let line = rd.position().line() as usize;
+            match rd.read_record(&mut rec) {
+                Ok(false) => break,
+                Ok(true) => {}
+                Err(e) => {
+                    let l = e.position().map_or(line, |p| p.line() as usize);
+                    return Err(perr(l, 1, format!("not readable as CSV: {e}")));
+                }
+            }
+            let line = rec.position().map_or(line, |p| p.line() as usize);
+            if rec.iter().all(str::is_empty) {
+                continue;
+            }
+            let Some((at, width, header)) = &cols else {
+                cols = Some(grid_header(&rec).ok_or_else(|| {
+                    perr(
+                        line,
+                        1,
+                        format!(
+                            "header must be `x,y,vx,vy` (in any order, after an optional unnamed index column), found `{}`",
+                            rec.iter().collect::<Vec<_>>().join(",")
+                        ),
+                    )
+                })?);
+                continue;
+            };
+            if rec.len() != *width {
+                return Err(perr(
+                    line,
+                    1,
+                    format!("expected {width} values ({header}), found {}", rec.len()),
+                ));
+            }
+            let mut r = [0.0; 4];
+            for (j, &c) in at.iter().enumerate() {
+                let cell = &rec[c];
+                r[j] = cell.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+                    perr(
+                        line,
+                        c + 1,
+                        format!("column {} (`{cell}`) is not a finite number", c + 1),
+                    )
+                })?;
+                let b = if j < 2 { GRID_COORD } else { VELOCITY };
+                if let Some(m) = b.complaint(r[j]) {
+                    return Err(perr(line, c + 1, format!("column {} ({}): {m}", c + 1, NAMES[j])));
+                }
+            }
+            if rows.len() >= GRID_MAX_POINTS {
+                return Err(perr(line, 1, format!("more than {GRID_MAX_POINTS} grid points")));
+            }
+            rows.push(r);
+        }
+        if cols.is_none() {
+            return Err(perr(1, 1, "no header (x,y,vx,vy) and no data rows".into()));
+        }
+        Grid::from_rows(rows, path)
+    }
+
+    /// The grid from its rows (x, y, vx, vy): a regular grid, each point once.
+    fn from_rows(rows: Vec<[f64; 4]>, path: &Path) -> Result<Grid> {
         let perr = |line: usize, msg: String| Error::Parse {
             path: path.to_path_buf(),
             line,
             col: 1,
             msg,
         };
-        let mut rows: Vec<[f64; 4]> = Vec::new();
-        let mut header_seen = false;
-        for (k, raw) in text.lines().enumerate() {
-            let line = k + 1;
-            let s = raw.trim();
-            if s.is_empty() || s.starts_with('#') {
-                continue;
-            }
-            if !header_seen {
-                header_seen = true;
-                let h: Vec<&str> = s.split(',').map(|c| c.trim()).collect();
-                if h != ["x", "y", "vx", "vy"] {
-                    return Err(perr(line, format!("header must be `x,y,vx,vy`, found `{s}`")));
-                }
-                continue;
-            }
-            let cells: Vec<&str> = s.split(',').map(|c| c.trim()).collect();
-            if cells.len() != 4 {
-                return Err(perr(
-                    line,
-                    format!("expected 4 values (x,y,vx,vy), found {}", cells.len()),
-                ));
-            }
-            let mut r = [0.0; 4];
-            for (j, c) in cells.iter().enumerate() {
-                r[j] = c
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|v| v.is_finite())
-                    .ok_or_else(|| perr(line, format!("column {} (`{c}`) is not a finite number", j + 1)))?;
-                let b = if j < 2 { GRID_COORD } else { VELOCITY };
-                if let Some(m) = b.complaint(r[j]) {
-                    return Err(perr(
-                        line,
-                        format!("column {} ({}): {m}", j + 1, ["x", "y", "vx", "vy"][j]),
-                    ));
-                }
-            }
-            if rows.len() >= GRID_MAX_POINTS {
-                return Err(perr(line, format!("more than {GRID_MAX_POINTS} grid points")));
-            }
-            rows.push(r);
-        }
         if rows.is_empty() {
             return Err(perr(1, "no data rows".into()));
         }
@@ -477,8 +542,27 @@ mod tests {
         let e = Grid::parse("x,y,vx,vy\n0,0,0,0\n1,0,abc,0\n", Path::new("g.csv"))
             .unwrap_err()
             .to_string();
-        assert!(e.contains("g.csv:3:1") && e.contains("abc"), "{e}");
+        // line 3, column 3: where `abc` is
+        assert!(e.contains("g.csv:3:3") && e.contains("abc"), "{e}");
         let e = Grid::parse("x,y,u\n", Path::new("g.csv")).unwrap_err().to_string();
         assert!(e.contains("header"), "{e}");
+    }
+
+    /// What pandas writes: a BOM (with `encoding="utf-8-sig"`), an unnamed index
+    /// column, columns in its own order; the same grid as the plain file.
+    #[test]
+    fn grid_csv_as_pandas_writes_it() {
+        let plain = Grid::parse("x,y,vx,vy\n0,0,0,0\n1,0,1,0\n0,1,0,2\n1,1,1,2\n", Path::new("g.csv")).unwrap();
+        let pandas = "\u{feff},vy,x,vx,y\n0,0,0,0,0\n1,0,1,1,0\n2,2,0,0,1\n3,2,1,1,1\n";
+        let g = Grid::parse(pandas, Path::new("p.csv")).unwrap();
+        assert_eq!((g.xs.clone(), g.ys.clone(), g.v.clone()), (plain.xs, plain.ys, plain.v));
+        let e = Grid::parse("x,y,vx,vy,speed\n0,0,0,0,0\n", Path::new("g.csv"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("g.csv:1:1") && e.contains("header"), "{e}");
+        let e = Grid::parse(",x,y,vx,vy\n0,0,0,1e9,0\n", Path::new("g.csv"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("g.csv:2:4") && e.contains("vx"), "{e}");
     }
 }
