@@ -347,12 +347,19 @@ impl Grid {
             msg,
         };
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        // comment lines become blank lines, so that line numbers stay the file's (the
-        // reader's own comment handling does not count them)
-        let text: String = text
-            .split_inclusive('\n')
-            .map(|l| if l.trim_start().starts_with('#') { "\n" } else { l })
-            .collect();
+        // blank and comment lines are dropped before the reader sees them; `lines[k]` is
+        // the file's line of record k (the reader's own count skips blank lines)
+        let mut lines = Vec::new();
+        let mut kept = String::with_capacity(text.len());
+        for (k, l) in text.split_inclusive('\n').enumerate() {
+            let t = l.trim();
+            if !(t.is_empty() || t.starts_with('#')) {
+                lines.push(k + 1);
+                kept.push_str(l.trim_end_matches(['\n', '\r']));
+                kept.push('\n');
+            }
+        }
+        let text = kept;
         let mut rd = csv::ReaderBuilder::new()
             .has_headers(false)
             .flexible(true)
@@ -363,17 +370,19 @@ impl Grid {
         let mut cols: Option<([usize; 4], usize, String)> = None;
         let mut rows: Vec<[f64; 4]> = Vec::new();
         let mut rec = csv::StringRecord::new();
+        let mut record = 0usize;
         loop {
             let line = rd.position().line() as usize;
             match rd.read_record(&mut rec) {
                 Ok(false) => break,
                 Ok(true) => {}
                 Err(e) => {
-                    let l = e.position().map_or(line, |p| p.line() as usize);
+                    let l = lines.get(record).copied().unwrap_or(line);
                     return Err(perr(l, 1, format!("not readable as CSV: {e}")));
                 }
             }
-            let line = rec.position().map_or(line, |p| p.line() as usize);
+            let line = lines.get(record).copied().unwrap_or(line);
+            record += 1;
             if rec.iter().all(str::is_empty) {
                 continue;
             }
