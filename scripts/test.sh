@@ -11,6 +11,10 @@ if ! command -v chromium >/dev/null 2>&1 && ! command -v chromium-browser >/dev/
     DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq chromium >/dev/null
 fi
 cargo test --release "$@"
+# the layout's promises: no import cycle between the stage modules, and a library
+# that builds without the command line, figures and parallel sweeps
+python3 scripts/module_cycles.py >/dev/null
+cargo check -q -p platoon --lib --no-default-features
 
 # The Python front (python/): a virtual environment with maturin, numpy, pytest,
 # gymnasium, pandas and jsonschema; the package built in place; its tests.

@@ -16,7 +16,10 @@ pub(crate) mod graph;
 pub(crate) mod observer;
 pub(crate) mod usv;
 
-pub use dgvf::*;
+pub use dgvf::{
+    alpha, alpha_slope, dgvf_coordination, fixed_ordering_coordination, path_following, repulsion, Blocked,
+    PathFollowing,
+};
 pub use estimator::{estimator_rates, leaderless_components, mode_rate, modes, EstimatorModes, MAX_EIGEN_N};
 pub use graph::Graph;
 pub use observer::Eso;

@@ -18,7 +18,11 @@ mod schema;
 mod validate;
 
 pub use conditions::{assess, Assessment, Facts, HullGuarantee, Verdict};
-pub use schema::*;
+pub use schema::{
+    ControllerSpec, Direction, DisturbanceKind, DisturbanceSpec, EstimatorSpec, EventSpec, GraphSpec, MetricsSpec,
+    MocapSpec, ObserverSpec, PathSpec, PlantSpec, PoolSpec, RobotSelection, RobotStart, RobotsSpec, TargetSpec,
+    TimeSpec, WorldFile,
+};
 
 use crate::config::WorkLimits;
 use crate::error::{Error, Result};
