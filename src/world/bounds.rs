@@ -188,3 +188,11 @@ pub const SAFETY_RATE: Bound = Bound::closed(
     "rate_hz",
     "Hz; single-integrator hulls are measured at this rate",
 );
+
+/// The target's rate ν (ω̇* = s ν).
+pub const TARGET_RATE: Bound = Bound::closed(
+    1e-3,
+    100.0,
+    "ν",
+    "1/s; slower targets need a proportionally longer t_end, faster ones a finer step",
+);

@@ -201,7 +201,8 @@ pub struct World {
     pub sensing_radius: f64,
     /// r, in ω.
     pub safety_radius: f64,
-    /// s = ±1
+    /// s ν: the propagation sign s = ±1 times the target's rate ν (1 in the paper), so
+    /// ω̇* = `direction`.
     pub direction: f64,
     /// ω*(0).
     pub omega_star0: f64,

@@ -387,8 +387,8 @@ pub enum EstimatorSpec {
     },
 }
 
-/// The virtual target ω*, with ω̇* = s.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
+/// The virtual target ω*, with ω̇* = s ν.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, rename = "Target")]
 pub struct TargetSpec {
     /// ω*(0); default 0; |ω*(0)| ≤ 10⁶.
@@ -397,6 +397,30 @@ pub struct TargetSpec {
     /// s: Auto is (−1)ⁿ as in the paper. Default `Auto`.
     #[serde(default)]
     pub direction: Direction,
+    /// ν: the target's rate, ω̇* = s ν (1/s), which scales the guidance's feedforward
+    /// terms with it, so a path can be followed at a speed a vehicle has. Default 1
+    /// (the paper's); 10⁻³ ≤ ν ≤ 100. With ν < 1 set `metrics.min_speed` ≤ ν too.
+    #[serde(default = "default_rate", skip_serializing_if = "is_paper_rate")]
+    pub rate: f64,
+}
+
+impl Default for TargetSpec {
+    fn default() -> Self {
+        TargetSpec {
+            omega0: 0.0,
+            direction: Direction::Auto,
+            rate: default_rate(),
+        }
+    }
+}
+
+fn default_rate() -> f64 {
+    1.0
+}
+
+// the paper's rate is left out of a written world.ron (as the file had it)
+fn is_paper_rate(r: &f64) -> bool {
+    *r == 1.0
 }
 
 /// The propagation direction s = ±1 of ω*.

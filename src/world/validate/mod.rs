@@ -192,10 +192,22 @@ impl Validator<'_> {
         let controller = self.controller(&file.controller, radii.k, n)?;
         let omega_star0 = self.within("target.omega0", file.target.omega0, &bounds::OMEGA.named("omega0"))?;
         let estimator = self.estimator(&file.estimator, n, omega_star0)?;
-        let direction = direction(file.target.direction, dim);
+        let rate = self.within("target.rate", file.target.rate, &bounds::TARGET_RATE)?;
+        // ω̇* = s ν: every place the law uses s takes s ν (ν = 1 leaves s exactly)
+        let direction = direction(file.target.direction, dim) * rate;
         let disturbances = self.disturbances(&file.disturbances, n, dim)?;
         self.time(&file.time)?;
         self.metrics(&file.metrics, &file.time)?;
+        if file.metrics.min_speed > file.target.rate {
+            return Err(self.err(
+                "metrics.min_speed",
+                format!(
+                    "{} exceeds target.rate = {}: the platoon moves at ω̇ = ν, so claim 2 could never hold; set min_speed ≤ ν (e.g. ν/2)",
+                    num(file.metrics.min_speed),
+                    num(file.target.rate)
+                ),
+            ));
+        }
         let breakdowns = self.events(&file.events, n)?;
         let plant = match &file.plant {
             PlantSpec::SingleIntegrator => Plant::SingleIntegrator,
