@@ -168,6 +168,10 @@ fn omega_dot_error(name: &str) -> f64 {
             let guidance_hz = 1.0 / (p.guidance_every as f64 * p.physics_dt);
             w.time.sample_rate_hz = w.time.sample_rate_hz.max(guidance_hz);
         }
+        platoon::world::Plant::Tank(t) => {
+            let guidance_hz = 1.0 / (t.guidance_every as f64 * t.physics_dt);
+            w.time.sample_rate_hz = w.time.sample_rate_hz.max(guidance_hz);
+        }
     }
     let r = run(&w, &mut |_| {}).unwrap();
     let tr = &r.trajectory;

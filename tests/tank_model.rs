@@ -18,7 +18,7 @@ fn neutral(mut v: Vehicle) -> Vehicle {
 fn tank(v: Vehicle, yaw: f64) -> TankPhysics {
     TankPhysics::new(
         [200.0, 200.0, 100.0],
-        [0.0, 0.0],
+        [0.0, 0.0, -50.0],
         1.0 / 200.0,
         vec![],
         vec![(v, [0.0, 0.0, -50.0, yaw])],
@@ -292,7 +292,7 @@ fn bad_vehicle_files_are_refused_naming_the_field() {
     // a basin smaller than the hull
     let e = TankPhysics::new(
         [0.3, 0.3, 0.3],
-        [0.0, 0.0],
+        [0.0, 0.0, -0.15],
         0.005,
         vec![],
         vec![(bluerov(), [0.0, 0.0, -0.15, 0.0])],

@@ -185,7 +185,7 @@ fn plane<DB: DrawingBackend>(
             pts.extend([(x0, y0), (x1, y1)]);
             Some([(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)])
         }
-        crate::world::Plant::SingleIntegrator => None,
+        crate::world::Plant::Tank(_) | crate::world::Plant::SingleIntegrator => None,
     };
     let (mut x0, mut x1, mut y0, mut y1) = pts.iter().fold(
         (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY),

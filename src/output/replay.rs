@@ -104,7 +104,7 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
                 a,
             )
         }
-        crate::world::Plant::SingleIntegrator => (None, vec![], vec![]),
+        crate::world::Plant::Tank(_) | crate::world::Plant::SingleIntegrator => (None, vec![], vec![]),
     };
     j.push_str(",\"pool\":");
     match pool {

@@ -109,6 +109,7 @@ pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summar
         plant: match world.plant {
             crate::world::Plant::SingleIntegrator => "single-integrator",
             crate::world::Plant::Pool(_) => "pool",
+            crate::world::Plant::Tank(_) => "tank",
         },
         safety: run.safety.clone(),
         crossing_warnings: {

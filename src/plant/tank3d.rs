@@ -123,12 +123,12 @@ pub struct TankPhysics {
 }
 
 impl TankPhysics {
-    /// A basin of `size` = (x, y, depth) m centred at `center` (x, y), the free surface
-    /// at z = 0 and the floor at z = −depth, with vehicles at (x, y, z, yaw). Errors
-    /// name a vehicle that does not fit.
+    /// A basin of `size` = (x, y, depth) m centred at `center`: the free surface at
+    /// z = center.z + depth/2, the floor at center.z − depth/2, with vehicles at
+    /// (x, y, z, yaw). Errors name a vehicle that does not fit.
     pub fn new(
         size: [f64; 3],
-        center: [f64; 2],
+        center: [f64; 3],
         dt: f64,
         currents: Vec<Current>,
         vehicles: Vec<(Vehicle, [f64; 4])>,
@@ -141,15 +141,14 @@ impl TankPhysics {
         };
         let (hx, hy, d) = (0.5 * size[0], 0.5 * size[1], size[2]);
         let th = 0.5_f64;
-        let zc = -0.5 * d;
-        let (cx, cy) = (center[0], center[1]);
+        let (cx, cy, zc) = (center[0], center[1], center[2]);
         for (p, e) in [
             ([cx, cy + hy + th, zc], [hx + 2.0 * th, th, 0.5 * d + 2.0 * th]),
             ([cx, cy - hy - th, zc], [hx + 2.0 * th, th, 0.5 * d + 2.0 * th]),
             ([cx + hx + th, cy, zc], [th, hy + 2.0 * th, 0.5 * d + 2.0 * th]),
             ([cx - hx - th, cy, zc], [th, hy + 2.0 * th, 0.5 * d + 2.0 * th]),
-            ([cx, cy, -d - th], [hx + 2.0 * th, hy + 2.0 * th, th]),
-            ([cx, cy, th], [hx + 2.0 * th, hy + 2.0 * th, th]),
+            ([cx, cy, zc - 0.5 * d - th], [hx + 2.0 * th, hy + 2.0 * th, th]),
+            ([cx, cy, zc + 0.5 * d + th], [hx + 2.0 * th, hy + 2.0 * th, th]),
         ] {
             let c = ColliderBuilder::cuboid(e[0] as f32, e[1] as f32, e[2] as f32)
                 .translation(Vector::new(p[0] as f32, p[1] as f32, p[2] as f32))

@@ -29,6 +29,7 @@
 pub(crate) mod pool;
 pub(crate) mod recorder;
 pub(crate) mod single;
+pub(crate) mod tank;
 pub(crate) mod trajectory;
 pub use trajectory::{Overlap, RobotSample, Trajectory, VesselSample};
 
@@ -198,6 +199,7 @@ impl<'w> Simulation<'w> {
         let plant: Box<dyn Plant + 'w> = match &world.plant {
             crate::world::Plant::SingleIntegrator => Box::new(single::SingleIntegrators::new(world, &mut rec)?),
             crate::world::Plant::Pool(p) => Box::new(pool::PoolVessels::new(world, p, &mut rec)?),
+            crate::world::Plant::Tank(t) => Box::new(tank::TankVehicles::new(world, t, &mut rec)?),
         };
         Ok(Simulation { world, rec, plant })
     }
@@ -223,6 +225,7 @@ impl<'w> Simulation<'w> {
         match &self.world.plant {
             crate::world::Plant::SingleIntegrator => 1.0 / self.world.time.sample_rate_hz,
             crate::world::Plant::Pool(p) => p.guidance_every as f64 * p.physics_dt,
+            crate::world::Plant::Tank(t) => t.guidance_every as f64 * t.physics_dt,
         }
     }
 

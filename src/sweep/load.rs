@@ -293,6 +293,13 @@ impl Checker<'_> {
     /// What depends on the base world's plant: `si_direction` only for single
     /// integrators (with the world's dimension), which take only uniform currents.
     fn plant_fields(&self, file: &SweepFile, world: &crate::World) -> Result<()> {
+        if matches!(world.file.plant, PlantSpec::Tank(_)) {
+            return Err(self.bad(
+                "base",
+                "sweeps of tank worlds are not supported yet: the base world must be a pool or single-integrator world"
+                    .into(),
+            ));
+        }
         let pool = matches!(world.file.plant, PlantSpec::Pool(_));
         if let Some(d) = &file.si_direction {
             if pool {

@@ -60,6 +60,7 @@ impl Sweep {
         let (n_cur, n_dist) = (
             match &self.base.plant {
                 PlantSpec::Pool(p) => p.currents.len(),
+                PlantSpec::Tank(t) => t.currents.len(),
                 PlantSpec::SingleIntegrator => 0,
             },
             self.base.disturbances.len(),
@@ -193,6 +194,7 @@ impl Sweep {
             Variant::DgvfObserver { bandwidth } => {
                 let rate = match &f.plant {
                     PlantSpec::Pool(p) => p.guidance_hz,
+                    PlantSpec::Tank(t) => t.guidance_hz,
                     PlantSpec::SingleIntegrator => 10.0,
                 };
                 f.observer = Some(ObserverSpec {

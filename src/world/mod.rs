@@ -20,8 +20,8 @@ mod validate;
 pub use conditions::{assess, Assessment, Facts, HullGuarantee, Verdict};
 pub use schema::{
     ControllerSpec, Direction, DisturbanceKind, DisturbanceSpec, EstimatorSpec, EventSpec, GraphSpec, MetricsSpec,
-    MocapSpec, ObserverSpec, PathSpec, PlantSpec, PoolSpec, RobotSelection, RobotStart, RobotsSpec, TargetSpec,
-    TimeSpec, WorldFile,
+    MocapSpec, ObserverSpec, PathSpec, PlantSpec, PoolSpec, RobotSelection, RobotStart, RobotsSpec, TankSpec,
+    TargetSpec, TimeSpec, WorldFile,
 };
 
 use crate::config::WorkLimits;
@@ -145,11 +145,32 @@ impl Pool {
 }
 
 /// The walls of a pool of `size` around `center`: center ± size/2 (m).
-fn walls_around(center: [f64; 2], size: [f64; 2]) -> crate::safety::Walls {
+pub(crate) fn walls_around(center: [f64; 2], size: [f64; 2]) -> crate::safety::Walls {
     crate::safety::Walls {
         lo: [center[0] - 0.5 * size[0], center[1] - 0.5 * size[1]],
         hi: [center[0] + 0.5 * size[0], center[1] + 0.5 * size[1]],
     }
+}
+
+/// A tank plant, validated.
+#[derive(Clone, Debug)]
+pub struct Tank {
+    /// The vehicle every robot is.
+    pub vehicle: crate::vessel::rov::Vehicle,
+    /// Basin size (x, y, depth), m.
+    pub size: [f64; 3],
+    /// Basin centre (m).
+    pub center: [f64; 3],
+    /// Physics step (s).
+    pub physics_dt: f64,
+    /// Physics steps per guidance tick.
+    pub guidance_every: usize,
+    /// Noise and latency of the motion capture.
+    pub mocap: MocapSpec,
+    /// Water currents, added up.
+    pub currents: Vec<crate::vessel::current::Current>,
+    /// Initial yaw (rad) of each vehicle.
+    pub headings: Vec<f64>,
 }
 
 /// Hull clearance settings, validated (docs/model.md, "Hull clearance").
@@ -176,6 +197,8 @@ pub enum Plant {
     SingleIntegrator,
     /// Vessels in a pool.
     Pool(Box<Pool>),
+    /// Underwater vehicles in a basin.
+    Tank(Box<Tank>),
 }
 
 /// A world ready to simulate: validated, with the robots' start resolved.

@@ -64,6 +64,40 @@ pub enum PlantSpec {
     SingleIntegrator,
     /// USV hulls in a pool (docs/model.md, "Pool vessels").
     Pool(Box<PoolSpec>),
+    /// Underwater vehicles in a basin on rapier3d (docs/model.md, "Underwater vehicles").
+    Tank(Box<TankSpec>),
+}
+
+/// A basin of underwater vehicles simulated on rapier3d.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, rename = "Tank")]
+pub struct TankSpec {
+    /// Vehicle file (`Vehicle(..)`), relative to the world file. Required.
+    pub vehicle: String,
+    /// Basin size (x, y, depth) in m; default (40, 20, 10); each in [0.1, 2000] m.
+    #[serde(default = "default_tank_size")]
+    pub size: (f64, f64, f64),
+    /// Basin centre (m); default (0, 0, 0), so the surface is at z = depth/2;
+    /// |center| ≤ 1000 m.
+    #[serde(default)]
+    pub center: (f64, f64, f64),
+    /// Physics rate (Hz); default 200; 1 ≤ physics_hz ≤ 2000, a multiple of guidance_hz.
+    #[serde(default = "default_physics_hz")]
+    pub physics_hz: f64,
+    /// Guidance rate (Hz); default 10.
+    #[serde(default = "default_guidance_hz")]
+    pub guidance_hz: f64,
+    /// Noise and latency of the motion capture (position noise on x, y, z; heading
+    /// noise on yaw). Default exact, no delay.
+    #[serde(default)]
+    pub mocap: MocapSpec,
+    /// Water currents, added up; horizontal, the same at every depth. Default none.
+    #[serde(default)]
+    pub currents: Vec<crate::vessel::current::CurrentSpec>,
+}
+
+fn default_tank_size() -> (f64, f64, f64) {
+    (40.0, 20.0, 10.0)
 }
 
 /// A pool of vessels simulated on rapier2d.

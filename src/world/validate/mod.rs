@@ -12,6 +12,7 @@
 
 mod path;
 mod pool;
+mod tank;
 
 use super::{
     bounds, Controller, ControllerSpec, Direction, Disturbance, DisturbanceKind, DisturbanceSpec, Estimator,
@@ -226,9 +227,24 @@ impl Validator<'_> {
                     random.as_mut(),
                 )?))
             }
+            PlantSpec::Tank(p) => {
+                if !file.disturbances.is_empty() {
+                    return Err(self.err(
+                        "disturbances",
+                        "disturbances dᵢ act on single integrators; in a tank, water moves the vehicles: use plant.Tank.currents",
+                    ));
+                }
+                Plant::Tank(Box::new(self.tank(
+                    p,
+                    dim,
+                    &mut positions,
+                    &mut headings,
+                    random.as_mut(),
+                )?))
+            }
         };
         // Resolve the start so world.ron repeats the run exactly.
-        let pool = matches!(file.plant, PlantSpec::Pool(_));
+        let pool = matches!(file.plant, PlantSpec::Pool(_) | PlantSpec::Tank(_));
         file.robots = RobotsSpec::Explicit(
             (0..n)
                 .map(|i| RobotStart {
@@ -635,7 +651,7 @@ impl Validator<'_> {
         use crate::safety::SafetySpec;
         let spec = match (&file.safety, plant) {
             (None, Plant::SingleIntegrator) => return Ok(None),
-            (None, Plant::Pool(_)) => SafetySpec::default(),
+            (None, Plant::Pool(_) | Plant::Tank(_)) => SafetySpec::default(),
             (Some(s), _) => s.clone(),
         };
         let margin = self.within("safety.margin", spec.margin, &bounds::MARGIN)?;
@@ -679,6 +695,14 @@ impl Validator<'_> {
                     .hull
             }
             (None, Plant::Pool(p)) => p.vessel.file.hull.clone(),
+            (None, Plant::Tank(t)) => {
+                let h = t.vehicle.file.hull;
+                crate::vessel::model::Hull::Box {
+                    length: h[0],
+                    width: h[1],
+                    height: h[2],
+                }
+            }
             (None, Plant::SingleIntegrator) => {
                 return Err(self.err(
                     "safety.hull",
@@ -713,6 +737,7 @@ impl Validator<'_> {
         let rate = self.within("observer.rate_hz", o.rate_hz, &bounds::OBSERVER_RATE)?;
         let period = match plant {
             Plant::Pool(p) => p.physics_dt * p.guidance_every as f64,
+            Plant::Tank(t) => t.physics_dt * t.guidance_every as f64,
             Plant::SingleIntegrator => 1.0 / rate,
         };
         if w0 * period > 0.5 {
@@ -753,6 +778,20 @@ impl Validator<'_> {
                     "lower plant.Pool.physics_hz or time.t_end, or use fewer robots",
                 )
             }
+            Plant::Tank(p) => {
+                let t = &file.time;
+                let steps = (t.t_end / p.physics_dt).ceil() * n as f64;
+                self.work(
+                    "plant.Tank.physics_hz",
+                    &format!(
+                        "{} s at {} Hz for {n} vehicles is",
+                        num(t.t_end),
+                        num(1.0 / p.physics_dt)
+                    ),
+                    steps,
+                    "lower plant.Tank.physics_hz or time.t_end, or use fewer robots",
+                )
+            }
             Plant::SingleIntegrator => self.integrator_budget(&file.time, n, disturbances, observer),
         }
     }
@@ -766,6 +805,10 @@ impl Validator<'_> {
             Plant::Pool(p) => {
                 let lag = (p.mocap.latency_s / p.physics_dt).round();
                 (POOL_SAMPLE_BYTES, (lag + p.guidance_every as f64 + 2.0) * nf * 40.0)
+            }
+            Plant::Tank(p) => {
+                let lag = (p.mocap.latency_s / p.physics_dt).round();
+                (POOL_SAMPLE_BYTES, (lag + p.guidance_every as f64 + 2.0) * nf * 64.0)
             }
             Plant::SingleIntegrator => (SAMPLE_BYTES, 0.0),
         };

@@ -187,7 +187,7 @@ impl Validator<'_> {
         Ok(())
     }
 
-    fn mocap(&self, m: &MocapSpec) -> Result<()> {
+    pub(super) fn mocap(&self, m: &MocapSpec) -> Result<()> {
         self.within(
             "plant.Pool.mocap.position_noise_m",
             m.position_noise_m,
@@ -204,7 +204,7 @@ impl Validator<'_> {
 
     /// Current `k`: its own ranges, its speed over the pool [wlo, whi], and a gust slow
     /// enough for the physics rate.
-    fn current(
+    pub(super) fn current(
         &self,
         k: usize,
         c: &crate::vessel::current::CurrentSpec,

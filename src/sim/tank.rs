@@ -1,0 +1,518 @@
+//! Underwater vehicles in a basin: each guidance tick senses the vehicles by motion
+//! capture (position and yaw, with latency and noise; roll and pitch from the onboard
+//! attitude sensor), runs the 3D DGVF on their virtual coordinates and turns it into a
+//! held world-velocity reference with a yaw-rate feedforward (the USV law on the
+//! horizontal part); then the physics steps of the tick run the onboard tracker
+//! (surge, sway, heave, yaw), thrust allocation and motor lag, checking hulls and
+//! recording at every step.
+
+use crate::error::{Error, Result};
+use crate::guidance::{path_following, usv_reference, Eso, UsvReference};
+use crate::plant::integrator::{Ode23s, Stats, StiffSystem, Stop};
+use crate::plant::kinematic::Kinematic;
+use crate::plant::tank3d::{qrot, qrot_t, TankPhysics};
+use crate::safety::{HullPose, Rotation};
+use crate::sim::recorder::Recorder;
+use crate::sim::{Command, Plant, State};
+use crate::vessel::rov::rov_track;
+use crate::vessel::wrap;
+use crate::world::{Tank, World};
+use rand::{Rng, SeedableRng};
+use std::collections::VecDeque;
+
+/// Largest speed over ground a tank run accepts (m/s).
+const MAX_TANK_SPEED: f64 = 150.0;
+
+/// Yaw of an attitude (rad): the heading of the body x axis projected on the
+/// horizontal plane.
+fn yaw(q: [f64; 4]) -> f64 {
+    let x = qrot(q, [1.0, 0.0, 0.0]);
+    x[1].atan2(x[0])
+}
+
+/// The tank plant of a world, ready to step.
+pub(crate) struct TankVehicles<'w> {
+    world: &'w World,
+    tank: &'w Tank,
+    phys: TankPhysics,
+    guide: Kinematic<'w>,
+    y: Vec<f64>,
+    f: Vec<f64>,
+    ode: Ode23s,
+    total: usize,
+    step: usize,
+    /// Per physics step and vehicle: x, y, z, yaw, and the velocity through the water
+    /// (world frame, 3).
+    history: VecDeque<Vec<[f64; 7]>>,
+    keep: usize,
+    lag: usize,
+    rng: rand_chacha::ChaCha8Rng,
+    /// Held world-velocity reference (3) and its yaw-rate feedforward.
+    refs: Vec<([f64; 3], f64)>,
+    t_tick: f64,
+    tick_len: f64,
+    y_tick: Vec<f64>,
+    y_rec: Vec<f64>,
+    /// Actual thrusts per vehicle and thruster (N).
+    thrust: Vec<Vec<f64>>,
+    cmd: Vec<f64>,
+    wrench: Vec<[f64; 6]>,
+    sat: Vec<u64>,
+    alive_steps: Vec<u64>,
+    next_event: usize,
+    eso: Option<Eso>,
+    done: bool,
+    pending: Vec<Option<Command>>,
+    held: Vec<Option<Command>>,
+}
+
+impl<'w> TankVehicles<'w> {
+    pub(crate) fn new(world: &'w World, tank: &'w Tank, rec: &mut Recorder<'w>) -> Result<Self> {
+        let n = world.len();
+        let dt = tank.physics_dt;
+        let starts: Vec<_> = (0..n)
+            .map(|i| {
+                let p = world.positions[i];
+                (tank.vehicle.clone(), [p[0], p[1], p[2], tank.headings[i]])
+            })
+            .collect();
+        let phys = TankPhysics::new(tank.size, tank.center, dt, tank.currents.clone(), starts)
+            .map_err(|msg| Error::Simulation { t: 0.0, msg })?;
+        let guide = Kinematic::guidance(world);
+        let len = guide.len();
+        let y = guide.initial_state();
+        let h_max = world.time.max_step.unwrap_or(f64::INFINITY);
+        let mut ode = Ode23s::new(len, world.time.rtol, world.time.atol, h_max);
+        ode.max_steps = world.solver_step_budget();
+        rec.segment(&guide.alive, &guide.order);
+        let lag = (tank.mocap.latency_s / dt).round() as usize;
+        let keep = lag + tank.guidance_every + 1;
+        let m = tank.vehicle.thrusters.len();
+        Ok(TankVehicles {
+            world,
+            tank,
+            phys,
+            f: vec![0.0; len],
+            y_tick: y.clone(),
+            y_rec: y.clone(),
+            y,
+            guide,
+            ode,
+            total: (world.time.t_end / dt).round() as usize,
+            step: 0,
+            history: VecDeque::with_capacity(keep + 1),
+            keep,
+            lag,
+            rng: rand_chacha::ChaCha8Rng::seed_from_u64(world.seed ^ 0x7461_6e6b_0000_0001),
+            refs: vec![([0.0; 3], 0.0); n],
+            t_tick: 0.0,
+            tick_len: 0.0,
+            thrust: vec![vec![0.0; m]; n],
+            cmd: vec![0.0; m],
+            wrench: vec![[0.0; 6]; n],
+            sat: vec![0; n],
+            alive_steps: vec![0; n],
+            next_event: 0,
+            eso: world.observer.map(|(w0, dt)| Eso::new(n, w0, dt)),
+            done: false,
+            pending: vec![None; n],
+            held: vec![None; n],
+        })
+    }
+
+    fn gaussian(&mut self) -> f64 {
+        let u1: f64 = self.rng.random::<f64>().max(1e-300);
+        let u2: f64 = self.rng.random::<f64>();
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+
+    /// Record the vehicles' poses at this physics step (reusing the oldest buffer).
+    fn sense(&mut self) {
+        let n = self.phys.len();
+        let mut poses = if self.history.len() >= self.keep {
+            self.history.pop_front().unwrap_or_default()
+        } else {
+            vec![[0.0; 7]; n]
+        };
+        for (i, p) in poses.iter_mut().enumerate() {
+            let s = self.phys.state(i);
+            let vr = qrot(s.quat, [s.nu[0] - s.nu_c[0], s.nu[1] - s.nu_c[1], s.nu[2] - s.nu_c[2]]);
+            *p = [s.pos[0], s.pos[1], s.pos[2], yaw(s.quat), vr[0], vr[1], vr[2]];
+        }
+        self.history.push_back(poses);
+    }
+
+    fn apply_events(&mut self, rec: &mut Recorder, t: f64) {
+        let dt = self.tank.physics_dt;
+        while let Some((te, ids)) = self.world.breakdowns.get(self.next_event) {
+            if *te > t + 0.5 * dt {
+                break;
+            }
+            self.guide.break_down(ids, &self.y);
+            self.ode.restart();
+            rec.segment(&self.guide.alive, &self.guide.order);
+            self.next_event += 1;
+        }
+    }
+
+    /// The guidance tick at time t; false when the run stops at the safety radius.
+    fn guidance_tick(&mut self, rec: &mut Recorder, t: f64) -> Result<bool> {
+        let (world, tank, n) = (self.world, self.tank, self.world.len());
+        let l = self.guide.layout;
+        let meas_at = self.history.len().saturating_sub(1 + self.lag);
+        for i in 0..n {
+            if !self.guide.alive[i] {
+                continue;
+            }
+            let meas = self.history[meas_at][i];
+            let sd = tank.mocap.position_noise_m;
+            let p = [
+                meas[0] + sd * self.gaussian(),
+                meas[1] + sd * self.gaussian(),
+                meas[2] + sd * self.gaussian(),
+            ];
+            self.guide.set_position(&mut self.y, i, &p);
+        }
+        self.guide.rhs(t, &self.y, &mut self.f).map_err(|b| Error::Simulation {
+            t,
+            msg: format!(
+                "robots {} and {} at or inside the safety radius",
+                b.pair.0 + 1,
+                b.pair.1 + 1
+            ),
+        })?;
+        for i in 0..n {
+            rec.wdot[i] = self.f[l.w(i)];
+            if self.guide.alive[i] {
+                self.vehicle_guidance(i, meas_at);
+            }
+        }
+        self.ode.restart();
+        self.t_tick = t;
+        self.y_tick.copy_from_slice(&self.y);
+        let t_next = (t + tank.guidance_every as f64 * tank.physics_dt).min(world.time.t_end);
+        let mut tg = t;
+        let res = self
+            .ode
+            .advance(&mut self.guide, &mut tg, &mut self.y, t_next, |_, _, _, t1, y1, _| {
+                rec.monitor(t1, y1);
+                Ok(())
+            });
+        match res {
+            Ok(()) => {}
+            Err(Stop::SafetyRadius { t: ts, blocked }) => {
+                rec.stop_at_safety_radius(ts, blocked);
+                let y = std::mem::take(&mut self.y);
+                self.record(rec, &y, t);
+                self.y = y;
+                return Ok(false);
+            }
+            Err(Stop::Failure { t: ts, msg }) => return Err(Error::Simulation { t: ts, msg }),
+        }
+        self.tick_len = t_next - t;
+        if self.tick_len > 0.0 {
+            for i in 0..n {
+                rec.wdot[i] = (self.y[l.w(i)] - self.y_tick[l.w(i)]) / self.tick_len;
+            }
+        }
+        Ok(true)
+    }
+
+    /// Vehicle i's reference for the tick: 3D DGVF from its fix, the observer's
+    /// estimate subtracted, the USV law on the horizontal part (or a command).
+    fn vehicle_guidance(&mut self, i: usize, meas_at: usize) {
+        let (world, tank) = (self.world, self.tank);
+        let l = self.guide.layout;
+        let y = &self.y;
+        let p = world.path.eval(y[l.w(i)]);
+        let pf = path_following(&p, &y[l.x(i)..l.x(i) + 3], &world.gains(), world.direction, 3);
+        let mut u = pf.u;
+        if let Some(obs) = &mut self.eso {
+            let (cur, ge, dt) = (meas_at, tank.guidance_every, tank.physics_dt);
+            let moved = (cur >= ge).then(|| {
+                let mut m = [0.0; 3];
+                for e in self.history.range(cur + 1 - ge..=cur) {
+                    for j in 0..3 {
+                        m[j] += dt * e[i][4 + j];
+                    }
+                }
+                m
+            });
+            let d = obs.update(i, &y[l.x(i)..l.x(i) + 3], moved.as_ref().map(|m| &m[..]));
+            for j in 0..3 {
+                u[j] -= d[j];
+            }
+        }
+        let commanded = if let Some(Command::Velocity(v)) = self.held[i] {
+            u = v;
+            true
+        } else {
+            false
+        };
+        let psi_meas = self.history[meas_at][i][3] + tank.mocap.heading_noise_rad * self.gaussian();
+        let s = self.phys.state(i);
+        let r: UsvReference = usv_reference(
+            [u[0], u[1]],
+            &p,
+            self.f[l.w(i)],
+            [s.vel[0], s.vel[1]],
+            &world.gains(),
+            world.direction,
+            psi_meas,
+            yaw(s.quat),
+        );
+        self.refs[i] = (
+            [r.velocity[0], r.velocity[1], u[2]],
+            if commanded { 0.0 } else { r.turn_rate },
+        );
+    }
+
+    /// Hull check and recording at time t.
+    fn observe(&mut self, rec: &mut Recorder, t: f64) {
+        let n = self.world.len();
+        let l = self.guide.layout;
+        let a = if self.tick_len > 0.0 {
+            ((t - self.t_tick) / self.tick_len).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        if rec.safety.is_some() {
+            rec.poses.clear();
+            rec.omegas.clear();
+            rec.xdot.clear();
+            for i in 0..n {
+                let s = self.phys.state(i);
+                let q = Rotation::from_xyzw(s.quat[0], s.quat[1], s.quat[2], s.quat[3]);
+                rec.poses.push(HullPose { p: s.pos, q });
+                rec.xdot.push(s.vel);
+                let k = l.w(i);
+                rec.omegas.push((1.0 - a) * self.y_tick[k] + a * self.y[k]);
+            }
+            if let Some(m) = &mut rec.safety {
+                m.tick(t, &rec.poses, &rec.xdot, &rec.omegas);
+            }
+        }
+        if rec.next < rec.times.len() && t >= rec.times[rec.next] - 0.5 * self.tank.physics_dt {
+            let mut y = std::mem::take(&mut self.y_rec);
+            for k in 0..self.y.len() {
+                y[k] = (1.0 - a) * self.y_tick[k] + a * self.y[k];
+            }
+            self.record(rec, &y, t);
+            self.y_rec = y;
+            rec.next += 1;
+        }
+    }
+
+    /// One sample: true positions with the virtual coordinates.
+    fn record(&self, rec: &mut Recorder, y: &[f64], t: f64) {
+        let l = rec.l;
+        let mut buf = std::mem::take(&mut rec.buf);
+        buf.copy_from_slice(y);
+        for i in 0..self.phys.len() {
+            let s = self.phys.state(i);
+            buf[l.x(i)..l.x(i) + 3].copy_from_slice(&s.pos);
+        }
+        rec.sample(t, &buf);
+        rec.buf = buf;
+    }
+
+    /// Vehicle i's generalised force from its tracker (or a command), for time t.
+    fn tracker(&self, i: usize, t: f64) -> [f64; 6] {
+        let veh = self.phys.vehicle(i);
+        let g = &veh.file.tracker;
+        let s = self.phys.state(i);
+        let up = qrot_t(s.quat, [0.0, 0.0, 1.0]);
+        let psi = yaw(s.quat);
+        let (ud, rd) = match self.held[i] {
+            Some(Command::Wrench { tau1, tau2 }) => return [tau1, 0.0, 0.0, 0.0, 0.0, tau2],
+            Some(Command::SurgeYawRate { surge, yaw_rate }) => ([surge, 0.0, 0.0], yaw_rate),
+            _ => {
+                let (v, r_ff) = self.refs[i];
+                // the held reference keeps turning at the feedforward rate
+                let (sn, cs) = (r_ff * (t - self.t_tick)).sin_cos();
+                let mut w = [cs * v[0] - sn * v[1], sn * v[0] + cs * v[1], v[2]];
+                let speed = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+                if speed > g.max_speed {
+                    w.iter_mut().for_each(|x| *x *= g.max_speed / speed);
+                }
+                let horizontal = w[0].hypot(w[1]);
+                let psi_d = if horizontal > 1e-3 * g.max_speed {
+                    w[1].atan2(w[0])
+                } else {
+                    psi
+                };
+                let rd = (g.heading_gain * wrap(psi_d - psi) + r_ff).clamp(-g.max_yaw_rate, g.max_yaw_rate);
+                // the reference over ground in the body frame (the tracker regulates ν)
+                let vb = qrot_t(s.quat, w);
+                (vb, rd)
+            }
+        };
+        rov_track(veh, &s.nu, [ud[0], ud[1], ud[2], rd], s.nu_c, [0.0; 3], up)
+    }
+
+    /// Trackers, allocation, motor lag, then one physics step from time t.
+    fn actuate(&mut self, t: f64) -> Result<()> {
+        let dt = self.tank.physics_dt;
+        for i in 0..self.world.len() {
+            let veh = self.phys.vehicle(i);
+            let tm = veh.file.limits.time_constant;
+            if self.guide.alive[i] {
+                let tau = self.tracker(i, t);
+                let veh = self.phys.vehicle(i);
+                let clipped = veh.allocate(&tau, &mut self.cmd);
+                self.alive_steps[i] += 1;
+                self.sat[i] += u64::from(clipped);
+                // first-order motor lag, exact over the step for a held command
+                let k = if tm > 0.0 { 1.0 - (-dt / tm).exp() } else { 1.0 };
+                for (f, c) in self.thrust[i].iter_mut().zip(&self.cmd) {
+                    *f += k * (c - *f);
+                }
+            } else {
+                // a broken vehicle's thrusters stop: it drifts and rises or sinks
+                self.thrust[i].iter_mut().for_each(|f| *f = 0.0);
+            }
+            self.wrench[i] = self.phys.vehicle(i).wrench(&self.thrust[i]);
+        }
+        self.phys.step(&self.wrench);
+        self.plausible(t + dt)
+    }
+
+    /// Stop a run whose physics left the range where its numbers mean anything.
+    fn plausible(&self, t: f64) -> Result<()> {
+        let (c, z) = (self.tank.center, self.tank.size);
+        for i in 0..self.phys.len() {
+            let s = self.phys.state(i);
+            let fail = |why: String| Error::Simulation {
+                t,
+                msg: format!("vehicle {} {why}; the run stops here", i + 1),
+            };
+            if !s.pos.iter().chain(&s.vel).chain(&s.angvel).all(|x| x.is_finite()) {
+                return Err(fail("has a non-finite state (the physics overflowed f32)".into()));
+            }
+            let h = self.phys.vehicle(i).file.hull;
+            let r = 0.5 * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+            if (0..3).any(|j| (s.pos[j] - c[j]).abs() > 0.5 * z[j] + r) {
+                return Err(fail(format!(
+                    "left the basin at ({:.3}, {:.3}, {:.3}) m: its sides did not hold it",
+                    s.pos[0], s.pos[1], s.pos[2]
+                )));
+            }
+            let speed = (s.vel[0] * s.vel[0] + s.vel[1] * s.vel[1] + s.vel[2] * s.vel[2]).sqrt();
+            if speed > MAX_TANK_SPEED {
+                return Err(fail(format!("moves at {speed:.1} m/s, beyond {MAX_TANK_SPEED} m/s")));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Plant for TankVehicles<'_> {
+    fn time(&self) -> f64 {
+        self.step.min(self.total) as f64 * self.tank.physics_dt
+    }
+
+    fn done(&self) -> bool {
+        self.done
+    }
+
+    fn tick(&mut self, rec: &mut Recorder) -> Result<()> {
+        let dt = self.tank.physics_dt;
+        let ge = self.tank.guidance_every;
+        std::mem::swap(&mut self.held, &mut self.pending);
+        self.pending.iter_mut().for_each(|c| *c = None);
+        while !self.done {
+            let step = self.step;
+            let t = step as f64 * dt;
+            self.sense();
+            self.apply_events(rec, t);
+            if step.is_multiple_of(ge) && step < self.total && !self.guidance_tick(rec, t)? {
+                self.done = true;
+                break;
+            }
+            self.observe(rec, t);
+            if step == self.total {
+                self.done = true;
+                break;
+            }
+            self.actuate(t)?;
+            self.step += 1;
+            if self.step.is_multiple_of(ge) && self.step < self.total {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    fn state(&self, _rec: &Recorder, out: &mut State) {
+        let l = self.guide.layout;
+        let n = self.world.len();
+        let t = self.time();
+        let a = if self.tick_len > 0.0 {
+            ((t - self.t_tick) / self.tick_len).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        out.clear(t, n);
+        for i in 0..n {
+            let s = self.phys.state(i);
+            let w = |q: usize| (1.0 - a) * self.y_tick[q] + a * self.y[q];
+            let omega = w(l.w(i));
+            let p = self.world.path.eval(omega);
+            let hat = if self.guide.has_estimator_states() {
+                w(l.hat(i))
+            } else {
+                self.world.omega_star0 + self.world.direction * t
+            };
+            let wdot = if self.tick_len > 0.0 {
+                (self.y[l.w(i)] - self.y_tick[l.w(i)]) / self.tick_len
+            } else {
+                0.0
+            };
+            out.positions.push(s.pos);
+            out.velocities.push(s.vel);
+            out.headings.push(yaw(s.quat));
+            out.omega.push(omega);
+            out.omega_dot.push(wdot);
+            out.omega_hat.push(hat);
+            out.phi.push([s.pos[0] - p.f[0], s.pos[1] - p.f[1], s.pos[2] - p.f[2]]);
+            out.alive.push(self.guide.alive[i]);
+            out.body_velocity
+                .push([s.nu[0] - s.nu_c[0], s.nu[1] - s.nu_c[1], s.nu[5]]);
+            let q = Rotation::from_xyzw(s.quat[0], s.quat[1], s.quat[2], s.quat[3]);
+            out.poses.push(HullPose { p: s.pos, q });
+        }
+    }
+
+    fn command(&mut self, robot: usize, cmd: Command) -> Result<()> {
+        let finite = match cmd {
+            Command::Velocity(v) => v.iter().all(|x| x.is_finite()),
+            Command::SurgeYawRate { surge, yaw_rate } => surge.is_finite() && yaw_rate.is_finite(),
+            Command::Wrench { tau1, tau2 } => tau1.is_finite() && tau2.is_finite(),
+        };
+        if !finite {
+            return Err(Error::Command(format!("robot {}: {cmd:?} is not finite", robot + 1)));
+        }
+        self.pending[robot] = Some(cmd);
+        Ok(())
+    }
+
+    fn close(&mut self, rec: &mut Recorder) {
+        if !self.done {
+            let t = self.time();
+            self.observe(rec, t);
+        }
+    }
+
+    fn finish(&self) -> (Stats, Vec<f64>) {
+        let sat = (0..self.world.len())
+            .map(|i| {
+                if self.alive_steps[i] > 0 {
+                    self.sat[i] as f64 / self.alive_steps[i] as f64
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        (self.ode.stats, sat)
+    }
+}

@@ -1,0 +1,173 @@
+//! The tank section of a world: the vehicle file, the basin's box, the physics and
+//! guidance rates, motion capture, currents, and the vehicles' start inside the basin
+//! and clear of each other.
+//!
+//! Not covered: the vehicle file's own fields (`crate::vessel::rov`), the basin's
+//! simulation (`crate::plant::TankPhysics`).
+
+use super::{RandomDraw, Validator};
+use crate::error::{num, Result};
+use crate::vessel::rov::Vehicle;
+use crate::world::{bounds, walls_around, Tank, TankSpec};
+
+/// Redraws of a random start whose vehicles overlap, before giving up.
+const MAX_REDRAWS: usize = 10_000;
+
+impl Validator<'_> {
+    /// The tank plant; places the vehicles of the start (redrawing a random one that
+    /// overlaps another or the basin's sides).
+    pub(super) fn tank(
+        &self,
+        p: &TankSpec,
+        dim: usize,
+        positions: &mut [[f64; 3]],
+        headings: &mut [f64],
+        random: Option<&mut RandomDraw>,
+    ) -> Result<Tank> {
+        if dim != 3 {
+            return Err(self.err("plant.Tank", format!("the tank is 3D; the path is {dim}-dimensional")));
+        }
+        if p.vehicle.trim().is_empty() {
+            return Err(self.err(
+                "plant.Tank.vehicle",
+                "the vehicle path is empty; give a vehicle file relative to the world file, e.g. \"../vessels/bluerov2-heavy.ron\"",
+            ));
+        }
+        let vehicle = Vehicle::load(&self.dir().join(&p.vehicle))?;
+        let size = [
+            self.within("plant.Tank.size.0", p.size.0, &bounds::POOL_SIZE)?,
+            self.within("plant.Tank.size.1", p.size.1, &bounds::POOL_SIZE)?,
+            self.within("plant.Tank.size.2", p.size.2, &bounds::POOL_SIZE)?,
+        ];
+        let center = [
+            self.within("plant.Tank.center.0", p.center.0, &bounds::POOL_CENTER)?,
+            self.within("plant.Tank.center.1", p.center.1, &bounds::POOL_CENTER)?,
+            self.within("plant.Tank.center.2", p.center.2, &bounds::POOL_CENTER)?,
+        ];
+        let (physics_hz, ratio) = self.tank_rates(p, &vehicle)?;
+        self.mocap(&p.mocap)?;
+        let walls = walls_around([center[0], center[1]], [size[0], size[1]]);
+        let mut currents = Vec::new();
+        for (k, c) in p.currents.iter().enumerate() {
+            currents.push(self.current(k, c, walls.lo, walls.hi, physics_hz)?);
+        }
+        let h = vehicle.file.hull;
+        let radius = 0.5 * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+        if 2.0 * radius >= size[0].min(size[1]).min(size[2]) {
+            return Err(self.err(
+                "plant.Tank.size",
+                format!(
+                    "the vehicle ({} × {} × {} m) does not fit in the {} × {} × {} m basin",
+                    num(h[0]),
+                    num(h[1]),
+                    num(h[2]),
+                    num(size[0]),
+                    num(size[1]),
+                    num(size[2])
+                ),
+            ));
+        }
+        self.place_vehicles(radius, size, center, positions, headings, random)?;
+        Ok(Tank {
+            vehicle,
+            size,
+            center,
+            physics_dt: 1.0 / physics_hz,
+            guidance_every: ratio.round() as usize,
+            mocap: p.mocap.clone(),
+            currents,
+            headings: headings.to_vec(),
+        })
+    }
+
+    /// (physics_hz, physics steps per guidance tick): physics at least as fast as
+    /// guidance, a whole number of steps per tick, fast enough for the vehicle's
+    /// damping and tracker rates (rate × dt ≤ 0.5).
+    fn tank_rates(&self, p: &TankSpec, v: &Vehicle) -> Result<(f64, f64)> {
+        let physics_hz = self.within("plant.Tank.physics_hz", p.physics_hz, &bounds::PHYSICS_HZ)?;
+        let guidance_hz = self.within("plant.Tank.guidance_hz", p.guidance_hz, &bounds::GUIDANCE_HZ)?;
+        let ratio = physics_hz / guidance_hz;
+        if physics_hz < guidance_hz || (ratio - ratio.round()).abs() > 1e-9 * ratio {
+            return Err(self.err(
+                "plant.Tank.physics_hz",
+                format!(
+                    "{} Hz must be a whole multiple of guidance_hz = {} Hz",
+                    num(physics_hz),
+                    num(guidance_hz)
+                ),
+            ));
+        }
+        let f = &v.file;
+        let mut fastest = f.tracker.velocity_rate.max(f.tracker.yaw_rate_rate);
+        for k in 0..6 {
+            fastest = fastest.max(f.linear_damping[k] / v.mass_diag[k]);
+        }
+        if fastest / physics_hz > 0.5 {
+            return Err(self.err(
+                "plant.Tank.physics_hz",
+                format!(
+                    "{} Hz is too slow for the vehicle's fastest rate {} 1/s (rate × dt must stay ≤ 0.5)",
+                    num(physics_hz),
+                    num(fastest)
+                ),
+            ));
+        }
+        Ok((physics_hz, ratio))
+    }
+
+    /// Each vehicle's bounding sphere inside the basin and clear of the others'.
+    fn place_vehicles(
+        &self,
+        radius: f64,
+        size: [f64; 3],
+        center: [f64; 3],
+        positions: &mut [[f64; 3]],
+        headings: &mut [f64],
+        mut random: Option<&mut RandomDraw>,
+    ) -> Result<()> {
+        let inside = |p: &[f64; 3]| (0..3).all(|j| (p[j] - center[j]).abs() < 0.5 * size[j] - radius);
+        let n = positions.len();
+        for i in 0..n {
+            let mut tries = 0;
+            loop {
+                let clash = (0..i).find(|&j| {
+                    let d: f64 = (0..3).map(|k| (positions[i][k] - positions[j][k]).powi(2)).sum();
+                    d.sqrt() <= 2.0 * radius
+                });
+                let ok = inside(&positions[i]) && clash.is_none();
+                if ok {
+                    break;
+                }
+                match random.as_deref_mut() {
+                    Some(r) if tries < MAX_REDRAWS => {
+                        let (p, psi) = r.redraw(3);
+                        positions[i] = p;
+                        headings[i] = psi;
+                        tries += 1;
+                    }
+                    _ => {
+                        let what = match clash {
+                            Some(j) => format!(
+                                "is within {} m of vehicle {}: their hulls may touch",
+                                num(2.0 * radius),
+                                j + 1
+                            ),
+                            None => format!("is not inside the basin with its {} m bounding radius", num(radius)),
+                        };
+                        return Err(self.err(
+                            format!("robots.Explicit[{i}].position"),
+                            format!(
+                                "vehicle {} at ({:.3}, {:.3}, {:.3}) {what}",
+                                i + 1,
+                                positions[i][0],
+                                positions[i][1],
+                                positions[i][2]
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,85 @@
+//! Tank worlds: BlueROV2 Heavy vehicles on rapier3d following the paper's Lissajous
+//! at a slowed target (target.rate), breakdowns, and the world's own checks.
+
+use platoon::output::trajectory_csv;
+use platoon::{evaluate, load_world, parse_unchecked, run};
+use std::path::Path;
+
+#[test]
+fn tank_lissajous_converges_keeps_its_gaps_and_no_hull_touches() {
+    let w = load_world(Path::new("worlds/tank-lissajous3d.ron"), None).unwrap();
+    let r = run(&w, &mut |_| {}).unwrap();
+    let m = evaluate(&r.trajectory, &w.metrics, w.safety_radius, w.sensing_radius);
+    eprintln!("{:?}", m.claims);
+    assert!(
+        m.claims.path_convergence && m.claims.gaps_in_band && m.claims.no_overlap,
+        "{:?}",
+        m.claims
+    );
+    let sf = r.safety.as_ref().unwrap();
+    assert_eq!(sf.contacts_total(), 0, "{:?}", sf.contacts);
+    assert!(sf.min_hull_clearance_m.unwrap() > 0.0);
+    assert_eq!(r.saturated_fraction.len(), 10);
+    // same world and seed: the same run
+    let again = run(&w, &mut |_| {}).unwrap();
+    assert_eq!(trajectory_csv(&again.trajectory), trajectory_csv(&r.trajectory));
+}
+
+/// A broken vehicle's thrusters stop: it sinks at the speed where heave damping
+/// balances its net weight, Z_w w + Z_ww w² = W − B (solved here), while the six
+/// others keep their platoon.
+#[test]
+fn broken_vehicles_sink_at_their_terminal_speed_and_the_others_platoon_on() {
+    let w = load_world(Path::new("worlds/tank-breakdown.ron"), None).unwrap();
+    let r = run(&w, &mut |_| {}).unwrap();
+    let platoon::world::Plant::Tank(t) = &w.plant else {
+        panic!()
+    };
+    let f = &t.vehicle.file;
+    let net = f.mass * f.gravity - f.water_density * f.gravity * f.volume;
+    let (zl, zq) = (f.linear_damping[2], f.quadratic_damping[2]);
+    let terminal = (-zl + (zl * zl + 4.0 * zq * net).sqrt()) / (2.0 * zq);
+    let tr = &r.trajectory;
+    let n = w.len();
+    let at = |t: f64| tr.times.iter().position(|&x| (x - t).abs() < 1e-9).unwrap();
+    let (k0, k1) = (at(10.0), at(30.0));
+    for robot in [1, 2, 3, 4] {
+        let (a, b) = (tr.samples[k0 * n + robot], tr.samples[k1 * n + robot]);
+        assert!(!b.alive);
+        let sink = (a.x[2] - b.x[2]) / 20.0;
+        assert!(
+            (sink - terminal).abs() < 0.05 * terminal,
+            "robot {}: sinks at {sink} m/s, terminal {terminal} m/s",
+            robot + 1
+        );
+    }
+    let m = evaluate(tr, &w.metrics, w.safety_radius, w.sensing_radius);
+    assert_eq!(m.alive, vec![1, 6, 7, 8, 9, 10]);
+    assert!(
+        m.claims.path_convergence && m.claims.gaps_in_band && m.claims.no_overlap,
+        "{:?}",
+        m.claims
+    );
+}
+
+#[test]
+fn bad_tank_worlds_are_refused_naming_the_field() {
+    let text = std::fs::read_to_string("worlds/tank-lissajous3d.ron").unwrap();
+    let cases = [
+        ("size: (40.0, 20.0, 10.0)", "size: (40.0, 20.0, 0.5)", "plant.Tank.size"),
+        (
+            "vehicle: \"../vessels/bluerov2-heavy.ron\"",
+            "vehicle: \"../vessels/none.ron\"",
+            "none.ron",
+        ),
+        ("physics_hz: 200.0", "physics_hz: 15.0", "plant.Tank.physics_hz"),
+        ("rate: 0.05", "rate: 0.01", "metrics.min_speed"),
+    ];
+    for (from, to, field) in cases {
+        assert!(text.contains(from), "{from}");
+        let e = parse_unchecked(&text.replace(from, to), Path::new("worlds/t.ron"), None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(field), "{to}: {e}");
+    }
+}
