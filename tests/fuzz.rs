@@ -668,6 +668,13 @@ fn layout(root: &Path, corpus: &[Seed]) -> tempfile::TempDir {
         };
         std::fs::write(d.join(&s.name), text).expect("write corpus copy");
     }
+    // 6-DOF vehicle files are not seeds (see `corpus`), but tank worlds refer to them
+    for p in ron_files(&root.join("vessels")) {
+        let text = std::fs::read_to_string(&p).expect("read vehicle file");
+        if text.lines().any(|l| l.starts_with("Vehicle(")) {
+            std::fs::write(v.join(p.file_name().expect("file name")), text).expect("copy vehicle file");
+        }
+    }
     for e in std::fs::read_dir(root.join("tests/fuzz"))
         .expect("tests/fuzz")
         .flatten()

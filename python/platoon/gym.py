@@ -7,10 +7,14 @@ Observation
     position (x, y, z, m), velocity over ground (m/s, 3), ω, ω̇ and φ's norm |φ| (m).
     2D worlds have z = 0 and a zero z velocity.
 Action
-    An array of shape (len(controlled), dim): each controlled robot's desired velocity
-    (m/s, world frame) for the next tick, within ±``max_speed``. Vessels take it as
-    the DGVF velocity they would otherwise get, through the onboard guidance law and
-    tracker.
+    One row per controlled robot, of the kind ``action=`` names (the commands of
+    ``Simulation.set_commands``):
+    ``"velocity"`` (default): desired velocity (m/s, world frame, ``dim`` numbers)
+    within ±``max_speed``; vessels take it in place of the DGVF velocity, through the
+    onboard guidance law and tracker.
+    ``"surge_yaw_rate"`` (vessels): surge (m/s) and yaw rate (rad/s).
+    ``"wrench"`` (vessels): surge force τ₁ (N) and yaw moment τ₂ (N·m).
+    ``low``/``high`` override the bounds of the action space.
 Reward (default, :func:`default_reward`; pass ``reward=`` to replace it)
     − Σ over controlled robots of |φ|² (path error, m²)
     − Σ over ω-adjacent pairs of the distance of their gap from the band (r, R)
@@ -62,7 +66,8 @@ class PlatoonEnv(gym.Env):
 
     metadata = {"render_modes": []}
 
-    def __init__(self, world, controlled=(0,), reward=None, max_speed=2.0, max_steps=None):
+    def __init__(self, world, controlled=(0,), reward=None, max_speed=2.0, max_steps=None,
+                 action="velocity", low=None, high=None):
         super().__init__()
         self.world = world if isinstance(world, platoon.World) else platoon.load_world(world)
         self._base = self.world
@@ -74,7 +79,21 @@ class PlatoonEnv(gym.Env):
         self.max_steps = max_steps
         self.margin = self.world.contact_margin if self.world.contact_margin is not None else 0.0
         dim = self.world.dim
-        self.action_space = spaces.Box(-max_speed, max_speed, shape=(self.controlled.size, dim), dtype=np.float64)
+        k = self.controlled.size
+        defaults = {
+            "velocity": ([-max_speed] * dim, [max_speed] * dim),
+            "surge_yaw_rate": ([-1.0, -3.0], [1.5, 3.0]),
+            "wrench": ([-1.0, -0.1], [2.0, 0.1]),
+        }
+        if action not in defaults:
+            raise ValueError(f"action={action!r}: one of {sorted(defaults)}")
+        if action != "velocity" and self.world.plant == "single_integrator":
+            raise ValueError(f"action={action!r} is for vessels; single integrators take \"velocity\"")
+        self.action = action
+        lo, hi = defaults[action]
+        lo = np.broadcast_to(np.asarray(low if low is not None else lo, dtype=np.float64), (k, len(lo)))
+        hi = np.broadcast_to(np.asarray(high if high is not None else hi, dtype=np.float64), (k, len(hi)))
+        self.action_space = spaces.Box(np.array(lo), np.array(hi), dtype=np.float64)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(n, OBS_FEATURES), dtype=np.float64)
         self.sim = None
         self._ticks = 0
@@ -102,9 +121,9 @@ class PlatoonEnv(gym.Env):
     def step(self, action):
         if self.sim is None:
             raise RuntimeError("call reset() first")
-        a = np.asarray(action, dtype=np.float64).reshape(self.controlled.size, self.world.dim)
+        a = np.asarray(action, dtype=np.float64).reshape(self.action_space.shape)
         a = np.clip(a, self.action_space.low, self.action_space.high)
-        self.sim.set_commands(self.controlled.tolist(), a.tolist(), kind="velocity")
+        self.sim.set_commands(self.controlled.tolist(), a.tolist(), kind=self.action)
         self.sim.step()
         self._ticks += 1
         s = self.sim.state()

@@ -29,3 +29,16 @@ def test_seeded_resets_repeat_and_episodes_end():
     assert steps == 30 and np.isfinite(total)
     res = env.finish()
     assert res.summary["t_final"] == pytest.approx(3.0)
+
+
+@pytest.mark.parametrize("action", ["surge_yaw_rate", "wrench"])
+def test_check_env_with_vessel_commands(action):
+    check_env(PlatoonEnv("worlds/pool-circle.ron", controlled=[0, 2], action=action), skip_render_check=True)
+
+
+def test_tank_world_in_the_env():
+    env = PlatoonEnv("worlds/tank-lissajous3d.ron", controlled=[0], max_steps=5)
+    obs, _ = env.reset(seed=2)
+    assert obs.shape == (10, 9)
+    o, r, term, trunc, info = env.step(np.zeros(env.action_space.shape))
+    assert np.isfinite(r) and "clearance" in info
