@@ -178,6 +178,83 @@ pub(crate) trait Plant {
     fn finish(&self) -> (Stats, Vec<f64>);
 }
 
+/// The phases of one physics step of a plant stepped at a fixed rate (pool vessels,
+/// tank vehicles): [`physics_tick`] runs them in the loop's order.
+pub(crate) trait PhysicsPhases {
+    /// Physics step (s), physics steps per guidance tick, and in the whole run.
+    fn steps(&self) -> (f64, usize, usize);
+    /// The current step's index, advanced by the loop.
+    fn step_index(&mut self) -> &mut usize;
+    /// Set when the run has ended.
+    fn done_flag(&mut self) -> &mut bool;
+    /// Commands for the next tick and those held during the tick under way.
+    fn commands(&mut self) -> (&mut Vec<Option<Command>>, &mut Vec<Option<Command>>);
+    /// Motion capture records the bodies at this step.
+    fn sense(&mut self);
+    /// Breakdowns due at time t.
+    fn apply_events(&mut self, rec: &mut Recorder, t: f64);
+    /// The guidance tick; false when the run stops at the safety radius.
+    fn guidance_tick(&mut self, rec: &mut Recorder, t: f64) -> Result<bool>;
+    /// Hull check and recording at time t.
+    fn observe(&mut self, rec: &mut Recorder, t: f64);
+    /// Trackers, actuators and one physics step from time t.
+    fn actuate(&mut self, t: f64) -> Result<()>;
+}
+
+/// One guidance tick of a [`PhysicsPhases`] plant: sense → (guidance at the tick's
+/// first step) → safety and record → actuate and step, from this tick's first physics
+/// step to the next tick's (the last step, at t_end, is only observed).
+pub(crate) fn physics_tick<P: PhysicsPhases>(p: &mut P, rec: &mut Recorder) -> Result<()> {
+    let (dt, ge, total) = p.steps();
+    let (pending, held) = p.commands();
+    std::mem::swap(held, pending);
+    pending.iter_mut().for_each(|c| *c = None);
+    while !*p.done_flag() {
+        let step = *p.step_index();
+        let t = step as f64 * dt;
+        p.sense();
+        p.apply_events(rec, t);
+        if step.is_multiple_of(ge) && step < total && !p.guidance_tick(rec, t)? {
+            *p.done_flag() = true;
+            break;
+        }
+        p.observe(rec, t);
+        if step == total {
+            *p.done_flag() = true;
+            break;
+        }
+        p.actuate(t)?;
+        *p.step_index() += 1;
+        let next = *p.step_index();
+        if next.is_multiple_of(ge) && next < total {
+            break;
+        }
+    }
+    Ok(())
+}
+
+/// A command refused unless every number in it is finite.
+pub(crate) fn finite_command(robot: usize, cmd: Command) -> Result<Command> {
+    let finite = match cmd {
+        Command::Velocity(v) => v.iter().all(|x| x.is_finite()),
+        Command::SurgeYawRate { surge, yaw_rate } => surge.is_finite() && yaw_rate.is_finite(),
+        Command::Wrench { tau1, tau2 } => tau1.is_finite() && tau2.is_finite(),
+    };
+    if finite {
+        Ok(cmd)
+    } else {
+        Err(Error::Command(format!("robot {}: {cmd:?} is not finite", robot + 1)))
+    }
+}
+
+/// Per body, the fraction of its working physics steps with a clipped actuator command.
+pub(crate) fn saturated_fraction(sat: &[u64], alive_steps: &[u64]) -> Vec<f64> {
+    sat.iter()
+        .zip(alive_steps)
+        .map(|(&s, &a)| if a > 0 { s as f64 / a as f64 } else { 0.0 })
+        .collect()
+}
+
 /// A world being simulated, one guidance tick at a time. [`run`] and the sweeps use
 /// it; a caller can read the state between ticks and replace the guidance of chosen
 /// robots. The outputs of a run stepped without commands are those of [`run`].

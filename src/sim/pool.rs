@@ -11,7 +11,7 @@ use crate::plant::pool2d::PoolPhysics;
 use crate::safety::HullPose;
 use crate::sim::recorder::Recorder;
 use crate::sim::trajectory::VesselSample;
-use crate::sim::{Command, Plant, State};
+use crate::sim::{finite_command, physics_tick, saturated_fraction, Command, PhysicsPhases, Plant, State};
 use crate::vessel::{track, track_surge_yaw_rate, Motors};
 use crate::world::{Pool, World};
 use rand::{Rng, SeedableRng};
@@ -153,7 +153,7 @@ impl<'w> PoolVessels<'w> {
     }
 
     /// Breakdowns due at time t: the vessels' thrusters stop.
-    fn apply_events(&mut self, rec: &mut Recorder, t: f64) {
+    fn events(&mut self, rec: &mut Recorder, t: f64) {
         let dt = self.pool.physics_dt;
         while let Some((te, ids)) = self.world.breakdowns.get(self.next_event) {
             if *te > t + 0.5 * dt {
@@ -169,7 +169,7 @@ impl<'w> PoolVessels<'w> {
     /// The guidance tick at time t: fixes into the virtual state, DGVF and the USV
     /// guidance law per vessel, then the virtual coordinates over the tick.
     /// Returns false when the run stops at the safety radius.
-    fn guidance_tick(&mut self, rec: &mut Recorder, t: f64) -> Result<bool> {
+    fn guide_tick(&mut self, rec: &mut Recorder, t: f64) -> Result<bool> {
         let (world, pool, n) = (self.world, self.pool, self.world.len());
         let l = self.guide.layout;
         let meas_at = self.mocap.fix_index();
@@ -279,7 +279,7 @@ impl<'w> PoolVessels<'w> {
     }
 
     /// Safety and recording at physics step `step` (time t), on the recorded poses.
-    fn observe(&mut self, rec: &mut Recorder, t: f64) {
+    fn check_and_record(&mut self, rec: &mut Recorder, t: f64) {
         let n = self.world.len();
         let l = self.guide.layout;
         let dt = self.pool.physics_dt;
@@ -315,7 +315,7 @@ impl<'w> PoolVessels<'w> {
     }
 
     /// Trackers and motors, then one physics step from time t.
-    fn actuate(&mut self, t: f64) -> Result<()> {
+    fn drive(&mut self, t: f64) -> Result<()> {
         let dt = self.pool.physics_dt;
         for i in 0..self.world.len() {
             let ves = self.phys.vessel(i);
@@ -351,6 +351,36 @@ impl<'w> PoolVessels<'w> {
     }
 }
 
+impl PhysicsPhases for PoolVessels<'_> {
+    fn steps(&self) -> (f64, usize, usize) {
+        (self.pool.physics_dt, self.pool.guidance_every, self.total)
+    }
+    fn step_index(&mut self) -> &mut usize {
+        &mut self.step
+    }
+    fn done_flag(&mut self) -> &mut bool {
+        &mut self.done
+    }
+    fn commands(&mut self) -> (&mut Vec<Option<Command>>, &mut Vec<Option<Command>>) {
+        (&mut self.pending, &mut self.held)
+    }
+    fn sense(&mut self) {
+        self.mocap.observe(&self.phys);
+    }
+    fn apply_events(&mut self, rec: &mut Recorder, t: f64) {
+        self.events(rec, t);
+    }
+    fn guidance_tick(&mut self, rec: &mut Recorder, t: f64) -> Result<bool> {
+        self.guide_tick(rec, t)
+    }
+    fn observe(&mut self, rec: &mut Recorder, t: f64) {
+        self.check_and_record(rec, t);
+    }
+    fn actuate(&mut self, t: f64) -> Result<()> {
+        self.drive(t)
+    }
+}
+
 impl Plant for PoolVessels<'_> {
     fn time(&self) -> f64 {
         self.step.min(self.total) as f64 * self.pool.physics_dt
@@ -361,33 +391,7 @@ impl Plant for PoolVessels<'_> {
     }
 
     fn tick(&mut self, rec: &mut Recorder) -> Result<()> {
-        let dt = self.pool.physics_dt;
-        let ge = self.pool.guidance_every;
-        std::mem::swap(&mut self.held, &mut self.pending);
-        self.pending.iter_mut().for_each(|c| *c = None);
-        // physics steps from this tick's first up to the next tick's (the last step,
-        // at t_end, is only observed)
-        while !self.done {
-            let step = self.step;
-            let t = step as f64 * dt;
-            self.mocap.observe(&self.phys);
-            self.apply_events(rec, t);
-            if step.is_multiple_of(ge) && step < self.total && !self.guidance_tick(rec, t)? {
-                self.done = true;
-                break;
-            }
-            self.observe(rec, t);
-            if step == self.total {
-                self.done = true;
-                break;
-            }
-            self.actuate(t)?;
-            self.step += 1;
-            if self.step.is_multiple_of(ge) && self.step < self.total {
-                break;
-            }
-        }
-        Ok(())
+        physics_tick(self, rec)
     }
 
     fn state(&self, _rec: &Recorder, out: &mut State) {
@@ -430,15 +434,7 @@ impl Plant for PoolVessels<'_> {
     }
 
     fn command(&mut self, robot: usize, cmd: Command) -> Result<()> {
-        let finite = match cmd {
-            Command::Velocity(v) => v.iter().all(|x| x.is_finite()),
-            Command::SurgeYawRate { surge, yaw_rate } => surge.is_finite() && yaw_rate.is_finite(),
-            Command::Wrench { tau1, tau2 } => tau1.is_finite() && tau2.is_finite(),
-        };
-        if !finite {
-            return Err(Error::Command(format!("robot {}: {cmd:?} is not finite", robot + 1)));
-        }
-        self.pending[robot] = Some(cmd);
+        self.pending[robot] = Some(finite_command(robot, cmd)?);
         Ok(())
     }
 
@@ -446,21 +442,12 @@ impl Plant for PoolVessels<'_> {
         if !self.done {
             // a run finished between ticks: its current instant is checked and recorded
             let t = self.time();
-            self.observe(rec, t);
+            self.check_and_record(rec, t);
         }
     }
 
     fn finish(&self) -> (Stats, Vec<f64>) {
-        let sat = (0..self.world.len())
-            .map(|i| {
-                if self.alive_steps[i] > 0 {
-                    self.sat[i] as f64 / self.alive_steps[i] as f64
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        (self.ode.stats, sat)
+        (self.ode.stats, saturated_fraction(&self.sat, &self.alive_steps))
     }
 }
 

@@ -13,7 +13,7 @@ use crate::plant::kinematic::Kinematic;
 use crate::plant::tank3d::{qrot, qrot_t, TankPhysics};
 use crate::safety::{HullPose, Rotation};
 use crate::sim::recorder::Recorder;
-use crate::sim::{Command, Plant, State};
+use crate::sim::{finite_command, physics_tick, saturated_fraction, Command, PhysicsPhases, Plant, State};
 use crate::vessel::rov::rov_track;
 use crate::vessel::wrap;
 use crate::world::{Tank, World};
@@ -127,7 +127,7 @@ impl<'w> TankVehicles<'w> {
     }
 
     /// Record the vehicles' poses at this physics step (reusing the oldest buffer).
-    fn sense(&mut self) {
+    fn sense_bodies(&mut self) {
         let n = self.phys.len();
         let mut poses = if self.history.len() >= self.keep {
             self.history.pop_front().unwrap_or_default()
@@ -142,7 +142,7 @@ impl<'w> TankVehicles<'w> {
         self.history.push_back(poses);
     }
 
-    fn apply_events(&mut self, rec: &mut Recorder, t: f64) {
+    fn events(&mut self, rec: &mut Recorder, t: f64) {
         let dt = self.tank.physics_dt;
         while let Some((te, ids)) = self.world.breakdowns.get(self.next_event) {
             if *te > t + 0.5 * dt {
@@ -156,7 +156,7 @@ impl<'w> TankVehicles<'w> {
     }
 
     /// The guidance tick at time t; false when the run stops at the safety radius.
-    fn guidance_tick(&mut self, rec: &mut Recorder, t: f64) -> Result<bool> {
+    fn guide_tick(&mut self, rec: &mut Recorder, t: f64) -> Result<bool> {
         let (world, tank, n) = (self.world, self.tank, self.world.len());
         let l = self.guide.layout;
         let meas_at = self.history.len().saturating_sub(1 + self.lag);
@@ -268,7 +268,7 @@ impl<'w> TankVehicles<'w> {
     }
 
     /// Hull check and recording at time t.
-    fn observe(&mut self, rec: &mut Recorder, t: f64) {
+    fn check_and_record(&mut self, rec: &mut Recorder, t: f64) {
         let n = self.world.len();
         let l = self.guide.layout;
         let a = if self.tick_len > 0.0 {
@@ -351,7 +351,7 @@ impl<'w> TankVehicles<'w> {
     }
 
     /// Trackers, allocation, motor lag, then one physics step from time t.
-    fn actuate(&mut self, t: f64) -> Result<()> {
+    fn drive(&mut self, t: f64) -> Result<()> {
         let dt = self.tank.physics_dt;
         for i in 0..self.world.len() {
             let veh = self.phys.vehicle(i);
@@ -406,6 +406,36 @@ impl<'w> TankVehicles<'w> {
     }
 }
 
+impl PhysicsPhases for TankVehicles<'_> {
+    fn steps(&self) -> (f64, usize, usize) {
+        (self.tank.physics_dt, self.tank.guidance_every, self.total)
+    }
+    fn step_index(&mut self) -> &mut usize {
+        &mut self.step
+    }
+    fn done_flag(&mut self) -> &mut bool {
+        &mut self.done
+    }
+    fn commands(&mut self) -> (&mut Vec<Option<Command>>, &mut Vec<Option<Command>>) {
+        (&mut self.pending, &mut self.held)
+    }
+    fn sense(&mut self) {
+        self.sense_bodies();
+    }
+    fn apply_events(&mut self, rec: &mut Recorder, t: f64) {
+        self.events(rec, t);
+    }
+    fn guidance_tick(&mut self, rec: &mut Recorder, t: f64) -> Result<bool> {
+        self.guide_tick(rec, t)
+    }
+    fn observe(&mut self, rec: &mut Recorder, t: f64) {
+        self.check_and_record(rec, t);
+    }
+    fn actuate(&mut self, t: f64) -> Result<()> {
+        self.drive(t)
+    }
+}
+
 impl Plant for TankVehicles<'_> {
     fn time(&self) -> f64 {
         self.step.min(self.total) as f64 * self.tank.physics_dt
@@ -416,31 +446,7 @@ impl Plant for TankVehicles<'_> {
     }
 
     fn tick(&mut self, rec: &mut Recorder) -> Result<()> {
-        let dt = self.tank.physics_dt;
-        let ge = self.tank.guidance_every;
-        std::mem::swap(&mut self.held, &mut self.pending);
-        self.pending.iter_mut().for_each(|c| *c = None);
-        while !self.done {
-            let step = self.step;
-            let t = step as f64 * dt;
-            self.sense();
-            self.apply_events(rec, t);
-            if step.is_multiple_of(ge) && step < self.total && !self.guidance_tick(rec, t)? {
-                self.done = true;
-                break;
-            }
-            self.observe(rec, t);
-            if step == self.total {
-                self.done = true;
-                break;
-            }
-            self.actuate(t)?;
-            self.step += 1;
-            if self.step.is_multiple_of(ge) && self.step < self.total {
-                break;
-            }
-        }
-        Ok(())
+        physics_tick(self, rec)
     }
 
     fn state(&self, _rec: &Recorder, out: &mut State) {
@@ -484,35 +490,18 @@ impl Plant for TankVehicles<'_> {
     }
 
     fn command(&mut self, robot: usize, cmd: Command) -> Result<()> {
-        let finite = match cmd {
-            Command::Velocity(v) => v.iter().all(|x| x.is_finite()),
-            Command::SurgeYawRate { surge, yaw_rate } => surge.is_finite() && yaw_rate.is_finite(),
-            Command::Wrench { tau1, tau2 } => tau1.is_finite() && tau2.is_finite(),
-        };
-        if !finite {
-            return Err(Error::Command(format!("robot {}: {cmd:?} is not finite", robot + 1)));
-        }
-        self.pending[robot] = Some(cmd);
+        self.pending[robot] = Some(finite_command(robot, cmd)?);
         Ok(())
     }
 
     fn close(&mut self, rec: &mut Recorder) {
         if !self.done {
             let t = self.time();
-            self.observe(rec, t);
+            self.check_and_record(rec, t);
         }
     }
 
     fn finish(&self) -> (Stats, Vec<f64>) {
-        let sat = (0..self.world.len())
-            .map(|i| {
-                if self.alive_steps[i] > 0 {
-                    self.sat[i] as f64 / self.alive_steps[i] as f64
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        (self.ode.stats, sat)
+        (self.ode.stats, saturated_fraction(&self.sat, &self.alive_steps))
     }
 }
