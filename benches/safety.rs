@@ -37,6 +37,7 @@ fn safety(c: &mut Criterion) {
         let walls = Walls {
             lo: [-0.5 * size; 2],
             hi: [0.5 * size; 2],
+            floor_surface: None,
         };
         let mut mon = SafetyMonitor::new(hull.clone(), Some(walls), 0.7, 0.0, 0.02, 0.5);
         let omegas: Vec<f64> = (0..n).map(|k| k as f64).collect();

@@ -100,6 +100,7 @@ fn a_current_presses_a_hull_against_a_wall_for_a_minute() {
         Some(Walls {
             lo: [-2.0; 2],
             hi: [2.0; 2],
+            floor_surface: None,
         }),
         0.7,
         0.0,

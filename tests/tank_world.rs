@@ -18,7 +18,7 @@ fn tank_lissajous_converges_keeps_its_gaps_and_no_hull_touches() {
     );
     let sf = r.safety.as_ref().unwrap();
     assert_eq!(sf.contacts_total(), 0, "{:?}", sf.contacts);
-    assert!(sf.min_hull_clearance_m.unwrap() > 0.0);
+    assert!(sf.min_hull_clearance_m.unwrap() > 0.0 && sf.min_wall_clearance_m.unwrap() > 0.0);
     assert_eq!(r.saturated_fraction.len(), 10);
     // same world and seed: the same run
     let again = run(&w, &mut |_| {}).unwrap();
@@ -52,6 +52,14 @@ fn broken_vehicles_sink_at_their_terminal_speed_and_the_others_platoon_on() {
             "robot {}: sinks at {sink} m/s, terminal {terminal} m/s",
             robot + 1
         );
+    }
+    // the sinking vehicles may reach the floor: every touch is a broken vehicle's, on
+    // the floor plane (z = −5 m), none a working one's or between hulls
+    let sf = r.safety.as_ref().unwrap();
+    assert_eq!(sf.hull_contacts, 0);
+    for c in &sf.contacts {
+        assert!(c.kind == "wall" && (2..=5).contains(&c.a), "{c:?}");
+        assert!((c.position_b[2] + 5.0).abs() < 1e-5, "not on the floor: {c:?}");
     }
     let m = evaluate(tr, &w.metrics, w.safety_radius, w.sensing_radius);
     assert_eq!(m.alive, vec![1, 6, 7, 8, 9, 10]);

@@ -131,13 +131,48 @@ impl SafetyReport {
     }
 }
 
-/// Pool walls as the box [x0, x1] × [y0, y1].
+/// The walls around the water: the sides [x0, x1] × [y0, y1], and for a basin its
+/// floor and free surface.
 #[derive(Clone, Copy, Debug)]
 pub struct Walls {
     /// (x0, y0) (m).
     pub lo: [f64; 2],
     /// (x1, y1) (m).
     pub hi: [f64; 2],
+    /// A basin's floor and surface heights (z0, z1) (m); None for a pool.
+    pub floor_surface: Option<[f64; 2]>,
+}
+
+impl Walls {
+    /// The walls as planes n·x = d, n pointing into the water, and how many there are
+    /// (4 sides, then the floor and the surface when present).
+    fn planes(&self) -> ([([f64; 3], f64); WALLS], usize) {
+        let mut p = [([0.0; 3], 0.0); WALLS];
+        p[0] = ([1.0, 0.0, 0.0], self.lo[0]);
+        p[1] = ([-1.0, 0.0, 0.0], -self.hi[0]);
+        p[2] = ([0.0, 1.0, 0.0], self.lo[1]);
+        p[3] = ([0.0, -1.0, 0.0], -self.hi[1]);
+        match self.floor_surface {
+            Some([z0, z1]) => {
+                p[4] = ([0.0, 0.0, 1.0], z0);
+                p[5] = ([0.0, 0.0, -1.0], -z1);
+                (p, 6)
+            }
+            None => (p, 4),
+        }
+    }
+
+    /// The smallest distance from p to a wall (m).
+    fn nearest(&self, p: [f64; 3]) -> f64 {
+        let sides = (p[0] - self.lo[0])
+            .min(self.hi[0] - p[0])
+            .min(p[1] - self.lo[1])
+            .min(self.hi[1] - p[1]);
+        match self.floor_surface {
+            Some([z0, z1]) => sides.min(p[2] - z0).min(z1 - p[2]),
+            None => sides,
+        }
+    }
 }
 
 /// A contact ends when the clearance exceeds margin + resolution by this much (m): a
@@ -150,7 +185,7 @@ pub const RELEASE_DISTANCE: f64 = 1e-3;
 pub const WALL: usize = usize::MAX - 8;
 
 /// Indices of the four walls: x = x0, x = x1, y = y0, y = y1.
-const WALLS: usize = 4;
+const WALLS: usize = 6;
 
 /// An open episode of a pair within the near-miss band.
 #[derive(Clone, Copy, Debug)]
@@ -532,12 +567,8 @@ impl SafetyMonitor {
     fn walls_tick(&mut self, t: f64, poses: &[HullPose], w: Walls) {
         // Each wall is a plane n·x = d with n pointing into the water. The clearance of a
         // convex hull is exact and cheap: n·s − d with s its support point along −n.
-        let planes: [([f64; 3], f64); WALLS] = [
-            ([1.0, 0.0, 0.0], w.lo[0]),
-            ([-1.0, 0.0, 0.0], -w.hi[0]),
-            ([0.0, 1.0, 0.0], w.lo[1]),
-            ([0.0, -1.0, 0.0], -w.hi[1]),
-        ];
+        let (planes, count) = w.planes();
+        let planes = &planes[..count];
         // the geometry by Arc: no allocation per instant
         let (geometry, unit) = (self.hull.geometry.clone(), self.hull.unit);
         let sm: &dyn SupportMap = match &*geometry {
@@ -548,12 +579,7 @@ impl SafetyMonitor {
             // the centre's distance to the nearest wall less the bounding radius bounds the
             // clearance from below: skip hulls that can neither come within the band nor
             // lower the minimum
-            let p = pose.p;
-            let lower = (p[0] - w.lo[0])
-                .min(w.hi[0] - p[0])
-                .min(p[1] - w.lo[1])
-                .min(w.hi[1] - p[1])
-                - self.hull.radius;
+            let lower = w.nearest(pose.p) - self.hull.radius;
             if lower > self.band.max(self.margin + self.resolution + RELEASE_DISTANCE)
                 && self.out.min_wall_clearance_m.is_some_and(|m| lower >= m)
             {
@@ -589,17 +615,12 @@ impl SafetyMonitor {
                 Geometry::Cuboid(c) => c,
                 Geometry::Polyhedron(p) => p,
             };
-            let planes = [
-                ([1.0, 0.0, 0.0], w.lo[0]),
-                ([-1.0, 0.0, 0.0], -w.hi[0]),
-                ([0.0, 1.0, 0.0], w.lo[1]),
-                ([0.0, -1.0, 0.0], -w.hi[1]),
-            ];
+            let (planes, count) = w.planes();
             for (i, pose) in poses.iter().enumerate() {
                 let local = pose.local(pose.p, unit);
-                for (nrm, d) in &planes {
+                for (nrm, d) in &planes[..count] {
                     let sp = unit * sm.support_point(&local, Vector::new(-nrm[0], -nrm[1], -nrm[2]));
-                    let c = nrm[0] * (pose.p[0] + sp.x) + nrm[1] * (pose.p[1] + sp.y) - d;
+                    let c = nrm[0] * (pose.p[0] + sp.x) + nrm[1] * (pose.p[1] + sp.y) + nrm[2] * (pose.p[2] + sp.z) - d;
                     out[i] = out[i].min(c);
                 }
             }

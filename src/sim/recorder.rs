@@ -54,8 +54,8 @@ impl<'a> Recorder<'a> {
             safety: world.safety.as_ref().map(|sf| {
                 let walls = match &world.plant {
                     Plant::Pool(p) => Some(p.walls()),
-                    // the basin's sides, floor and surface are not monitored yet
-                    Plant::Tank(_) | Plant::SingleIntegrator => None,
+                    Plant::Tank(t) => Some(t.walls()),
+                    Plant::SingleIntegrator => None,
                 };
                 let monitor = SafetyMonitor::new(
                     sf.hull.clone(),
@@ -68,17 +68,11 @@ impl<'a> Recorder<'a> {
                 match walls {
                     // Rapier's f32 positions: a few ulps of the largest coordinate in the pool
                     Some(w) => {
-                        let extent = w.lo.iter().chain(&w.hi).fold(1.0f64, |m, x| m.max(x.abs()));
+                        let z = w.floor_surface.unwrap_or([0.0; 2]);
+                        let extent = w.lo.iter().chain(&w.hi).chain(&z).fold(1.0f64, |m, x| m.max(x.abs()));
                         monitor.with_resolution(4.0 * f32::EPSILON as f64 * extent)
                     }
-                    None => match &world.plant {
-                        // Rapier's f32 positions in the basin
-                        Plant::Tank(t) => {
-                            let extent = (0..3).fold(1.0f64, |m, j| m.max(t.center[j].abs() + 0.5 * t.size[j]));
-                            monitor.with_resolution(4.0 * f32::EPSILON as f64 * extent)
-                        }
-                        _ => monitor,
-                    },
+                    None => monitor,
                 }
             }),
             monitor_dt: world.safety.as_ref().map_or(f64::INFINITY, |sf| 1.0 / sf.rate_hz),

@@ -149,6 +149,7 @@ pub(crate) fn walls_around(center: [f64; 2], size: [f64; 2]) -> crate::safety::W
     crate::safety::Walls {
         lo: [center[0] - 0.5 * size[0], center[1] - 0.5 * size[1]],
         hi: [center[0] + 0.5 * size[0], center[1] + 0.5 * size[1]],
+        floor_surface: None,
     }
 }
 
@@ -171,6 +172,15 @@ pub struct Tank {
     pub currents: Vec<crate::vessel::current::Current>,
     /// Initial yaw (rad) of each vehicle.
     pub headings: Vec<f64>,
+}
+
+impl Tank {
+    /// The basin's sides, floor and surface.
+    pub fn walls(&self) -> crate::safety::Walls {
+        let mut w = walls_around([self.center[0], self.center[1]], [self.size[0], self.size[1]]);
+        w.floor_surface = Some([self.center[2] - 0.5 * self.size[2], self.center[2] + 0.5 * self.size[2]]);
+        w
+    }
 }
 
 /// Hull clearance settings, validated (docs/model.md, "Hull clearance").
