@@ -1,5 +1,6 @@
-//! Pool plant (rapier2d) benchmarks: 3 USVs in the 4 m pool and 100 USVs in a 40 m
-//! basin, 60 s simulated each. Real-time factor = 60 s / wall time.
+//! Physics plant benchmarks, 60 s simulated each (real-time factor = 60 s / wall time):
+//! rapier2d pools (3 USVs in the 4 m pool, 100 USVs in a 40 m basin) and rapier3d
+//! tanks (10 BlueROV2 Heavy on the Lissajous, 100 on a 40 m ring).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::Path;
@@ -19,5 +20,24 @@ fn pool(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, pool);
+fn tank(c: &mut Criterion) {
+    let mut g = c.benchmark_group("tank");
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(10))
+        .warm_up_time(Duration::from_secs(1));
+    for (name, file) in [
+        ("tank-lissajous3d", "worlds/tank-lissajous3d.ron"),
+        ("tank-100", "benches/worlds/tank-100.ron"),
+    ] {
+        let mut w = platoon::load_world(Path::new(file), None).unwrap();
+        w.time.t_end = 60.0;
+        w.metrics.final_window_s = w.metrics.final_window_s.min(5.0);
+        g.bench_function(format!("{name}_60s"), |b| {
+            b.iter(|| platoon::run(&w, &mut |_| {}).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, pool, tank);
 criterion_main!(benches);

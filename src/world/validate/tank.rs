@@ -140,7 +140,10 @@ impl Validator<'_> {
                 }
                 match random.as_deref_mut() {
                     Some(r) if tries < MAX_REDRAWS => {
-                        let (p, psi) = r.redraw(3);
+                        let (mut p, psi) = r.redraw(3);
+                        if let Some(f) = &r.near_path {
+                            (0..3).for_each(|k| p[k] += f[i][k]);
+                        }
                         positions[i] = p;
                         headings[i] = psi;
                         tries += 1;
