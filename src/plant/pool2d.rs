@@ -188,15 +188,7 @@ impl PoolPhysics {
     /// Sum of the currents: velocity and material acceleration for a point moving at `pdot`.
     #[inline]
     pub fn current(&self, p: [f64; 2], t: f64, pdot: [f64; 2]) -> ([f64; 2], [f64; 2]) {
-        let (mut v, mut a) = ([0.0; 2], [0.0; 2]);
-        for c in &self.currents {
-            let (cv, ca) = c.sample(p, t, pdot);
-            v[0] += cv[0];
-            v[1] += cv[1];
-            a[0] += ca[0];
-            a[1] += ca[1];
-        }
-        (v, a)
+        crate::vessel::current::sum_currents(&self.currents, p, t, pdot)
     }
 
     /// Vessel i's state.

@@ -226,15 +226,8 @@ impl TankPhysics {
     /// The water's velocity and material acceleration at p (world frame; the pool's
     /// currents act horizontally at every depth).
     fn water(&self, p: [f64; 3], t: f64, vel: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-        let (mut v, mut a) = ([0.0; 3], [0.0; 3]);
-        for c in &self.currents {
-            let (cv, ca) = c.sample([p[0], p[1]], t, [vel[0], vel[1]]);
-            v[0] += cv[0];
-            v[1] += cv[1];
-            a[0] += ca[0];
-            a[1] += ca[1];
-        }
-        (v, a)
+        let (v, a) = crate::vessel::current::sum_currents(&self.currents, [p[0], p[1]], t, [vel[0], vel[1]]);
+        ([v[0], v[1], 0.0], [a[0], a[1], 0.0])
     }
 
     /// Vehicle i's state.

@@ -26,6 +26,7 @@
 //! # Ok::<(), platoon::Error>(())
 //! ```
 
+pub(crate) mod onboard;
 pub(crate) mod pool;
 pub(crate) mod recorder;
 pub(crate) mod single;

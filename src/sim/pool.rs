@@ -4,11 +4,11 @@
 //! onboard trackers and motors, checking hulls and recording at every physics step.
 
 use crate::error::{Error, Result};
-use crate::guidance::{path_following, usv_reference, Eso, UsvReference};
-use crate::plant::integrator::{Ode23s, Stats, StiffSystem, Stop};
-use crate::plant::kinematic::Kinematic;
+use crate::guidance::{path_following, usv_reference, UsvReference};
+use crate::plant::integrator::Stats;
 use crate::plant::pool2d::PoolPhysics;
 use crate::safety::HullPose;
+use crate::sim::onboard::Onboard;
 use crate::sim::recorder::Recorder;
 use crate::sim::trajectory::VesselSample;
 use crate::sim::{finite_command, physics_tick, saturated_fraction, Command, PhysicsPhases, Plant, State};
@@ -77,25 +77,16 @@ pub(crate) struct PoolVessels<'w> {
     world: &'w World,
     pool: &'w Pool,
     phys: PoolPhysics,
-    /// The vessels' onboard virtual coordinates (ω, ω̂, ς̂), positions held at the fixes.
-    guide: Kinematic<'w>,
-    y: Vec<f64>,
-    f: Vec<f64>,
-    ode: Ode23s,
+    /// The vessels' onboard virtual coordinates.
+    ob: Onboard<'w>,
     total: usize,
     step: usize,
     mocap: MotionCapture,
     refs: Vec<UsvReference>,
-    t_tick: f64,
-    tick_len: f64,
-    y_tick: Vec<f64>,
-    y_rec: Vec<f64>,
     motors: Vec<Motors>,
     taus: Vec<(f64, f64)>,
     sat: Vec<u64>,
     alive_steps: Vec<u64>,
-    next_event: usize,
-    eso: Option<Eso>,
     done: bool,
     /// Commands for the next tick, and those held during the tick under way.
     pending: Vec<Option<Command>>,
@@ -116,36 +107,21 @@ impl<'w> PoolVessels<'w> {
             .collect();
         let phys = PoolPhysics::try_new(pool.size, pool.center, dt, pool.currents.clone(), starts)
             .map_err(|msg| Error::Simulation { t: 0.0, msg })?;
-        let guide = Kinematic::guidance(world);
-        let len = guide.len();
-        let y = guide.initial_state();
-        let h_max = world.time.max_step.unwrap_or(f64::INFINITY);
-        let mut ode = Ode23s::new(len, world.time.rtol, world.time.atol, h_max);
-        ode.max_steps = world.solver_step_budget();
         rec.traj.vessels.reserve(rec.times.len() * n);
-        rec.segment(&guide.alive, &guide.order);
+        let ob = Onboard::new(world, rec);
         Ok(PoolVessels {
             world,
             pool,
             phys,
-            f: vec![0.0; len],
-            y_tick: y.clone(),
-            y_rec: y.clone(),
-            y,
-            guide,
-            ode,
+            ob,
             total: (world.time.t_end / dt).round() as usize,
             step: 0,
             mocap: MotionCapture::new(world, pool),
             refs: vec![UsvReference::default(); n],
-            t_tick: 0.0,
-            tick_len: 0.0,
             motors: vec![Motors::default(); n],
             taus: vec![(0.0, 0.0); n],
             sat: vec![0; n],
             alive_steps: vec![0; n],
-            next_event: 0,
-            eso: world.observer.map(|(w0, dt)| Eso::new(n, w0, dt)),
             done: false,
             pending: vec![None; n],
             held: vec![None; n],
@@ -154,16 +130,7 @@ impl<'w> PoolVessels<'w> {
 
     /// Breakdowns due at time t: the vessels' thrusters stop.
     fn events(&mut self, rec: &mut Recorder, t: f64) {
-        let dt = self.pool.physics_dt;
-        while let Some((te, ids)) = self.world.breakdowns.get(self.next_event) {
-            if *te > t + 0.5 * dt {
-                break;
-            }
-            self.guide.break_down(ids, &self.y);
-            self.ode.restart();
-            rec.segment(&self.guide.alive, &self.guide.order);
-            self.next_event += 1;
-        }
+        self.ob.events(rec, t, self.pool.physics_dt);
     }
 
     /// The guidance tick at time t: fixes into the virtual state, DGVF and the USV
@@ -171,10 +138,10 @@ impl<'w> PoolVessels<'w> {
     /// Returns false when the run stops at the safety radius.
     fn guide_tick(&mut self, rec: &mut Recorder, t: f64) -> Result<bool> {
         let (world, pool, n) = (self.world, self.pool, self.world.len());
-        let l = self.guide.layout;
+        let l = self.ob.guide.layout;
         let meas_at = self.mocap.fix_index();
         for i in 0..n {
-            if !self.guide.alive[i] {
+            if !self.ob.guide.alive[i] {
                 continue;
             }
             let meas = self.mocap.history[meas_at][i];
@@ -182,49 +149,19 @@ impl<'w> PoolVessels<'w> {
                 meas[0] + pool.mocap.position_noise_m * self.mocap.gaussian(),
                 meas[1] + pool.mocap.position_noise_m * self.mocap.gaussian(),
             ];
-            self.guide.set_position(&mut self.y, i, &p);
+            self.ob.guide.set_position(&mut self.ob.y, i, &p);
         }
-        self.guide.rhs(t, &self.y, &mut self.f).map_err(|b| Error::Simulation {
-            t,
-            msg: format!(
-                "robots {} and {} at or inside the safety radius",
-                b.pair.0 + 1,
-                b.pair.1 + 1
-            ),
-        })?;
+        self.ob.rates(t)?;
         for i in 0..n {
-            rec.wdot[i] = self.f[l.w(i)];
-            if self.guide.alive[i] {
+            rec.wdot[i] = self.ob.f[l.w(i)];
+            if self.ob.guide.alive[i] {
                 self.vessel_guidance(i, meas_at);
             }
         }
-        self.ode.restart();
-        self.t_tick = t;
-        self.y_tick.copy_from_slice(&self.y);
         let t_next = (t + pool.guidance_every as f64 * pool.physics_dt).min(world.time.t_end);
-        let mut tg = t;
-        let res = self
-            .ode
-            .advance(&mut self.guide, &mut tg, &mut self.y, t_next, |_, _, _, t1, y1, _| {
-                rec.monitor(t1, y1);
-                Ok(())
-            });
-        match res {
-            Ok(()) => {}
-            Err(Stop::SafetyRadius { t: ts, blocked }) => {
-                rec.stop_at_safety_radius(ts, blocked);
-                record(rec, &self.phys, &self.motors, &self.y, t);
-                return Ok(false);
-            }
-            Err(Stop::Failure { t: ts, msg }) => return Err(Error::Simulation { t: ts, msg }),
-        }
-        // ω̇ recorded is the tick's mean rate: the recorded ω is linear over the tick
-        // (interpolated between ticks), so this is exactly the rate of the recorded ω
-        self.tick_len = t_next - t;
-        if self.tick_len > 0.0 {
-            for i in 0..n {
-                rec.wdot[i] = (self.y[l.w(i)] - self.y_tick[l.w(i)]) / self.tick_len;
-            }
+        if !self.ob.integrate(rec, t, t_next)? {
+            record(rec, &self.phys, &self.motors, &self.ob.y, t);
+            return Ok(false);
         }
         Ok(true)
     }
@@ -233,14 +170,14 @@ impl<'w> PoolVessels<'w> {
     /// subtracted, then the USV guidance law (or the command given from outside).
     fn vessel_guidance(&mut self, i: usize, meas_at: usize) {
         let (world, pool) = (self.world, self.pool);
-        let l = self.guide.layout;
-        let (y, dt, history) = (&self.y, pool.physics_dt, &self.mocap.history);
+        let l = self.ob.guide.layout;
+        let (y, dt, history) = (&self.ob.y, pool.physics_dt, &self.mocap.history);
         let p = world.path.eval(y[l.w(i)]);
         let pf = path_following(&p, &y[l.x(i)..l.x(i) + 2], &world.gains(), world.direction, 2);
         // disturbance observer: the hull's own motion through the water (onboard speed
         // log and heading) is the known input, so d̂ is the current's drift
         let mut u = [pf.u[0], pf.u[1]];
-        if let Some(obs) = &mut self.eso {
+        if let Some(obs) = &mut self.ob.eso {
             // motion through the water between the last two (delayed) fixes
             let (cur, ge) = (meas_at, pool.guidance_every);
             let moved = (cur >= ge).then(|| {
@@ -265,7 +202,7 @@ impl<'w> PoolVessels<'w> {
         self.refs[i] = usv_reference(
             u,
             &p,
-            self.f[l.w(i)],
+            self.ob.f[l.w(i)],
             s.vel,
             &world.gains(),
             world.direction,
@@ -281,14 +218,10 @@ impl<'w> PoolVessels<'w> {
     /// Safety and recording at physics step `step` (time t), on the recorded poses.
     fn check_and_record(&mut self, rec: &mut Recorder, t: f64) {
         let n = self.world.len();
-        let l = self.guide.layout;
+        let l = self.ob.guide.layout;
         let dt = self.pool.physics_dt;
         // the virtual state between ticks, interpolated from the tick's integration
-        let a = if self.tick_len > 0.0 {
-            ((t - self.t_tick) / self.tick_len).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
+        let a = self.ob.weight(t);
         if rec.safety.is_some() {
             // hull clearance at every physics step, on the poses the trajectory records
             rec.poses.clear();
@@ -299,17 +232,15 @@ impl<'w> PoolVessels<'w> {
                 rec.poses.push(HullPose::planar(s.pos[0], s.pos[1], s.psi));
                 rec.xdot.push([s.vel[0], s.vel[1], 0.0]);
                 let q = l.w(i);
-                rec.omegas.push((1.0 - a) * self.y_tick[q] + a * self.y[q]);
+                rec.omegas.push(self.ob.at(q, a));
             }
             if let Some(m) = &mut rec.safety {
                 m.tick(t, &rec.poses, &rec.xdot, &rec.omegas);
             }
         }
         if rec.next < rec.times.len() && t >= rec.times[rec.next] - 0.5 * dt {
-            for q in 0..self.y.len() {
-                self.y_rec[q] = (1.0 - a) * self.y_tick[q] + a * self.y[q];
-            }
-            record(rec, &self.phys, &self.motors, &self.y_rec, t);
+            self.ob.interpolate(a);
+            record(rec, &self.phys, &self.motors, &self.ob.y_rec, t);
             rec.next += 1;
         }
     }
@@ -319,7 +250,7 @@ impl<'w> PoolVessels<'w> {
         let dt = self.pool.physics_dt;
         for i in 0..self.world.len() {
             let ves = self.phys.vessel(i);
-            let cmd = if self.guide.alive[i] {
+            let cmd = if self.ob.guide.alive[i] {
                 let (t1, t2) = match self.held[i] {
                     Some(Command::Wrench { tau1, tau2 }) => (tau1, tau2),
                     Some(Command::SurgeYawRate { surge, yaw_rate }) => {
@@ -330,7 +261,7 @@ impl<'w> PoolVessels<'w> {
                         let s = self.phys.state(i);
                         let r = &self.refs[i];
                         // the held reference keeps turning at the feedforward rate
-                        let (sn, cs) = (r.turn_rate * (t - self.t_tick)).sin_cos();
+                        let (sn, cs) = (r.turn_rate * (t - self.ob.t_tick)).sin_cos();
                         let vd = r.velocity;
                         let v = [cs * vd[0] - sn * vd[1], sn * vd[0] + cs * vd[1]];
                         track(ves, v, r.turn_rate, s.psi, s.u, s.v, s.r)
@@ -395,30 +326,13 @@ impl Plant for PoolVessels<'_> {
     }
 
     fn state(&self, _rec: &Recorder, out: &mut State) {
-        let l = self.guide.layout;
         let n = self.world.len();
         let t = self.time();
-        let a = if self.tick_len > 0.0 {
-            ((t - self.t_tick) / self.tick_len).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
         out.clear(t, n);
         for i in 0..n {
             let s = self.phys.state(i);
-            let w = |q: usize| (1.0 - a) * self.y_tick[q] + a * self.y[q];
-            let omega = w(l.w(i));
+            let (omega, wdot, hat) = self.ob.virtual_state(i, t);
             let p = self.world.path.eval(omega);
-            let hat = if self.guide.has_estimator_states() {
-                w(l.hat(i))
-            } else {
-                self.world.omega_star0 + self.world.direction * t
-            };
-            let wdot = if self.tick_len > 0.0 {
-                (self.y[l.w(i)] - self.y_tick[l.w(i)]) / self.tick_len
-            } else {
-                0.0
-            };
             out.positions.push([s.pos[0], s.pos[1], 0.0]);
             out.velocities.push([s.vel[0], s.vel[1], 0.0]);
             out.headings.push(s.psi);
@@ -426,7 +340,7 @@ impl Plant for PoolVessels<'_> {
             out.omega_dot.push(wdot);
             out.omega_hat.push(hat);
             out.phi.push([s.pos[0] - p.f[0], s.pos[1] - p.f[1], 0.0]);
-            out.alive.push(self.guide.alive[i]);
+            out.alive.push(self.ob.guide.alive[i]);
             out.body_velocity.push([s.u, s.v, s.r]);
             out.thrusts.push(self.motors[i].thrust);
             out.poses.push(HullPose::planar(s.pos[0], s.pos[1], s.psi));
@@ -447,7 +361,7 @@ impl Plant for PoolVessels<'_> {
     }
 
     fn finish(&self) -> (Stats, Vec<f64>) {
-        (self.ode.stats, saturated_fraction(&self.sat, &self.alive_steps))
+        (self.ob.ode.stats, saturated_fraction(&self.sat, &self.alive_steps))
     }
 }
 

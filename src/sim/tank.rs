@@ -7,11 +7,11 @@
 //! recording at every step.
 
 use crate::error::{Error, Result};
-use crate::guidance::{path_following, usv_reference, Eso, UsvReference};
-use crate::plant::integrator::{Ode23s, Stats, StiffSystem, Stop};
-use crate::plant::kinematic::Kinematic;
+use crate::guidance::{path_following, usv_reference, UsvReference};
+use crate::plant::integrator::Stats;
 use crate::plant::tank3d::{qrot, qrot_t, TankPhysics};
 use crate::safety::{HullPose, Rotation};
+use crate::sim::onboard::Onboard;
 use crate::sim::recorder::Recorder;
 use crate::sim::{finite_command, physics_tick, saturated_fraction, Command, PhysicsPhases, Plant, State};
 use crate::vessel::rov::rov_track;
@@ -35,10 +35,8 @@ pub(crate) struct TankVehicles<'w> {
     world: &'w World,
     tank: &'w Tank,
     phys: TankPhysics,
-    guide: Kinematic<'w>,
-    y: Vec<f64>,
-    f: Vec<f64>,
-    ode: Ode23s,
+    /// The vehicles' onboard virtual coordinates.
+    ob: Onboard<'w>,
     total: usize,
     step: usize,
     /// Per physics step and vehicle: x, y, z, yaw, and the velocity through the water
@@ -49,18 +47,12 @@ pub(crate) struct TankVehicles<'w> {
     rng: rand_chacha::ChaCha8Rng,
     /// Held world-velocity reference (3) and its yaw-rate feedforward.
     refs: Vec<([f64; 3], f64)>,
-    t_tick: f64,
-    tick_len: f64,
-    y_tick: Vec<f64>,
-    y_rec: Vec<f64>,
     /// Actual thrusts per vehicle and thruster (N).
     thrust: Vec<Vec<f64>>,
     cmd: Vec<f64>,
     wrench: Vec<[f64; 6]>,
     sat: Vec<u64>,
     alive_steps: Vec<u64>,
-    next_event: usize,
-    eso: Option<Eso>,
     done: bool,
     pending: Vec<Option<Command>>,
     held: Vec<Option<Command>>,
@@ -78,13 +70,7 @@ impl<'w> TankVehicles<'w> {
             .collect();
         let phys = TankPhysics::new(tank.size, tank.center, dt, tank.currents.clone(), starts)
             .map_err(|msg| Error::Simulation { t: 0.0, msg })?;
-        let guide = Kinematic::guidance(world);
-        let len = guide.len();
-        let y = guide.initial_state();
-        let h_max = world.time.max_step.unwrap_or(f64::INFINITY);
-        let mut ode = Ode23s::new(len, world.time.rtol, world.time.atol, h_max);
-        ode.max_steps = world.solver_step_budget();
-        rec.segment(&guide.alive, &guide.order);
+        let ob = Onboard::new(world, rec);
         let lag = (tank.mocap.latency_s / dt).round() as usize;
         let keep = lag + tank.guidance_every + 1;
         let m = tank.vehicle.thrusters.len();
@@ -92,12 +78,7 @@ impl<'w> TankVehicles<'w> {
             world,
             tank,
             phys,
-            f: vec![0.0; len],
-            y_tick: y.clone(),
-            y_rec: y.clone(),
-            y,
-            guide,
-            ode,
+            ob,
             total: (world.time.t_end / dt).round() as usize,
             step: 0,
             history: VecDeque::with_capacity(keep + 1),
@@ -105,15 +86,11 @@ impl<'w> TankVehicles<'w> {
             lag,
             rng: rand_chacha::ChaCha8Rng::seed_from_u64(world.seed ^ 0x7461_6e6b_0000_0001),
             refs: vec![([0.0; 3], 0.0); n],
-            t_tick: 0.0,
-            tick_len: 0.0,
             thrust: vec![vec![0.0; m]; n],
             cmd: vec![0.0; m],
             wrench: vec![[0.0; 6]; n],
             sat: vec![0; n],
             alive_steps: vec![0; n],
-            next_event: 0,
-            eso: world.observer.map(|(w0, dt)| Eso::new(n, w0, dt)),
             done: false,
             pending: vec![None; n],
             held: vec![None; n],
@@ -143,25 +120,16 @@ impl<'w> TankVehicles<'w> {
     }
 
     fn events(&mut self, rec: &mut Recorder, t: f64) {
-        let dt = self.tank.physics_dt;
-        while let Some((te, ids)) = self.world.breakdowns.get(self.next_event) {
-            if *te > t + 0.5 * dt {
-                break;
-            }
-            self.guide.break_down(ids, &self.y);
-            self.ode.restart();
-            rec.segment(&self.guide.alive, &self.guide.order);
-            self.next_event += 1;
-        }
+        self.ob.events(rec, t, self.tank.physics_dt);
     }
 
     /// The guidance tick at time t; false when the run stops at the safety radius.
     fn guide_tick(&mut self, rec: &mut Recorder, t: f64) -> Result<bool> {
         let (world, tank, n) = (self.world, self.tank, self.world.len());
-        let l = self.guide.layout;
+        let l = self.ob.guide.layout;
         let meas_at = self.history.len().saturating_sub(1 + self.lag);
         for i in 0..n {
-            if !self.guide.alive[i] {
+            if !self.ob.guide.alive[i] {
                 continue;
             }
             let meas = self.history[meas_at][i];
@@ -171,49 +139,21 @@ impl<'w> TankVehicles<'w> {
                 meas[1] + sd * self.gaussian(),
                 meas[2] + sd * self.gaussian(),
             ];
-            self.guide.set_position(&mut self.y, i, &p);
+            self.ob.guide.set_position(&mut self.ob.y, i, &p);
         }
-        self.guide.rhs(t, &self.y, &mut self.f).map_err(|b| Error::Simulation {
-            t,
-            msg: format!(
-                "robots {} and {} at or inside the safety radius",
-                b.pair.0 + 1,
-                b.pair.1 + 1
-            ),
-        })?;
+        self.ob.rates(t)?;
         for i in 0..n {
-            rec.wdot[i] = self.f[l.w(i)];
-            if self.guide.alive[i] {
+            rec.wdot[i] = self.ob.f[l.w(i)];
+            if self.ob.guide.alive[i] {
                 self.vehicle_guidance(i, meas_at);
             }
         }
-        self.ode.restart();
-        self.t_tick = t;
-        self.y_tick.copy_from_slice(&self.y);
         let t_next = (t + tank.guidance_every as f64 * tank.physics_dt).min(world.time.t_end);
-        let mut tg = t;
-        let res = self
-            .ode
-            .advance(&mut self.guide, &mut tg, &mut self.y, t_next, |_, _, _, t1, y1, _| {
-                rec.monitor(t1, y1);
-                Ok(())
-            });
-        match res {
-            Ok(()) => {}
-            Err(Stop::SafetyRadius { t: ts, blocked }) => {
-                rec.stop_at_safety_radius(ts, blocked);
-                let y = std::mem::take(&mut self.y);
-                self.record(rec, &y, t);
-                self.y = y;
-                return Ok(false);
-            }
-            Err(Stop::Failure { t: ts, msg }) => return Err(Error::Simulation { t: ts, msg }),
-        }
-        self.tick_len = t_next - t;
-        if self.tick_len > 0.0 {
-            for i in 0..n {
-                rec.wdot[i] = (self.y[l.w(i)] - self.y_tick[l.w(i)]) / self.tick_len;
-            }
+        if !self.ob.integrate(rec, t, t_next)? {
+            let y = std::mem::take(&mut self.ob.y);
+            self.record(rec, &y, t);
+            self.ob.y = y;
+            return Ok(false);
         }
         Ok(true)
     }
@@ -222,12 +162,12 @@ impl<'w> TankVehicles<'w> {
     /// estimate subtracted, the USV law on the horizontal part (or a command).
     fn vehicle_guidance(&mut self, i: usize, meas_at: usize) {
         let (world, tank) = (self.world, self.tank);
-        let l = self.guide.layout;
-        let y = &self.y;
+        let l = self.ob.guide.layout;
+        let y = &self.ob.y;
         let p = world.path.eval(y[l.w(i)]);
         let pf = path_following(&p, &y[l.x(i)..l.x(i) + 3], &world.gains(), world.direction, 3);
         let mut u = pf.u;
-        if let Some(obs) = &mut self.eso {
+        if let Some(obs) = &mut self.ob.eso {
             let (cur, ge, dt) = (meas_at, tank.guidance_every, tank.physics_dt);
             let moved = (cur >= ge).then(|| {
                 let mut m = [0.0; 3];
@@ -254,7 +194,7 @@ impl<'w> TankVehicles<'w> {
         let r: UsvReference = usv_reference(
             [u[0], u[1]],
             &p,
-            self.f[l.w(i)],
+            self.ob.f[l.w(i)],
             [s.vel[0], s.vel[1]],
             &world.gains(),
             world.direction,
@@ -270,12 +210,8 @@ impl<'w> TankVehicles<'w> {
     /// Hull check and recording at time t.
     fn check_and_record(&mut self, rec: &mut Recorder, t: f64) {
         let n = self.world.len();
-        let l = self.guide.layout;
-        let a = if self.tick_len > 0.0 {
-            ((t - self.t_tick) / self.tick_len).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
+        let l = self.ob.guide.layout;
+        let a = self.ob.weight(t);
         if rec.safety.is_some() {
             rec.poses.clear();
             rec.omegas.clear();
@@ -286,19 +222,17 @@ impl<'w> TankVehicles<'w> {
                 rec.poses.push(HullPose { p: s.pos, q });
                 rec.xdot.push(s.vel);
                 let k = l.w(i);
-                rec.omegas.push((1.0 - a) * self.y_tick[k] + a * self.y[k]);
+                rec.omegas.push(self.ob.at(k, a));
             }
             if let Some(m) = &mut rec.safety {
                 m.tick(t, &rec.poses, &rec.xdot, &rec.omegas);
             }
         }
         if rec.next < rec.times.len() && t >= rec.times[rec.next] - 0.5 * self.tank.physics_dt {
-            let mut y = std::mem::take(&mut self.y_rec);
-            for k in 0..self.y.len() {
-                y[k] = (1.0 - a) * self.y_tick[k] + a * self.y[k];
-            }
+            self.ob.interpolate(a);
+            let y = std::mem::take(&mut self.ob.y_rec);
             self.record(rec, &y, t);
-            self.y_rec = y;
+            self.ob.y_rec = y;
             rec.next += 1;
         }
     }
@@ -329,7 +263,7 @@ impl<'w> TankVehicles<'w> {
             _ => {
                 let (v, r_ff) = self.refs[i];
                 // the held reference keeps turning at the feedforward rate
-                let (sn, cs) = (r_ff * (t - self.t_tick)).sin_cos();
+                let (sn, cs) = (r_ff * (t - self.ob.t_tick)).sin_cos();
                 let mut w = [cs * v[0] - sn * v[1], sn * v[0] + cs * v[1], v[2]];
                 let speed = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
                 if speed > g.max_speed {
@@ -356,7 +290,7 @@ impl<'w> TankVehicles<'w> {
         for i in 0..self.world.len() {
             let veh = self.phys.vehicle(i);
             let tm = veh.file.limits.time_constant;
-            if self.guide.alive[i] {
+            if self.ob.guide.alive[i] {
                 let tau = self.tracker(i, t);
                 let veh = self.phys.vehicle(i);
                 let clipped = veh.allocate(&tau, &mut self.cmd);
@@ -450,30 +384,13 @@ impl Plant for TankVehicles<'_> {
     }
 
     fn state(&self, _rec: &Recorder, out: &mut State) {
-        let l = self.guide.layout;
         let n = self.world.len();
         let t = self.time();
-        let a = if self.tick_len > 0.0 {
-            ((t - self.t_tick) / self.tick_len).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
         out.clear(t, n);
         for i in 0..n {
             let s = self.phys.state(i);
-            let w = |q: usize| (1.0 - a) * self.y_tick[q] + a * self.y[q];
-            let omega = w(l.w(i));
+            let (omega, wdot, hat) = self.ob.virtual_state(i, t);
             let p = self.world.path.eval(omega);
-            let hat = if self.guide.has_estimator_states() {
-                w(l.hat(i))
-            } else {
-                self.world.omega_star0 + self.world.direction * t
-            };
-            let wdot = if self.tick_len > 0.0 {
-                (self.y[l.w(i)] - self.y_tick[l.w(i)]) / self.tick_len
-            } else {
-                0.0
-            };
             out.positions.push(s.pos);
             out.velocities.push(s.vel);
             out.headings.push(yaw(s.quat));
@@ -481,7 +398,7 @@ impl Plant for TankVehicles<'_> {
             out.omega_dot.push(wdot);
             out.omega_hat.push(hat);
             out.phi.push([s.pos[0] - p.f[0], s.pos[1] - p.f[1], s.pos[2] - p.f[2]]);
-            out.alive.push(self.guide.alive[i]);
+            out.alive.push(self.ob.guide.alive[i]);
             out.body_velocity
                 .push([s.nu[0] - s.nu_c[0], s.nu[1] - s.nu_c[1], s.nu[5]]);
             let q = Rotation::from_xyzw(s.quat[0], s.quat[1], s.quat[2], s.quat[3]);
@@ -502,6 +419,6 @@ impl Plant for TankVehicles<'_> {
     }
 
     fn finish(&self) -> (Stats, Vec<f64>) {
-        (self.ode.stats, saturated_fraction(&self.sat, &self.alive_steps))
+        (self.ob.ode.stats, saturated_fraction(&self.sat, &self.alive_steps))
     }
 }

@@ -324,6 +324,21 @@ fn grid_header(rec: &csv::StringRecord) -> Option<([usize; 4], usize, String)> {
         .then(|| (at, names.len(), names.join(",")))
 }
 
+/// The sum of `currents` at p and time t: velocity and material acceleration for a
+/// point moving at `pdot` (m/s, m/s²).
+#[inline]
+pub fn sum_currents(currents: &[Current], p: [f64; 2], t: f64, pdot: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+    let (mut v, mut a) = ([0.0; 2], [0.0; 2]);
+    for c in currents {
+        let (cv, ca) = c.sample(p, t, pdot);
+        v[0] += cv[0];
+        v[1] += cv[1];
+        a[0] += ca[0];
+        a[1] += ca[1];
+    }
+    (v, a)
+}
+
 impl Grid {
     /// Read `x,y,vx,vy` rows on a regular grid; every error names the file and line.
     pub fn load(path: &Path) -> Result<Grid> {
