@@ -60,6 +60,15 @@ fn broken_vehicles_sink_at_their_terminal_speed_and_the_others_platoon_on() {
     for c in &sf.contacts {
         assert!(c.kind == "wall" && (2..=5).contains(&c.a), "{c:?}");
         assert!((c.position_b[2] + 5.0).abs() < 1e-5, "not on the floor: {c:?}");
+        // geometry, independent of the monitor: a box touching the floor has its centre
+        // between half its height (level) and half its diagonal (tilted) above it
+        let h = t.vehicle.file.hull;
+        let above = c.position_a[2] + 5.0;
+        let diag = 0.5 * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+        assert!(
+            above >= 0.5 * h[2] - 1e-6 && above <= diag,
+            "centre {above} m above the floor: {c:?}"
+        );
     }
     let m = evaluate(tr, &w.metrics, w.safety_radius, w.sensing_radius);
     assert_eq!(m.alive, vec![1, 6, 7, 8, 9, 10]);
