@@ -52,6 +52,10 @@ pub enum Command {
         /// Largest memory for the recorded trajectory, in MiB (default 2048)
         #[arg(long, value_name = "MIB")]
         max_memory: Option<u64>,
+        /// Switch on the barrier safety filter with its defaults (a world's own
+        /// `safety_filter` is kept)
+        #[arg(long)]
+        safety_filter: bool,
     },
     /// Draw the figures (SVG and PNG) of a run directory or a sweep output directory.
     Plot {
@@ -308,6 +312,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
             plot,
             max_steps,
             max_memory,
+            safety_filter,
         } => cmd_run(RunArgs {
             world,
             out,
@@ -316,6 +321,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
             quiet,
             fail_on_contact,
             plot,
+            safety_filter,
             limits: limits(max_steps, max_memory),
         }),
         Command::Sweep {
@@ -349,6 +355,7 @@ struct RunArgs {
     quiet: bool,
     fail_on_contact: bool,
     plot: bool,
+    safety_filter: bool,
     limits: crate::config::WorkLimits,
 }
 
@@ -367,7 +374,10 @@ fn progress_bar(quiet: bool, len: u64, template: &str, msg: String) -> Option<in
 
 /// `platoon run`: simulate, write the outputs (and figures) if asked, print the report.
 fn cmd_run(a: RunArgs) -> Result<i32> {
-    let w = crate::world::load_with_limits(&a.world, a.seed, &a.limits)?;
+    let mut w = crate::world::load_with_limits(&a.world, a.seed, &a.limits)?;
+    if a.safety_filter {
+        w = crate::world::with_safety_filter(&w)?;
+    }
     let bar = progress_bar(
         a.quiet,
         1000,

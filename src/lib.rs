@@ -31,6 +31,7 @@ pub mod guidance;
 pub mod output;
 pub mod path;
 pub mod plant;
+pub mod qp;
 pub mod safety;
 pub mod sim;
 pub mod sweep;

@@ -144,6 +144,7 @@ fn known_name(n: &str) -> bool {
         "summary.json",
         "world.ron",
         "contacts.csv",
+        "barrier.csv",
         "results.csv",
         "thresholds.csv",
         "timing.csv",

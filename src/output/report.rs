@@ -52,6 +52,10 @@ pub struct Summary {
     /// Hull clearance (worlds with hulls).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub safety: Option<crate::safety::SafetyReport>,
+    /// What the barrier safety filter did (worlds with `safety_filter`); its per-tick
+    /// series is in barrier.csv.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub safety_filter: Option<crate::safety::BarrierReport>,
     /// Path crossings the final platoon is long enough to occupy twice at once.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub crossing_warnings: Vec<String>,
@@ -112,6 +116,7 @@ pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summar
             crate::world::Plant::Tank(_) => "tank",
         },
         safety: run.safety.clone(),
+        safety_filter: run.barrier.clone(),
         crossing_warnings: {
             crate::safety::crossings(&world.path, 1e-6)
                 .into_iter()
@@ -167,6 +172,9 @@ fn write_text(o: &mut String, world: &World, s: &Summary) -> std::fmt::Result {
     write_final(o, world, s)?;
     if let Some(sf) = &s.safety {
         write_safety(o, sf)?;
+    }
+    if let Some(b) = &s.safety_filter {
+        write_barrier(o, b)?;
     }
     for wmsg in &s.crossing_warnings {
         writeln!(o, "warning: {wmsg}")?;
@@ -321,6 +329,72 @@ fn write_safety(o: &mut String, sf: &crate::safety::SafetyReport) -> std::fmt::R
     }
     if sf.contacts.len() > 10 {
         writeln!(o, "    … {} contacts in all (contacts.csv)", sf.contacts.len())?;
+    }
+    Ok(())
+}
+
+/// The barrier filter's activity.
+fn write_barrier(o: &mut String, b: &crate::safety::BarrierReport) -> std::fmt::Result {
+    let p = &b.params;
+    let pct = |a: u64, n: u64| if n == 0 { 0.0 } else { 100.0 * a as f64 / n as f64 };
+    writeln!(
+        o,
+        "safety filter: barrier, {} (γ = {:.3} 1/s, margin {} m, enclosing radius {:.4} m, δ = {} m/s, lag {:.3} s{})",
+        match p.mode {
+            crate::safety::BarrierMode::Decentralised => "decentralised",
+            crate::safety::BarrierMode::Centralised => "centralised",
+        },
+        p.gain,
+        p.margin,
+        p.radius,
+        p.disturbance,
+        p.lag,
+        p.max_speed.map_or(String::new(), |v| format!(", speed ≤ {v} m/s"))
+    )?;
+    writeln!(
+        o,
+        "  active in {:.1} % of {} ticks ({:.1} % of robot-ticks); ‖u − u_nom‖ mean {:.4} m/s ({:.4} when active), max {:.4} m/s at t = {:.3} s",
+        pct(b.active_ticks, b.ticks),
+        b.ticks,
+        pct(b.active_robot_ticks, b.robot_ticks),
+        b.mean_correction,
+        b.mean_active_correction,
+        b.max_correction,
+        b.max_correction_t
+    )?;
+    let h = if b.min_barrier.is_finite() {
+        let who = match b.min_barrier_pair {
+            (i, 0) => format!("robot {i} and a wall"),
+            (i, j) => format!("robots {i} and {j}"),
+        };
+        format!("{:.4} m ({who} at t = {:.3} s)", b.min_barrier, b.min_barrier_t)
+    } else {
+        "none within reach".to_string()
+    };
+    writeln!(
+        o,
+        "  infeasible programs {} (largest slack {:.4} m/s), solver failures {}; smallest barrier value {h}",
+        b.infeasible, b.max_slack, b.solver_failures
+    )?;
+    if b.deadlocks.is_empty() {
+        writeln!(
+            o,
+            "  deadlocks (speed < {} of nominal for ≥ {} s, off the path): none",
+            p.deadlock_fraction, p.deadlock_time
+        )?;
+    } else {
+        writeln!(
+            o,
+            "  deadlocks (speed < {} of nominal for ≥ {} s, off the path): {}",
+            p.deadlock_fraction,
+            p.deadlock_time,
+            b.deadlocks
+                .iter()
+                .take(10)
+                .map(|d| format!("robot {} {:.2}–{:.2} s", d.robot, d.start, d.end))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )?;
     }
     Ok(())
 }
@@ -529,6 +603,23 @@ pub fn contacts_csv(sf: &crate::safety::SafetyReport) -> String {
     o
 }
 
+/// The barrier filter per guidance tick: t, robots changed, largest ‖u − u_nom‖, the
+/// smallest barrier value (empty when nothing was within reach).
+pub fn barrier_csv(b: &crate::safety::BarrierReport) -> String {
+    let mut o = String::from("t,active,max_correction_m_s,min_barrier_m\n");
+    for e in &b.series {
+        num(&mut o, e.t);
+        o.push_str(&format!(",{},", e.active));
+        num(&mut o, e.max_correction);
+        o.push(',');
+        if e.min_barrier.is_finite() {
+            num(&mut o, e.min_barrier);
+        }
+        o.push('\n');
+    }
+    o
+}
+
 /// Write the run's outputs into `dir`, whole (see `output::outdir`).
 pub fn write_outputs(dir: &Path, world: &World, traj: &Trajectory, s: &Summary) -> Result<()> {
     let mut st = crate::output::outdir::Staging::new(dir, "run")?;
@@ -536,7 +627,8 @@ pub fn write_outputs(dir: &Path, world: &World, traj: &Trajectory, s: &Summary) 
     st.commit()
 }
 
-/// Stage the run's files (trajectory.csv, world.ron, contacts.csv, summary.json).
+/// Stage the run's files (trajectory.csv, world.ron, contacts.csv, barrier.csv,
+/// summary.json).
 pub fn stage_outputs(
     st: &mut crate::output::outdir::Staging,
     world: &World,
@@ -547,6 +639,9 @@ pub fn stage_outputs(
     st.write("world.ron", "run", crate::world::to_ron(&world.file).as_bytes())?;
     if let Some(sf) = &s.safety {
         st.write("contacts.csv", "run", contacts_csv(sf).as_bytes())?;
+    }
+    if let Some(b) = &s.safety_filter {
+        st.write("barrier.csv", "run", barrier_csv(b).as_bytes())?;
     }
     st.write("summary.json", "run", (to_json(s) + "\n").as_bytes())
 }

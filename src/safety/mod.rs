@@ -48,10 +48,14 @@
 //! `monitor.rs` ([`SafetyMonitor`] and its [`SafetyReport`]); this file holds the
 //! world's `safety` settings.
 
+mod barrier;
 mod clearance;
 mod monitor;
 
 pub use crate::path::{crossings, Crossing};
+pub use barrier::{
+    BarrierFilter, BarrierInput, BarrierMode, BarrierParams, BarrierReport, BarrierSample, Deadlock, SLACK_WEIGHT,
+};
 pub use clearance::{guaranteed_clearance, hull_clearance, hull_distance, HullPose, HullShape, QueryFailure, Rotation};
 pub use monitor::{
     Contact, NearMiss, PairMin, SafetyMonitor, SafetyReport, VirtualOnly, Walls, RELEASE_DISTANCE, WALL,

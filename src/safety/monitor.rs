@@ -146,7 +146,7 @@ pub struct Walls {
 impl Walls {
     /// The walls as planes n·x = d, n pointing into the water, and how many there are
     /// (4 sides, then the floor and the surface when present).
-    fn planes(&self) -> ([([f64; 3], f64); WALLS], usize) {
+    pub(crate) fn planes(&self) -> ([([f64; 3], f64); WALLS], usize) {
         let mut p = [([0.0; 3], 0.0); WALLS];
         p[0] = ([1.0, 0.0, 0.0], self.lo[0]);
         p[1] = ([-1.0, 0.0, 0.0], -self.hi[0]);

@@ -29,6 +29,7 @@
 pub(crate) mod onboard;
 pub(crate) mod pool;
 pub(crate) mod recorder;
+pub(crate) mod shield;
 pub(crate) mod single;
 pub(crate) mod tank;
 pub(crate) mod trajectory;
@@ -53,6 +54,8 @@ pub struct Run {
     pub saturated_fraction: Vec<f64>,
     /// Hull clearance, when the world has hulls.
     pub safety: Option<crate::safety::SafetyReport>,
+    /// What the barrier safety filter did, when the world has one.
+    pub barrier: Option<crate::safety::BarrierReport>,
 }
 
 /// Run a world on its plant to the end; `progress(t)` after each guidance tick.
@@ -367,12 +370,15 @@ impl<'w> Simulation<'w> {
     pub fn finish(mut self) -> Result<Run> {
         self.plant.close(&mut self.rec);
         let safety = recorder::finish_safety(&mut self.rec)?;
+        let t_end = self.plant.time();
+        let barrier = self.rec.shield.take().map(|s| s.finish(t_end));
         let (stats, saturated_fraction) = self.plant.finish();
         Ok(Run {
             trajectory: self.rec.traj,
             stats,
             saturated_fraction,
             safety,
+            barrier,
         })
     }
 }

@@ -96,6 +96,8 @@ pub(crate) struct PoolVessels<'w> {
     step: usize,
     mocap: MotionCapture,
     refs: Vec<UsvReference>,
+    /// Each vessel's velocity for the tick and whether it is held still (a command).
+    nominal: Vec<([f64; 2], bool)>,
     /// The path's turn at each vessel's ω at the last tick, and the reference's turn since.
     held_turn: Vec<HeldTurn>,
     trackers: Vec<Tracker>,
@@ -134,6 +136,7 @@ impl<'w> PoolVessels<'w> {
             step: 0,
             mocap: MotionCapture::new(world, pool),
             refs: vec![UsvReference::default(); n],
+            nominal: vec![([0.0; 2], false); n],
             held_turn: vec![HeldTurn::default(); n],
             trackers: vec![Tracker::default(); n],
             motors: vec![Motors::default(); n],
@@ -173,7 +176,31 @@ impl<'w> PoolVessels<'w> {
         for i in 0..n {
             rec.wdot[i] = self.ob.f[l.w(i)];
             if self.ob.guide.alive[i] {
-                self.vessel_guidance(i, meas_at);
+                let (u, commanded) = self.nominal_velocity(i, meas_at);
+                self.nominal[i] = (u, commanded);
+            }
+        }
+        if let Some(sh) = &mut rec.shield {
+            self.shield_inputs(sh, meas_at);
+            sh.apply(t);
+            let (ell, g) = (sh.look_ahead(), &pool.vessel.file.tracker);
+            for i in 0..n {
+                if sh.changed[i] {
+                    // the look-ahead point's velocity as surge and yaw rate, held over
+                    // the tick as a command is
+                    let (sn, cs) = sh.headings[i].sin_cos();
+                    let mu = sh.u[i];
+                    let surge = (cs * mu[0] + sn * mu[1]).clamp(-g.max_surge, g.max_surge);
+                    let yaw_rate = ((-sn * mu[0] + cs * mu[1]) / ell).clamp(-g.max_yaw_rate, g.max_yaw_rate);
+                    self.held[i] = Some(Command::SurgeYawRate { surge, yaw_rate });
+                    self.nominal[i].1 = true;
+                }
+            }
+        }
+        for i in 0..n {
+            if self.ob.guide.alive[i] {
+                let (u, hold) = self.nominal[i];
+                self.vessel_reference(i, meas_at, u, hold);
             }
         }
         let t_next = (t + pool.guidance_every as f64 * pool.physics_dt).min(world.time.t_end);
@@ -184,9 +211,34 @@ impl<'w> PoolVessels<'w> {
         Ok(true)
     }
 
-    /// Vessel i's references for the tick: DGVF from its fix, the observer's estimate
-    /// subtracted, then the USV guidance law (or the command given from outside).
-    fn vessel_guidance(&mut self, i: usize, meas_at: usize) {
+    /// The barrier filter's view of the tick: fixes, velocities over ground, |φ|, and
+    /// which vessels it steers (working, on DGVF or a velocity command).
+    fn shield_inputs(&self, sh: &mut crate::sim::shield::Shield, meas_at: usize) {
+        let l = self.ob.guide.layout;
+        let y = &self.ob.y;
+        for i in 0..self.world.len() {
+            let s = self.phys.state(i);
+            // the look-ahead point ℓ ahead on the axis, and its velocity
+            let (ell, psi) = (sh.look_ahead(), self.mocap.history[meas_at][i][2]);
+            let (sn, cs) = psi.sin_cos();
+            sh.positions[i] = [y[l.x(i)] + ell * cs, y[l.x(i) + 1] + ell * sn, 0.0];
+            sh.velocities[i] = [s.vel[0] - ell * s.r * sn, s.vel[1] + ell * s.r * cs, 0.0];
+            sh.headings[i] = psi;
+            let f = self.world.path.eval(y[l.w(i)]).f;
+            sh.phi[i] = (y[l.x(i)] - f[0]).hypot(y[l.x(i) + 1] - f[1]);
+            sh.controlled[i] = self.ob.guide.alive[i]
+                && !matches!(
+                    self.held[i],
+                    Some(Command::SurgeYawRate { .. } | Command::Wrench { .. })
+                );
+            let u = self.nominal[i].0;
+            sh.u[i] = [u[0], u[1], 0.0];
+        }
+    }
+
+    /// Vessel i's velocity for the tick: DGVF from its fix with the observer's estimate
+    /// subtracted, or the command given from outside (then true).
+    fn nominal_velocity(&mut self, i: usize, meas_at: usize) -> ([f64; 2], bool) {
         let (world, pool) = (self.world, self.pool);
         let l = self.ob.guide.layout;
         let (y, dt, history) = (&self.ob.y, pool.physics_dt, &self.mocap.history);
@@ -209,13 +261,20 @@ impl<'w> PoolVessels<'w> {
             let d = obs.update(i, &y[l.x(i)..l.x(i) + 2], moved.as_ref().map(|m| &m[..]));
             u = [u[0] - d[0], u[1] - d[1]];
         }
-        let commanded = if let Some(Command::Velocity(v)) = self.held[i] {
-            u = [v[0], v[1]];
-            true
-        } else {
-            false
-        };
-        let psi_meas = history[meas_at][i][2] + pool.mocap.heading_noise_rad * self.mocap.gaussian();
+        match self.held[i] {
+            Some(Command::Velocity(v)) => ([v[0], v[1]], true),
+            _ => (u, false),
+        }
+    }
+
+    /// Vessel i's references for the tick from its velocity `u` by the USV guidance law;
+    /// `commanded`: u is held still over the tick (a command, or the filter's).
+    fn vessel_reference(&mut self, i: usize, meas_at: usize, u: [f64; 2], commanded: bool) {
+        let (world, pool) = (self.world, self.pool);
+        let l = self.ob.guide.layout;
+        let y = &self.ob.y;
+        let p = world.path.eval(y[l.w(i)]);
+        let psi_meas = self.mocap.history[meas_at][i][2] + pool.mocap.heading_noise_rad * self.mocap.gaussian();
         let s = self.phys.state(i);
         self.refs[i] = usv_reference(
             u,

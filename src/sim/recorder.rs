@@ -32,6 +32,8 @@ pub(crate) struct Recorder<'a> {
     pub(crate) poses: Vec<HullPose>,
     pub(crate) prev_attitude: Vec<crate::safety::Rotation>,
     pub(crate) omegas: Vec<f64>,
+    /// The barrier safety filter, when the world has one.
+    pub(crate) shield: Option<crate::sim::shield::Shield>,
 }
 
 impl<'a> Recorder<'a> {
@@ -81,6 +83,7 @@ impl<'a> Recorder<'a> {
             poses: Vec::with_capacity(n),
             prev_attitude: Vec::with_capacity(n),
             omegas: Vec::with_capacity(n),
+            shield: crate::sim::shield::Shield::of(world),
             traj,
         }
     }

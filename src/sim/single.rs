@@ -8,7 +8,7 @@
 //! because the commanded velocities jump.
 
 use crate::error::{Error, Result};
-use crate::guidance::Eso;
+use crate::guidance::{path_following, Eso};
 use crate::plant::integrator::{hermite, hermite_dot, Ode23s, Stats, StiffSystem, Stop};
 use crate::plant::kinematic::Kinematic;
 use crate::safety::HullPose;
@@ -187,6 +187,42 @@ impl<'w> SingleIntegrators<'w> {
         }
     }
 
+    /// The barrier filter at the tick: every working robot's velocity (DGVF at the state
+    /// now, or its command) filtered and held over the tick as a command (docs/model.md,
+    /// "Barrier safety filter": exact for single integrators).
+    fn shield(&mut self, sh: &mut crate::sim::shield::Shield) {
+        let (w, l) = (self.world, self.sys.layout);
+        for i in 0..w.len() {
+            let x = &self.y[l.x(i)..l.x(i) + l.dim];
+            let p = w.path.eval(self.y[l.w(i)]);
+            let pf = path_following(&p, x, &w.gains(), w.direction, l.dim);
+            let mut pos = [0.0; 3];
+            pos[..l.dim].copy_from_slice(x);
+            sh.positions[i] = pos;
+            // the velocity now, from the last accepted step (0 at the start)
+            let mut v = [0.0; 3];
+            if self.last.3 == self.t {
+                for j in 0..l.dim {
+                    v[j] = self.last.5[l.x(i) + j];
+                }
+            }
+            sh.velocities[i] = v;
+            sh.phi[i] = pf.phi.iter().map(|v| v * v).sum::<f64>().sqrt();
+            sh.controlled[i] = self.sys.alive[i];
+            let mut u = [0.0; 3];
+            for j in 0..l.dim {
+                u[j] = pf.u[j] - self.sys.compensation[i][j];
+            }
+            sh.u[i] = self.pending[i].unwrap_or(u);
+        }
+        sh.apply(self.t);
+        for i in 0..w.len() {
+            if self.sys.alive[i] {
+                self.pending[i] = Some(sh.u[i]);
+            }
+        }
+    }
+
     /// Time the current tick ends.
     fn tick_end(&self) -> f64 {
         ((self.ticks + 1) as f64 * self.period).min(self.world.time.t_end)
@@ -208,6 +244,9 @@ impl Plant for SingleIntegrators<'_> {
 
     fn tick(&mut self, rec: &mut Recorder) -> Result<()> {
         let mut target = self.tick_end();
+        if let Some(sh) = &mut rec.shield {
+            self.shield(sh);
+        }
         let commanded = self.pending.iter().any(Option::is_some);
         if commanded || self.commanded {
             // commanded velocities jump at tick boundaries: integrate exactly to them.

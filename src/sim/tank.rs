@@ -48,6 +48,8 @@ pub(crate) struct TankVehicles<'w> {
     rng: rand_chacha::ChaCha8Rng,
     /// Held world-velocity reference (3) and its yaw-rate feedforward.
     refs: Vec<([f64; 3], f64)>,
+    /// Each vehicle's velocity for the tick and whether it is held still (a command).
+    nominal: Vec<([f64; 3], bool)>,
     /// Actual thrusts per vehicle and thruster (N).
     thrust: Vec<Vec<f64>>,
     cmd: Vec<f64>,
@@ -90,6 +92,7 @@ impl<'w> TankVehicles<'w> {
             lag,
             rng: rand_chacha::ChaCha8Rng::seed_from_u64(world.seed ^ 0x7461_6e6b_0000_0001),
             refs: vec![([0.0; 3], 0.0); n],
+            nominal: vec![([0.0; 3], false); n],
             thrust: vec![vec![0.0; m]; n],
             cmd: vec![0.0; m],
             wrench: vec![[0.0; 6]; n],
@@ -150,7 +153,23 @@ impl<'w> TankVehicles<'w> {
         for i in 0..n {
             rec.wdot[i] = self.ob.f[l.w(i)];
             if self.ob.guide.alive[i] {
-                self.vehicle_guidance(i, meas_at);
+                self.nominal[i] = self.nominal_velocity(i, meas_at);
+            }
+        }
+        if let Some(sh) = &mut rec.shield {
+            self.shield_inputs(sh, meas_at);
+            sh.apply(t);
+            for i in 0..n {
+                if sh.changed[i] {
+                    // a filtered velocity is held still over the tick, as a command is
+                    self.nominal[i] = (sh.u[i], true);
+                }
+            }
+        }
+        for i in 0..n {
+            if self.ob.guide.alive[i] {
+                let (u, hold) = self.nominal[i];
+                self.vehicle_reference(i, meas_at, u, hold);
             }
         }
         let t_next = (t + tank.guidance_every as f64 * tank.physics_dt).min(world.time.t_end);
@@ -165,7 +184,31 @@ impl<'w> TankVehicles<'w> {
 
     /// Vehicle i's reference for the tick: 3D DGVF from its fix, the observer's
     /// estimate subtracted, the USV law on the horizontal part (or a command).
-    fn vehicle_guidance(&mut self, i: usize, meas_at: usize) {
+    /// The barrier filter's view of the tick: fixes, velocities over ground, |φ|, and
+    /// which vehicles it steers (working, on DGVF or a velocity command).
+    fn shield_inputs(&self, sh: &mut crate::sim::shield::Shield, meas_at: usize) {
+        let l = self.ob.guide.layout;
+        let y = &self.ob.y;
+        for i in 0..self.world.len() {
+            let s = self.phys.state(i);
+            sh.positions[i] = [y[l.x(i)], y[l.x(i) + 1], y[l.x(i) + 2]];
+            sh.velocities[i] = s.vel;
+            sh.headings[i] = self.history[meas_at][i][3];
+            let f = self.world.path.eval(y[l.w(i)]).f;
+            let d = [y[l.x(i)] - f[0], y[l.x(i) + 1] - f[1], y[l.x(i) + 2] - f[2]];
+            sh.phi[i] = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            sh.controlled[i] = self.ob.guide.alive[i]
+                && !matches!(
+                    self.held[i],
+                    Some(Command::SurgeYawRate { .. } | Command::Wrench { .. })
+                );
+            sh.u[i] = self.nominal[i].0;
+        }
+    }
+
+    /// Vehicle i's velocity for the tick: DGVF from its fix with the observer's
+    /// estimate subtracted, or the command given from outside (then true).
+    fn nominal_velocity(&mut self, i: usize, meas_at: usize) -> ([f64; 3], bool) {
         let (world, tank) = (self.world, self.tank);
         let l = self.ob.guide.layout;
         let y = &self.ob.y;
@@ -188,12 +231,18 @@ impl<'w> TankVehicles<'w> {
                 u[j] -= d[j];
             }
         }
-        let commanded = if let Some(Command::Velocity(v)) = self.held[i] {
-            u = v;
-            true
-        } else {
-            false
-        };
+        match self.held[i] {
+            Some(Command::Velocity(v)) => (v, true),
+            _ => (u, false),
+        }
+    }
+
+    /// Vehicle i's references for the tick from its velocity `u`; `commanded`: u is held
+    /// still over the tick (a command, or the filter's).
+    fn vehicle_reference(&mut self, i: usize, meas_at: usize, u: [f64; 3], commanded: bool) {
+        let (world, tank) = (self.world, self.tank);
+        let l = self.ob.guide.layout;
+        let p = world.path.eval(self.ob.y[l.w(i)]);
         let psi_meas = self.history[meas_at][i][3] + tank.mocap.heading_noise_rad * self.gaussian();
         let s = self.phys.state(i);
         let r: UsvReference = usv_reference(

@@ -22,9 +22,9 @@ mod validate;
 pub use conditions::{assess, Assessment, Facts, HullGuarantee, Verdict};
 pub use feasibility::{assess_feasibility, Envelope, Feasibility, WorstPoint};
 pub use schema::{
-    ControllerSpec, Direction, DisturbanceKind, DisturbanceSpec, EstimatorSpec, EventSpec, GraphSpec, MetricsSpec,
-    MocapSpec, ObserverSpec, PathSpec, PlantSpec, PoolSpec, RobotSelection, RobotStart, RobotsSpec, TankSpec,
-    TargetSpec, TimeSpec, WorldFile,
+    BarrierSpec, ControllerSpec, Direction, DisturbanceKind, DisturbanceSpec, EstimatorSpec, EventSpec, GraphSpec,
+    MetricsSpec, MocapSpec, ObserverSpec, PathSpec, PlantSpec, PoolSpec, RobotSelection, RobotStart, RobotsSpec,
+    SafetyFilterSpec, TankSpec, TargetSpec, TimeSpec, WorldFile,
 };
 
 use crate::config::WorkLimits;
@@ -256,6 +256,8 @@ pub struct World {
     pub plant: Plant,
     /// Hull clearance checks, if any.
     pub safety: Option<Safety>,
+    /// The barrier safety filter, resolved (docs/model.md, "Barrier safety filter").
+    pub barrier: Option<crate::safety::BarrierParams>,
     /// (ω₀, period) of the disturbance observer.
     pub observer: Option<(f64, f64)>,
     /// The work limits the world was validated against; the solver's step budget.
@@ -354,6 +356,17 @@ pub fn load_with_limits(path: &FsPath, seed: Option<u64>, limits: &WorkLimits) -
     let w = load_unchecked_with_limits(path, seed, limits)?;
     crate::world::conditions::assess(&w).require()?;
     Ok(w)
+}
+
+/// The same world with the default barrier safety filter (`safety_filter: Barrier()`),
+/// or unchanged if it has a filter already (`run --safety-filter`).
+pub fn with_safety_filter(w: &World) -> Result<World> {
+    if w.file.safety_filter.is_some() {
+        return Ok(w.clone());
+    }
+    let mut file = w.file.clone();
+    file.safety_filter = Some(SafetyFilterSpec::Barrier(BarrierSpec::default()));
+    from_file_with_limits(file, &w.source, Some(w.seed), &w.limits)
 }
 
 /// Serialise the resolved world file.

@@ -53,6 +53,59 @@ pub struct WorldFile {
     /// Hull clearance checks (pool worlds: on by default with the vessel's hull).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub safety: Option<crate::safety::SafetySpec>,
+    /// A safety filter between guidance and the plant (docs/model.md, "Barrier safety
+    /// filter"; beyond the paper). Default none; `platoon run --safety-filter` sets
+    /// `Barrier()` for any world.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety_filter: Option<SafetyFilterSpec>,
+}
+
+/// A safety filter (`safety_filter: Barrier(..)`).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum SafetyFilterSpec {
+    /// Barrier certificates on the commanded velocities (Wang, Ames, Egerstedt 2017).
+    Barrier(BarrierSpec),
+}
+
+/// The barrier filter's settings; every field optional (docs/model.md, "Barrier safety
+/// filter", gives the defaults' derivation).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields, rename = "Barrier")]
+pub struct BarrierSpec {
+    /// γ (1/s): a clearance h may shrink at most at γ h. Default: single integrators
+    /// min(5, f_s) with f_s the sampling rate (the guarantee needs γ/f_s ≤ 1); vessels
+    /// 1/lag. Range 10⁻³ ≤ γ ≤ 10³, and γ ≤ f_s for single integrators.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gain: Option<f64>,
+    /// Margin m (m) added to the enclosing radii. Default 0.02; 0 ≤ m ≤ 10.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin: Option<f64>,
+    /// The velocity-tracking lag (s) the default gain respects. Default: 0 for single
+    /// integrators; for vessels the tracker's slowest time constant plus the motor lag,
+    /// half a guidance period and the motion-capture latency. 0 ≤ lag ≤ 100.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lag: Option<f64>,
+    /// ℓ (m), pool vessels only: the filtered point lies ℓ ahead of the hull's centre
+    /// on its axis, so that surge and yaw rate move it in any direction (the
+    /// Robotarium's unicycle form). Default 0.1; 0 < ℓ ≤ 10.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub look_ahead: Option<f64>,
+    /// δ (m/s): bound of each robot's velocity error. Default: the world's disturbance
+    /// bound (single integrators) or the currents' summed top speed (vessels);
+    /// 0 ≤ δ ≤ 100.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disturbance: Option<f64>,
+    /// One program for the fleet instead of one per robot. Default false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub centralised: bool,
+    /// Deadlock: filtered speed below this fraction of the nominal one. Default 0.1;
+    /// 0 ≤ f ≤ 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deadlock_fraction: Option<f64>,
+    /// Deadlock: for at least this long (s). Default 2; 0 < T ≤ 10⁶.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deadlock_time_s: Option<f64>,
 }
 
 /// What the robots are. Default `SingleIntegrator`.

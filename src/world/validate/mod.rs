@@ -10,6 +10,7 @@
 //! Not covered: the paper's conditions C1–C5 (`conditions`), which `check` and `run`
 //! add on top.
 
+mod barrier;
 mod path;
 mod pool;
 mod tank;
@@ -245,6 +246,7 @@ impl Validator<'_> {
                 .collect(),
         );
         let safety = self.safety(&file, &plant, dim)?;
+        let barrier = self.barrier(&file, &plant, safety.as_ref(), &disturbances, dim)?;
         let observer = self.observer(file.observer.as_ref(), &plant)?;
         self.budget(&file, &plant, n, &disturbances, observer)?;
         self.absolute_paths(&mut file)?;
@@ -267,6 +269,7 @@ impl Validator<'_> {
             seed,
             plant,
             safety,
+            barrier,
             observer,
             limits: self.limits,
             file,
