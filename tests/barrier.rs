@@ -1,8 +1,9 @@
 //! The barrier safety filter, decided by independent computations: the QP solver
-#![allow(clippy::needless_range_loop)]
 //! against an enumeration of every active set, the head-on pair against its closed
 //! form, and 10,000 random starts of two disturbed single integrators integrated
 //! exactly, tick by tick, in this file.
+
+#![allow(clippy::needless_range_loop)]
 
 use platoon::qp::{Constraints, QpFailure, QpSolver};
 use platoon::safety::{BarrierFilter, BarrierInput, BarrierMode, BarrierParams};
