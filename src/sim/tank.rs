@@ -7,7 +7,7 @@
 //! recording at every step.
 
 use crate::error::{Error, Result};
-use crate::guidance::{path_following, usv_reference, UsvReference};
+use crate::guidance::{path_following, path_turn, usv_reference, PathTurn, UsvReference};
 use crate::plant::integrator::Stats;
 use crate::plant::tank3d::{euler_zyx, qrot, qrot_t, TankPhysics};
 use crate::safety::{HullPose, Rotation};
@@ -31,6 +31,19 @@ fn yaw(q: [f64; 4]) -> f64 {
     x[1].atan2(x[0])
 }
 
+/// A vehicle's reference between guidance ticks, as the pool's: the path's turn and
+/// speed at the tick's ω (their change at the onboard ω since is added to the held
+/// reference), the angle turned since the tick and the last step's turn rate.
+#[derive(Clone, Copy, Debug, Default)]
+struct HeldTurn {
+    /// The path's horizontal turn at the tick's ω and its f′_z ω̇; None when a command
+    /// holds the reference still.
+    at_tick: Option<(PathTurn, f64)>,
+    angle: f64,
+    last_rate: f64,
+    started: bool,
+}
+
 /// The tank plant of a world, ready to step.
 pub(crate) struct TankVehicles<'w> {
     world: &'w World,
@@ -48,6 +61,9 @@ pub(crate) struct TankVehicles<'w> {
     rng: rand_chacha::ChaCha8Rng,
     /// Held world-velocity reference (3) and its yaw-rate feedforward.
     refs: Vec<([f64; 3], f64)>,
+    held_turn: Vec<HeldTurn>,
+    /// The reference at the current physics step: world velocity and yaw-rate feedforward.
+    now_ref: Vec<([f64; 3], f64)>,
     /// Actual thrusts per vehicle and thruster (N).
     thrust: Vec<Vec<f64>>,
     cmd: Vec<f64>,
@@ -90,6 +106,8 @@ impl<'w> TankVehicles<'w> {
             lag,
             rng: rand_chacha::ChaCha8Rng::seed_from_u64(world.seed ^ 0x7461_6e6b_0000_0001),
             refs: vec![([0.0; 3], 0.0); n],
+            held_turn: vec![HeldTurn::default(); n],
+            now_ref: vec![([0.0; 3], 0.0); n],
             thrust: vec![vec![0.0; m]; n],
             cmd: vec![0.0; m],
             wrench: vec![[0.0; 6]; n],
@@ -210,6 +228,49 @@ impl<'w> TankVehicles<'w> {
             [r.velocity[0], r.velocity[1], u[2]],
             if commanded { 0.0 } else { r.turn_rate },
         );
+        let w = self.ob.y[l.w(i)];
+        self.held_turn[i] = HeldTurn {
+            at_tick: (!commanded).then(|| {
+                (
+                    path_turn(&world.path, w, self.ob.f[l.w(i)]),
+                    p.df[2] * self.ob.f[l.w(i)],
+                )
+            }),
+            ..HeldTurn::default()
+        };
+    }
+
+    /// Vehicle i's reference at time t within the tick (docs/model.md, "Underwater
+    /// vehicles"): the held velocity's horizontal part turned by the angle its turn rate
+    /// has swept since the tick, turn rate and horizontal speed moved on by the path's
+    /// change at the onboard ω, the vertical part by the change of f′_z ω̇ there.
+    fn turn_reference(&mut self, i: usize, t: f64) -> ([f64; 3], f64) {
+        let (v, r_ff) = self.refs[i];
+        let h = &mut self.held_turn[i];
+        let Some((p0, vz0)) = h.at_tick else {
+            return (v, r_ff);
+        };
+        let q = self.ob.guide.layout.w(i);
+        let (w, wd) = (self.ob.at(q, self.ob.weight(t)), self.ob.f[q]);
+        let now = path_turn(&self.world.path, w, wd);
+        let rate = r_ff + now.turn_rate - p0.turn_rate;
+        if h.started {
+            h.angle += 0.5 * self.tank.physics_dt * (h.last_rate + rate);
+        }
+        h.started = true;
+        h.last_rate = rate;
+        let n = v[0].hypot(v[1]);
+        let scale = if n > 1e-12 {
+            (n + now.speed - p0.speed).max(0.0) / n
+        } else {
+            1.0
+        };
+        let vz = v[2] + self.world.path.eval(w).df[2] * wd - vz0;
+        let (sn, cs) = h.angle.sin_cos();
+        (
+            [scale * (cs * v[0] - sn * v[1]), scale * (sn * v[0] + cs * v[1]), vz],
+            rate,
+        )
     }
 
     /// Hull check and recording at time t.
@@ -269,8 +330,8 @@ impl<'w> TankVehicles<'w> {
         rec.buf = buf;
     }
 
-    /// Vehicle i's generalised force from its tracker (or a command), for time t.
-    fn tracker(&self, i: usize, t: f64) -> [f64; 6] {
+    /// Vehicle i's generalised force from its tracker (or a command).
+    fn tracker(&self, i: usize) -> [f64; 6] {
         let veh = self.phys.vehicle(i);
         let g = &veh.file.tracker;
         let s = self.phys.state(i);
@@ -280,10 +341,7 @@ impl<'w> TankVehicles<'w> {
             Some(Command::Wrench { tau1, tau2 }) => return [tau1, 0.0, 0.0, 0.0, 0.0, tau2],
             Some(Command::SurgeYawRate { surge, yaw_rate }) => ([surge, 0.0, 0.0], yaw_rate),
             _ => {
-                let (v, r_ff) = self.refs[i];
-                // the held reference keeps turning at the feedforward rate
-                let (sn, cs) = (r_ff * (t - self.ob.t_tick)).sin_cos();
-                let mut w = [cs * v[0] - sn * v[1], sn * v[0] + cs * v[1], v[2]];
+                let (mut w, r_ff) = self.now_ref[i];
                 let speed = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
                 if speed > g.max_speed {
                     w.iter_mut().for_each(|x| *x *= g.max_speed / speed);
@@ -310,7 +368,8 @@ impl<'w> TankVehicles<'w> {
             let veh = self.phys.vehicle(i);
             let tm = veh.file.limits.time_constant;
             if self.ob.guide.alive[i] {
-                let tau = self.tracker(i, t);
+                self.now_ref[i] = self.turn_reference(i, t);
+                let tau = self.tracker(i);
                 let veh = self.phys.vehicle(i);
                 let clipped = veh.allocate(&tau, &mut self.cmd);
                 self.alive_steps[i] += 1;

@@ -19,7 +19,9 @@ pub(crate) mod tracker;
 pub use current::{Current, CurrentSpec, Grid};
 pub use envelope::{largest_scale, SteadyMotion, SteadyTurn};
 pub use model::{bounds, convex_overlap, Hull, Model, Thrusters, TrackerGains, Vessel, VesselFile, VesselOverrides};
-pub use rov::{rov_track, BodyFrame, RovTrackerGains, ThrusterLimits, ThrusterSpec, Vehicle, VehicleFile};
+pub use rov::{
+    rov_track, BodyFrame, RovTrackerGains, ThrusterLimits, ThrusterSpec, Vehicle, VehicleFile, ALLOCATION_LEVELS,
+};
 pub use tracker::{
     track, track_surge_yaw_rate, track_surge_yaw_rate_ff, wrap, Motors, Tracker, TurnReference, MIN_SWAY_MARGIN,
 };

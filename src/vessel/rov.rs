@@ -359,18 +359,49 @@ impl Vehicle {
         (0..6).map(|k| 0.5 * self.mass_diag[k] * nu[k] * nu[k]).sum()
     }
 
-    /// Thrusts that give `tau` (body forces and moments): the pseudo-inverse of T,
-    /// then each thrust clipped to its limits. Returns whether any was clipped.
+    /// Thrusts that give `tau` (body forces and moments) within every thruster's limits,
+    /// keeping priorities under saturation (docs/model.md, "Underwater vehicles"):
+    /// when the pseudo-inverse T⁺τ is within the limits it is the answer; otherwise the
+    /// wrench is served level by level in [`ALLOCATION_LEVELS`] order (roll and pitch,
+    /// heave, yaw, surge and sway), each level's part T⁺τ_level added at the largest
+    /// scale s ∈ [0, 1] that keeps every thrust within its limits, so a level keeps its
+    /// direction and no later level changes what an earlier one got (T T⁺ = I on the
+    /// actuated rows). Returns whether any level was scaled down (saturated).
+    /// No allocation: two passes over the pseudo-inverse per level.
     pub fn allocate(&self, tau: &[f64; 6], out: &mut [f64]) -> bool {
         let l = &self.file.limits;
-        let mut clipped = false;
+        let (lo, hi) = (-l.max_reverse, l.max_forward);
+        let mut inside = true;
         for (k, row) in self.allocation.iter().enumerate() {
             let f: f64 = (0..6).map(|j| row[j] * tau[j]).sum();
-            let c = f.clamp(-l.max_reverse, l.max_forward);
-            clipped |= c != f;
-            out[k] = c;
+            inside &= (lo..=hi).contains(&f);
+            out[k] = f;
         }
-        clipped
+        if inside {
+            return false;
+        }
+        out.iter_mut().for_each(|f| *f = 0.0);
+        let mut saturated = false;
+        for level in ALLOCATION_LEVELS {
+            let part = |row: &[f64; 6]| -> f64 { level.iter().map(|&j| row[j] * tau[j]).sum() };
+            let mut s = 1.0_f64;
+            for (row, &f) in self.allocation.iter().zip(out.iter()) {
+                let d = part(row);
+                if d > 0.0 {
+                    s = s.min((hi - f) / d);
+                } else if d < 0.0 {
+                    s = s.min((lo - f) / d);
+                }
+            }
+            let s = s.max(0.0);
+            saturated |= s < 1.0;
+            if s > 0.0 {
+                for (row, f) in self.allocation.iter().zip(out.iter_mut()) {
+                    *f = (*f + s * part(row)).clamp(lo, hi);
+                }
+            }
+        }
+        saturated
     }
 
     /// τ = T f for thrusts `f`.
@@ -384,6 +415,10 @@ impl Vehicle {
         tau
     }
 }
+
+/// The allocation's priority levels under saturation, first served first: roll and
+/// pitch (rows 3, 4), heave (2), yaw (5), surge and sway (0, 1).
+pub const ALLOCATION_LEVELS: [&[usize]; 4] = [&[3, 4], &[2], &[5], &[0, 1]];
 
 /// Moore–Penrose pseudo-inverse Tᵀ(TTᵀ)⁻¹ of a 6 × n configuration matrix given by
 /// columns, on the rows it can actuate: rows (roll, pitch) that the layout cannot
