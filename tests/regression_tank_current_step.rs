@@ -27,13 +27,13 @@ fn a_current_too_fast_for_the_physics_step_is_refused_naming_the_field() {
     .unwrap_err()
     .to_string();
     assert!(
-        e.contains("plant.Tank.currents") && e.contains("physics_hz") && e.contains("8.502"),
+        e.contains("plant.Tank.currents") && e.contains("physics_hz") && e.contains("8.802"),
         "{e}"
     );
     // the speed it names fits: sway, D_q = 217 N·s²/m², M = 13.5 + 7.12 kg, at 200 Hz:
-    // 0.5 · 200 · 20.62 / 217 − 1 m/s = 8.502 m/s
-    let fits: f64 = 0.5 * 200.0 * (13.5 + 7.12) / 217.0 - 1.0;
-    assert!((fits - 8.5023).abs() < 1e-4);
+    // 0.5 · 200 · 20.62 / 217 − 0.7 m/s (the vehicle's tracker.max_speed) = 8.802 m/s
+    let fits: f64 = 0.5 * 200.0 * (13.5 + 7.12) / 217.0 - 0.7;
+    assert!((fits - 8.8023).abs() < 1e-4);
     assert!(parse_unchecked(
         &with_current(&format!("Uniform(velocity: ({}, 0.0))", fits - 0.01)),
         Path::new("worlds/t.ron"),

@@ -2,8 +2,56 @@
 //! at a slowed target (target.rate), breakdowns, and the world's own checks.
 
 use platoon::output::trajectory_csv;
-use platoon::{evaluate, load_world, parse_unchecked, run, Trajectory};
+use platoon::{evaluate, parse_unchecked, run, Trajectory, World};
 use std::path::Path;
+
+/// A shipped tank world recorded at its physics rate (200 Hz), every step a sample.
+fn at_physics_rate(name: &str) -> World {
+    let path = format!("worlds/{name}.ron");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let from = "time: (t_end: 200.0)";
+    assert!(text.contains(from), "{path}");
+    let text = text.replace(from, "time: (t_end: 200.0, sample_rate_hz: 200.0)");
+    parse_unchecked(&text, Path::new(&path), None).unwrap()
+}
+
+/// Largest tilt of a working vehicle (deg) and the fraction of working samples above
+/// 10°, from trajectory.csv as written: tilt = acos(cos(roll) cos(pitch)), the angle
+/// between the body and world z axes, on the rows with alive = 1.
+fn tilt_from_csv(csv: &str) -> (f64, f64) {
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let (alive, roll, pitch) = (col("alive"), col("roll"), col("pitch"));
+    let (mut worst, mut above, mut rows) = (0.0_f64, 0usize, 0usize);
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        if f[alive] != "1" {
+            continue;
+        }
+        let (r, p): (f64, f64) = (f[roll].parse().unwrap(), f[pitch].parse().unwrap());
+        let tilt = (r.cos() * p.cos()).clamp(-1.0, 1.0).acos().to_degrees();
+        worst = worst.max(tilt);
+        above += usize::from(tilt > 10.0);
+        rows += 1;
+    }
+    assert!(rows > 0);
+    (worst, above as f64 / rows as f64)
+}
+
+/// Every working vehicle stays within 10° of level from t = 0, at every physics step.
+fn assert_level(tr: &Trajectory) {
+    assert!(
+        (tr.times[1] - tr.times[0] - 0.005).abs() < 1e-12,
+        "not at the physics rate"
+    );
+    let (worst, above) = tilt_from_csv(&trajectory_csv(tr));
+    eprintln!(
+        "largest tilt {worst:.2}°, {:.3} % of the samples above 10°",
+        100.0 * above
+    );
+    assert!(worst < 10.0 && above == 0.0, "tilted {worst}°");
+}
 
 /// Definition 2 recomputed from the recorded positions and ω alone, for the paper's
 /// Lissajous (16 cos(ω/2), −6 sin ω, 2 cos ω) written out here: over [t_end − 20 s,
@@ -60,10 +108,11 @@ fn assert_platoon(tr: &Trajectory, robots: &[usize]) {
 
 #[test]
 fn tank_lissajous_converges_keeps_its_gaps_and_no_hull_touches() {
-    let w = load_world(Path::new("worlds/tank-lissajous3d.ron"), None).unwrap();
+    let w = at_physics_rate("tank-lissajous3d");
     let r = run(&w, &mut |_| {}).unwrap();
     let m = evaluate(&r.trajectory, &w.metrics, w.safety_radius, w.sensing_radius);
     assert_platoon(&r.trajectory, &(0..10).collect::<Vec<_>>());
+    assert_level(&r.trajectory);
     // the program's verdict agrees with the recomputation
     assert!(m.platoon, "{:?}", m.claims);
     // the levelling loop keeps them level: tilt from the recorded roll and pitch,
@@ -86,10 +135,10 @@ fn tank_lissajous_converges_keeps_its_gaps_and_no_hull_touches() {
 
 /// A broken vehicle's thrusters stop: it sinks at the speed where heave damping
 /// balances its net weight, Z_w w + Z_ww w² = W − B (solved here), while the six
-/// others keep their platoon.
+/// others keep their platoon, level.
 #[test]
 fn broken_vehicles_sink_at_their_terminal_speed_and_the_others_platoon_on() {
-    let w = load_world(Path::new("worlds/tank-breakdown.ron"), None).unwrap();
+    let w = at_physics_rate("tank-breakdown");
     let r = run(&w, &mut |_| {}).unwrap();
     let platoon::world::Plant::Tank(t) = &w.plant else {
         panic!()
@@ -112,12 +161,17 @@ fn broken_vehicles_sink_at_their_terminal_speed_and_the_others_platoon_on() {
             robot + 1
         );
     }
-    // the sinking vehicles may reach the floor: every touch is a broken vehicle's, on
-    // the floor plane (z = −5 m), none a working one's or between hulls
+    // the sinking vehicles may reach the floor, and a working one may brush a broken
+    // hull drifting in its way (the guidance neither senses nor avoids broken hulls):
+    // every touch is a broken vehicle's, walls only on the floor plane (z = −5 m), none
+    // between two working vehicles
     let sf = r.safety.as_ref().unwrap();
-    assert_eq!(sf.hull_contacts, 0);
-    for c in &sf.contacts {
-        assert!(c.kind == "wall" && (2..=5).contains(&c.a), "{c:?}");
+    let broken = |robot: usize| (2..=5).contains(&robot);
+    for c in sf.contacts.iter().filter(|c| c.kind == "hull") {
+        assert!(broken(c.a) || broken(c.b), "{c:?}");
+    }
+    for c in sf.contacts.iter().filter(|c| c.kind != "hull") {
+        assert!(c.kind == "wall" && broken(c.a), "{c:?}");
         assert!((c.position_b[2] + 5.0).abs() < 1e-5, "not on the floor: {c:?}");
         // geometry, independent of the monitor: a box touching the floor has its centre
         // between half its height (level) and half its diagonal (tilted) above it
@@ -133,6 +187,7 @@ fn broken_vehicles_sink_at_their_terminal_speed_and_the_others_platoon_on() {
     assert_eq!(m.alive, vec![1, 6, 7, 8, 9, 10]);
     assert_platoon(tr, &[0, 5, 6, 7, 8, 9]);
     assert!(m.platoon, "{:?}", m.claims);
+    assert_level(tr);
 }
 
 #[test]
@@ -168,8 +223,20 @@ fn bad_tank_worlds_are_refused_naming_the_field() {
 /// still form the platoon, with no hull touch.
 #[test]
 fn a_depth_sheared_current_leaves_the_platoon() {
-    let w = load_world(Path::new("worlds/tank-depth-shear.ron"), None).unwrap();
+    let w = at_physics_rate("tank-depth-shear");
     let r = run(&w, &mut |_| {}).unwrap();
     assert_platoon(&r.trajectory, &(0..10).collect::<Vec<_>>());
     assert_eq!(r.safety.as_ref().unwrap().contacts_total(), 0);
+    assert_level(&r.trajectory);
+}
+
+/// The second start and the uniform current: platoons, level at every physics step.
+#[test]
+fn the_second_start_and_the_current_platoon_level() {
+    for name in ["tank-lissajous3d-b", "tank-disturbance"] {
+        let w = at_physics_rate(name);
+        let r = run(&w, &mut |_| {}).unwrap();
+        assert_platoon(&r.trajectory, &(0..10).collect::<Vec<_>>());
+        assert_level(&r.trajectory);
+    }
 }

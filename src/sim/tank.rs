@@ -64,6 +64,8 @@ pub(crate) struct TankVehicles<'w> {
     held_turn: Vec<HeldTurn>,
     /// The reference at the current physics step: world velocity and yaw-rate feedforward.
     now_ref: Vec<([f64; 3], f64)>,
+    /// The tracker's speed and yaw-rate caps within the steady envelope (m/s, rad/s).
+    caps: (f64, f64),
     /// Actual thrusts per vehicle and thruster (N).
     thrust: Vec<Vec<f64>>,
     cmd: Vec<f64>,
@@ -94,6 +96,13 @@ impl<'w> TankVehicles<'w> {
         let lag = (tank.mocap.latency_s / dt).round() as usize;
         let keep = lag + tank.guidance_every + 1;
         let m = tank.vehicle.thrusters.len();
+        let (v, g) = (&tank.vehicle, &tank.vehicle.file.tracker);
+        // a cap above what the thrusters hold steady only saturates them (`check` warns)
+        let within = |cap: f64, steady: f64| if steady > 0.0 { cap.min(steady) } else { cap };
+        let caps = (
+            within(g.max_speed, v.max_steady_surge()),
+            within(g.max_yaw_rate, v.max_steady_yaw_rate()),
+        );
         Ok(TankVehicles {
             world,
             tank,
@@ -108,6 +117,7 @@ impl<'w> TankVehicles<'w> {
             refs: vec![([0.0; 3], 0.0); n],
             held_turn: vec![HeldTurn::default(); n],
             now_ref: vec![([0.0; 3], 0.0); n],
+            caps,
             thrust: vec![vec![0.0; m]; n],
             cmd: vec![0.0; m],
             wrench: vec![[0.0; 6]; n],
@@ -334,6 +344,7 @@ impl<'w> TankVehicles<'w> {
     fn tracker(&self, i: usize) -> [f64; 6] {
         let veh = self.phys.vehicle(i);
         let g = &veh.file.tracker;
+        let (max_speed, max_yaw_rate) = self.caps;
         let s = self.phys.state(i);
         let up = qrot_t(s.quat, [0.0, 0.0, 1.0]);
         let psi = yaw(s.quat);
@@ -343,16 +354,16 @@ impl<'w> TankVehicles<'w> {
             _ => {
                 let (mut w, r_ff) = self.now_ref[i];
                 let speed = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
-                if speed > g.max_speed {
-                    w.iter_mut().for_each(|x| *x *= g.max_speed / speed);
+                if speed > max_speed {
+                    w.iter_mut().for_each(|x| *x *= max_speed / speed);
                 }
                 let horizontal = w[0].hypot(w[1]);
-                let psi_d = if horizontal > 1e-3 * g.max_speed {
+                let psi_d = if horizontal > 1e-3 * max_speed {
                     w[1].atan2(w[0])
                 } else {
                     psi
                 };
-                let rd = (g.heading_gain * wrap(psi_d - psi) + r_ff).clamp(-g.max_yaw_rate, g.max_yaw_rate);
+                let rd = (g.heading_gain * wrap(psi_d - psi) + r_ff).clamp(-max_yaw_rate, max_yaw_rate);
                 // the reference over ground in the body frame (the tracker regulates ν)
                 let vb = qrot_t(s.quat, w);
                 (vb, rd)

@@ -97,12 +97,16 @@ pub struct Feasibility {
     pub min_radius_m: Option<f64>,
     /// Half the hull's length (m).
     pub hull_half_length_m: f64,
+    /// Tank vehicles: the tracker's caps set above the steady envelope, as warnings
+    /// naming the vehicle file and field.
+    #[serde(skip)]
+    pub cap_warnings: Vec<String>,
 }
 
 impl Feasibility {
     /// The warnings `check` prints: beyond the envelope, or tighter than the hull.
     pub fn warnings(&self) -> Vec<String> {
-        let mut out = Vec::new();
+        let mut out = self.cap_warnings.clone();
         let w = &self.worst;
         if !self.feasible {
             let why = match (w.limited_by, w.available_yaw_rate_rad_s) {
@@ -296,6 +300,7 @@ fn summary(name: &str, samples: &[Demand], envelope: Envelope, worst: WorstPoint
         worst,
         min_radius_m: None,
         hull_half_length_m: half_length,
+        cap_warnings: Vec::new(),
     }
 }
 
@@ -373,5 +378,34 @@ fn tank_feasibility(v: &crate::vessel::Vehicle, samples: &[Demand]) -> Feasibili
         tracker_max_speed_m_s: g.max_speed,
         tracker_max_yaw_rate_rad_s: g.max_yaw_rate,
     };
-    summary(&v.file.name, samples, envelope, worst, 0.5 * v.file.hull[0])
+    let mut f = summary(&v.file.name, samples, envelope, worst, 0.5 * v.file.hull[0]);
+    f.cap_warnings = tank_cap_warnings(v, &f.envelope);
+    f
+}
+
+/// A tank vehicle's tracker caps against its steady envelope: a cap above what the
+/// thrusters hold level in still water asks for a motion the vehicle cannot keep, so
+/// the allocation saturates and the lowest priorities (surge and sway, then yaw) give.
+fn tank_cap_warnings(v: &crate::vessel::Vehicle, e: &Envelope) -> Vec<String> {
+    let mut out = Vec::new();
+    let file = v.source.display();
+    if e.tracker_max_speed_m_s > e.max_steady_speed_m_s {
+        out.push(format!(
+            "{file}: tracker.max_speed = {} m/s is above the fastest steady speed the thrusters hold, {} m/s (level, still water): the tracker asks for more than {} can give and saturates; at most {} m/s, less the currents' speed (the run caps it there)",
+            num4(e.tracker_max_speed_m_s),
+            num4(e.max_steady_speed_m_s),
+            v.file.name,
+            num4(e.max_steady_speed_m_s)
+        ));
+    }
+    if e.tracker_max_yaw_rate_rad_s > e.max_steady_yaw_rate_rad_s {
+        out.push(format!(
+            "{file}: tracker.max_yaw_rate = {} rad/s is above the fastest steady yaw rate the thrusters hold, {} rad/s (on the spot, holding depth): the tracker asks for more than {} can give and saturates; at most {} rad/s (the run caps it there)",
+            num4(e.tracker_max_yaw_rate_rad_s),
+            num4(e.max_steady_yaw_rate_rad_s),
+            v.file.name,
+            num4(e.max_steady_yaw_rate_rad_s)
+        ));
+    }
+    out
 }
