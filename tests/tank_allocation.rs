@@ -49,10 +49,11 @@ fn solve_gram(t: &[[f64; 6]], b: [f64; 6]) -> [f64; 6] {
         let p = (c..6).max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs())).unwrap();
         a.swap(c, p);
         assert!(a[c][c].abs() > 1e-9, "the BlueROV2 Heavy actuates all six axes");
-        for r in c + 1..6 {
-            let f = a[r][c] / a[c][c];
-            for j in c..7 {
-                a[r][j] -= f * a[c][j];
+        let pivot = a[c];
+        for row in a.iter_mut().skip(c + 1) {
+            let f = row[c] / pivot[c];
+            for (x, p) in row.iter_mut().zip(pivot).skip(c) {
+                *x -= f * p;
             }
         }
     }
