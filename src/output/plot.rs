@@ -2,7 +2,7 @@
 //! hulls at start in blue and at the end in red, trajectories, crossing points); for 3D
 //! worlds an isometric projection and the three planar views (tanks: the basin's edges
 //! and each vehicle's hull box at its recorded attitude) and the depth z(t); for tank
-//! runs roll, pitch and yaw (t); maxⱼ|φᵢⱼ|(t) with the tolerance; ω̇(t); adjacent
+//! runs roll, pitch, yaw and the tilt of the working vehicles (t) with the 10° line; maxⱼ|φᵢⱼ|(t) with the tolerance; ω̇(t); adjacent
 //! gaps(t) with r and R; the closest pair's hull clearance(t) with contacts marked. Sweeps: success rate against current speed per controller and
 //! the thresholds with their spread. Text is drawn with the bundled DejaVu Sans.
 //!
@@ -544,7 +544,7 @@ fn render_depth_attitude(
         let v = d.vehicles.iter().map(|s| s[i].attitude[a]);
         (format!("robot {}", i + 1), angle_line(&d.times, v), color(i))
     };
-    let panels: Vec<(String, &str, Vec<Series>)> = [
+    let mut panels: Vec<(String, &str, Vec<Series>, Vec<(String, f64, RGBColor)>)> = [
         ("roll", "roll (°)"),
         ("pitch (positive: nose down)", "pitch (°)"),
         ("yaw", "yaw (°)"),
@@ -557,9 +557,26 @@ fn render_depth_attitude(
         } else {
             name.to_string()
         };
-        (t, *unit, (0..d.robots).map(|i| angle(a, i)).collect())
+        (t, *unit, (0..d.robots).map(|i| angle(a, i)).collect(), vec![])
     })
     .collect();
+    // tilt acos(cos roll cos pitch) of the working vehicles (broken: no line), and the
+    // report's 10° limit
+    let tilt = |i: usize| -> Series {
+        let pts = d.times.iter().zip(&d.vehicles).zip(&d.alive).map(|((&t, s), a)| {
+            let v = &s[i].attitude;
+            let deg = (v[0].cos() * v[1].cos()).clamp(-1.0, 1.0).acos().to_degrees();
+            (t, if a[i] { deg } else { f64::NAN })
+        });
+        (format!("robot {}", i + 1), pts.collect(), color(i))
+    };
+    let limit = crate::output::report::TILT_LIMIT_DEG;
+    panels.push((
+        "tilt of the working vehicles, acos(cos roll · cos pitch)".into(),
+        "tilt (°)",
+        (0..d.robots).map(tilt).collect(),
+        vec![(format!("{limit}°"), limit, RED)],
+    ));
     render!(st, "attitude", out, |root| attitude_panels(&root, &panels));
     Ok(())
 }
@@ -567,11 +584,11 @@ fn render_depth_attitude(
 /// Stacked time-series panels with one legend beside them.
 fn attitude_panels<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
-    panels: &[(String, &str, Vec<Series>)],
+    panels: &[(String, &str, Vec<Series>, Vec<(String, f64, RGBColor)>)],
 ) -> DResult<DB> {
     let (plots, side) = root.split_horizontally(W as i32 - 110);
-    for (area, (t, unit, lines)) in plots.split_evenly((panels.len(), 1)).iter().zip(panels) {
-        series_panel(area, t, unit, lines, &[], &[], false)?;
+    for (area, (t, unit, lines, hl)) in plots.split_evenly((panels.len(), 1)).iter().zip(panels) {
+        series_panel(area, t, unit, lines, hl, &[], false)?;
     }
     let names = panels.first().map_or(&[][..], |p| &p.2[..]);
     for (k, (name, _, c)) in names.iter().enumerate() {

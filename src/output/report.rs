@@ -55,9 +55,72 @@ pub struct Summary {
     /// Path crossings the final platoon is long enough to occupy twice at once.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub crossing_warnings: Vec<String>,
-    /// Pool runs: per vessel.
+    /// Tank runs: the working vehicles' attitude over the recorded samples.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub attitude: Option<AttitudeReport>,
+    /// Pool and tank runs: per vessel.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub vessels: Vec<VesselReport>,
+}
+
+/// Tilt above which a tank vehicle counts as off level in the report (deg).
+pub const TILT_LIMIT_DEG: f64 = 10.0;
+
+/// The attitude of a tank run's working vehicles: tilt = acos(cos φ cos θ), the angle
+/// between the body and world z axes, over the recorded samples while alive (record at
+/// the physics rate, `time.sample_rate_hz`, to see every step).
+#[derive(Clone, Debug, Serialize)]
+pub struct AttitudeReport {
+    /// Largest tilt (deg).
+    pub max_tilt_deg: f64,
+    /// The vehicle (from 1) of it.
+    pub max_tilt_robot: usize,
+    /// Time of the largest tilt (s).
+    pub max_tilt_t_s: f64,
+    /// Fraction of the working vehicles' samples tilted above [`TILT_LIMIT_DEG`].
+    pub above_10deg_fraction: f64,
+}
+
+/// Tilt (deg) of ZYX Euler roll and pitch.
+fn tilt_deg(attitude: &[f64; 3]) -> f64 {
+    (attitude[0].cos() * attitude[1].cos())
+        .clamp(-1.0, 1.0)
+        .acos()
+        .to_degrees()
+}
+
+/// Per vehicle the largest tilt while alive (deg), and the run's [`AttitudeReport`];
+/// None without vehicle samples (pool and single-integrator runs).
+fn attitude(traj: &Trajectory) -> Option<(Vec<f64>, AttitudeReport)> {
+    let n = traj.robots;
+    if traj.vehicles.is_empty() || n == 0 {
+        return None;
+    }
+    let mut per = vec![0.0_f64; n];
+    let mut worst = AttitudeReport {
+        max_tilt_deg: 0.0,
+        max_tilt_robot: 1,
+        max_tilt_t_s: traj.times.first().copied().unwrap_or(0.0),
+        above_10deg_fraction: 0.0,
+    };
+    let (mut above, mut rows) = (0usize, 0usize);
+    for (j, (v, s)) in traj.vehicles.iter().zip(&traj.samples).enumerate() {
+        if !s.alive {
+            continue;
+        }
+        let (k, i) = (j / n, j % n);
+        let t = tilt_deg(&v.attitude);
+        per[i] = per[i].max(t);
+        if t > worst.max_tilt_deg {
+            worst.max_tilt_deg = t;
+            worst.max_tilt_robot = i + 1;
+            worst.max_tilt_t_s = traj.times[k];
+        }
+        above += usize::from(t > TILT_LIMIT_DEG);
+        rows += 1;
+    }
+    worst.above_10deg_fraction = if rows > 0 { above as f64 / rows as f64 } else { 0.0 };
+    Some((per, worst))
 }
 
 /// Per-vessel figures of a pool run.
@@ -67,6 +130,9 @@ pub struct VesselReport {
     pub id: usize,
     /// Fraction of physics steps with a motor command clipped by its limits.
     pub saturated_fraction: f64,
+    /// Tank vehicles: the largest tilt while working, over the recorded samples (deg).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_tilt_deg: Option<f64>,
 }
 
 /// Why and when a run stopped before t_end.
@@ -90,6 +156,7 @@ pub fn controller_name(w: &World) -> &'static str {
 pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summary {
     let traj = &run.trajectory;
     let spread: f64 = metrics.final_gaps.iter().sum();
+    let att = attitude(traj);
     Summary {
         schema_version: SCHEMA_VERSION,
         world: world.file.name.clone(),
@@ -131,8 +198,10 @@ pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summar
             .map(|(i, &f)| VesselReport {
                 id: i + 1,
                 saturated_fraction: f,
+                max_tilt_deg: att.as_ref().map(|(per, _)| per[i]),
             })
             .collect(),
+        attitude: att.map(|(_, a)| a),
     }
 }
 
@@ -171,13 +240,27 @@ fn write_text(o: &mut String, world: &World, s: &Summary) -> std::fmt::Result {
     for wmsg in &s.crossing_warnings {
         writeln!(o, "warning: {wmsg}")?;
     }
-    for v in &s.vessels {
+    if let Some(a) = &s.attitude {
         writeln!(
+            o,
+            "attitude: largest tilt of a working vehicle {:.2}° (vehicle {} at t = {:.3} s), {:.2} % of the working samples above {TILT_LIMIT_DEG}°",
+            a.max_tilt_deg,
+            a.max_tilt_robot,
+            a.max_tilt_t_s,
+            100.0 * a.above_10deg_fraction
+        )?;
+    }
+    for v in &s.vessels {
+        write!(
             o,
             "vessel {}: motors saturated {:.1} % of the time",
             v.id,
             100.0 * v.saturated_fraction
         )?;
+        match v.max_tilt_deg {
+            Some(t) => writeln!(o, ", largest tilt {t:.2}°")?,
+            None => writeln!(o)?,
+        }
     }
     writeln!(
         o,
