@@ -544,7 +544,7 @@ fn render_depth_attitude(
         let v = d.vehicles.iter().map(|s| s[i].attitude[a]);
         (format!("robot {}", i + 1), angle_line(&d.times, v), color(i))
     };
-    let mut panels: Vec<(String, &str, Vec<Series>, Vec<(String, f64, RGBColor)>)> = [
+    let mut panels: Vec<Panel> = [
         ("roll", "roll (°)"),
         ("pitch (positive: nose down)", "pitch (°)"),
         ("yaw", "yaw (°)"),
@@ -581,11 +581,11 @@ fn render_depth_attitude(
     Ok(())
 }
 
+/// A panel of a stacked figure: title, y label, lines, labelled horizontal lines.
+type Panel<'a> = (String, &'a str, Vec<Series>, Vec<(String, f64, RGBColor)>);
+
 /// Stacked time-series panels with one legend beside them.
-fn attitude_panels<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    panels: &[(String, &str, Vec<Series>, Vec<(String, f64, RGBColor)>)],
-) -> DResult<DB> {
+fn attitude_panels<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, panels: &[Panel]) -> DResult<DB> {
     let (plots, side) = root.split_horizontally(W as i32 - 110);
     for (area, (t, unit, lines, hl)) in plots.split_evenly((panels.len(), 1)).iter().zip(panels) {
         series_panel(area, t, unit, lines, hl, &[], false)?;
