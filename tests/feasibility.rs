@@ -288,13 +288,12 @@ fn a_tank_world_at_rate_1_is_flagged_and_the_shipped_rate_passes() {
     let f = &a["facts"]["feasibility"];
     assert!((num(&f["max_speed_m_s"]) - 10.0).abs() < 1e-4, "{f}");
     assert!(!f["feasible"].as_bool().unwrap(), "{f}");
-    // 10 m/s of surge is far beyond u_max: the path fits at ν = u_max/10
+    // 10 m/s of surge is far beyond u_max and the tracker's 0.7 m/s cap (below u_max):
+    // the path fits at ν = 0.7/10
+    assert!(0.7 < u_max);
     let nu_fits = num(&f["worst"]["capacity"]);
-    assert!(
-        (nu_fits - u_max / 10.0).abs() < 0.01 * u_max / 10.0,
-        "{nu_fits} vs {}",
-        u_max / 10.0
-    );
+    assert!((nu_fits - 0.07).abs() < 1e-3 * 0.07, "{nu_fits} vs 0.07");
+    assert_eq!(f["worst"]["limited_by"], "tracker speed cap");
     assert!(warnings(&a)
         .iter()
         .any(|m| m.contains("asks for more than BlueROV2 Heavy")));
@@ -303,4 +302,44 @@ fn a_tank_world_at_rate_1_is_flagged_and_the_shipped_rate_passes() {
     let Plant::Tank(t) = &w.plant else { panic!() };
     let veh: &Vehicle = &t.vehicle;
     assert!((veh.max_steady_surge() - u_max).abs() < 1e-3 * u_max);
+}
+
+/// A vehicle file whose tracker caps exceed its steady envelope (the fastest steady
+/// speed, u_max as above, and yaw rate on the spot) is warned about by `check`, naming
+/// the file and the field; the shipped file's caps are inside it and get no warning.
+#[test]
+fn tracker_caps_above_the_steady_envelope_are_warned_about() {
+    let (_, a) = check("tank-lissajous3d.ron", &[]);
+    assert!(
+        warnings(&a).iter().all(|m| !m.contains("tracker.max")),
+        "{:?}",
+        warnings(&a)
+    );
+    let x_max = 4.0 * std::f64::consts::FRAC_1_SQRT_2 * 40.2;
+    let u_max = (-13.7 + (13.7f64 * 13.7 + 4.0 * 141.0 * x_max).sqrt()) / (2.0 * 141.0);
+    let dir = tempfile::tempdir().unwrap();
+    let vessel = std::fs::read_to_string(Path::new(ROOT).join("vessels/bluerov2-heavy.ron")).unwrap();
+    for (from, to, field) in [
+        ("max_speed: 0.7", "max_speed: 1.0", "tracker.max_speed"),
+        ("max_yaw_rate: 1.0", "max_yaw_rate: 9.0", "tracker.max_yaw_rate"),
+    ] {
+        assert!(vessel.contains(from));
+        let file = dir.path().join("fast.ron");
+        std::fs::write(&file, vessel.replace(from, to)).unwrap();
+        let (code, a) = check(
+            "tank-lissajous3d.ron",
+            &[(
+                "\"../vessels/bluerov2-heavy.ron\"",
+                &format!("{:?}", file.display().to_string()),
+            )],
+        );
+        assert_eq!(code, Some(0), "a warning only");
+        let w = warnings(&a);
+        let hit: Vec<&String> = w.iter().filter(|m| m.contains(field)).collect();
+        assert_eq!(hit.len(), 1, "{w:?}");
+        assert!(hit[0].contains("fast.ron"), "{}", hit[0]);
+        if field == "tracker.max_speed" {
+            assert!(hit[0].contains(&format!("{:.4}", u_max)), "{} vs {u_max}", hit[0]);
+        }
+    }
 }
