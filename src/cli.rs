@@ -19,6 +19,9 @@ pub struct Cli {
     /// The subcommand and its arguments.
     #[command(subcommand)]
     pub command: Command,
+    /// Largest input file read, in MiB (default 1024); inputs must be regular files
+    #[arg(long, global = true, value_name = "MIB")]
+    pub max_input_mb: Option<u64>,
 }
 
 /// The subcommands: `run`, `plot`, `replay`, `sweep`, `merge`, `check`, `trial`, `identify`.
@@ -233,6 +236,28 @@ fn thread_count(sweep: &std::path::Path, n: Option<usize>) -> Result<usize> {
     }
 }
 
+/// Refuse an output directory that is, or lies inside, a directory holding `input`'s
+/// file (it would be replaced whole), or an output file that is `input`.
+fn out_not_over_input(out: &std::path::Path, input: &std::path::Path, what: &str) -> Result<()> {
+    let abs = |p: &std::path::Path| p.canonicalize().or_else(|_| std::path::absolute(p));
+    // an unresolvable path cannot be compared; writing it then fails with its own error
+    let (Ok(o), Ok(i)) = (abs(out), abs(input)) else {
+        return Ok(());
+    };
+    if o == i || i.starts_with(&o) {
+        return Err(crate::Error::invalid(
+            out,
+            "--out",
+            format!(
+                "{} the {what} {}: writing it would replace an input; give another name",
+                if o == i { "is" } else { "holds" },
+                input.display()
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Refuse an output directory that is, contains or lies inside one of the inputs.
 fn out_apart_from_inputs(out: &std::path::Path, inputs: &[PathBuf]) -> Result<()> {
     let abs = |p: &std::path::Path| p.canonicalize().or_else(|_| std::path::absolute(p));
@@ -277,6 +302,9 @@ fn say(s: &str) {
 pub fn main() -> i32 {
     let cli = Cli::parse();
     crate::output::outdir::install_signal_cleanup();
+    if let Some(mb) = cli.max_input_mb {
+        crate::config::set_max_input_mb(mb);
+    }
     match dispatch(cli) {
         Ok(code) => code,
         Err(e) => {
@@ -367,6 +395,9 @@ fn progress_bar(quiet: bool, len: u64, template: &str, msg: String) -> Option<in
 
 /// `platoon run`: simulate, write the outputs (and figures) if asked, print the report.
 fn cmd_run(a: RunArgs) -> Result<i32> {
+    if let Some(out) = &a.out {
+        out_not_over_input(out, &a.world, "world file")?;
+    }
     let w = crate::world::load_with_limits(&a.world, a.seed, &a.limits)?;
     let bar = progress_bar(
         a.quiet,
@@ -441,6 +472,7 @@ fn cmd_sweep(
     threads: Option<usize>,
     quiet: bool,
 ) -> Result<i32> {
+    out_not_over_input(out, sweep, "sweep file")?;
     let sw = crate::sweep::load(sweep)?;
     let shard = match shard {
         None => (1, 1),
@@ -504,6 +536,7 @@ fn run_on_threads<T: Send>(_threads: usize, f: impl FnOnce() -> Result<T> + Send
 
 /// `platoon merge`: join shard directories, each job exactly once, into one sweep output.
 fn cmd_merge(sweep: &std::path::Path, shards: &[PathBuf], out: &std::path::Path) -> Result<i32> {
+    out_not_over_input(out, sweep, "sweep file")?;
     let sw = crate::sweep::load(sweep)?;
     out_apart_from_inputs(out, shards)?;
     let mut all = crate::sweep::Results::default();
@@ -628,6 +661,9 @@ fn cmd_trial(a: TrialArgs) -> Result<i32> {
         .maneuver
         .parse()
         .map_err(|m: String| crate::Error::invalid(p, "--maneuver", m))?;
+    if let Some(out) = &a.out {
+        out_not_over_input(out, p, "vessel file")?;
+    }
     let vessel = crate::vessel::Vessel::load(p, None, p)?;
     let mut spec = TrialSpec::new(kind);
     spec.duration_s = a.duration;

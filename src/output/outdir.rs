@@ -171,11 +171,10 @@ fn known_name(n: &str) -> bool {
 
 fn read_manifest(dir: &Path) -> Result<Option<Manifest>> {
     let p = dir.join(MANIFEST);
-    let text = match std::fs::read_to_string(&p) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(source) => return Err(Error::Read { path: p, source }),
-    };
+    if std::fs::symlink_metadata(&p).is_err() {
+        return Ok(None);
+    }
+    let text = crate::config::read_text(&p)?;
     let m: Manifest = serde_json::from_str(&text).map_err(|e| Error::Parse {
         path: p.clone(),
         line: e.line(),
@@ -234,10 +233,8 @@ pub fn verify(dir: &Path, kind: Option<&str>) -> Result<Manifest> {
                 format!("{:?} is not a file name platoon writes", e.name),
             ));
         }
-        let bytes = std::fs::read(&p).map_err(|source| Error::Read {
-            path: p.clone(),
-            source,
-        })?;
+        // a file replaced by a link to /dev/zero or a FIFO is refused, not read
+        let bytes = crate::config::read_bytes(&p)?;
         if bytes.len() as u64 != e.bytes || hash(&bytes) != e.fnv1a64 {
             return Err(Error::invalid(
                 &p,
@@ -288,6 +285,7 @@ impl Staging {
     /// Stage a new `kind` directory for `target`. An existing target must be a
     /// directory platoon wrote, or empty.
     pub fn new(target: &Path, kind: &str) -> Result<Staging> {
+        check_out_kind(target, true)?;
         let target = if target.exists() {
             let t = target.canonicalize().map_err(werr(target))?;
             if !t.is_dir() {
@@ -328,6 +326,8 @@ impl Staging {
     /// its files except those written by `by` (which the caller writes anew).
     pub fn update(dir: &Path, by: &str) -> Result<Staging> {
         let m = verify(dir, None)?;
+        // `plot LINK` / `replay LINK` update the directory the link names and keep the link
+        let dir = &dir.canonicalize().map_err(werr(dir))?;
         let mut st = Staging::new(dir, &m.kind)?;
         let src = st.target.clone();
         for e in m.files.iter().filter(|e| e.by != by) {
@@ -495,6 +495,33 @@ fn exchange(_: &Path, _: &Path) -> std::io::Result<()> {
     Err(std::io::Error::from(std::io::ErrorKind::Unsupported))
 }
 
+/// Refuse an output path that exists and is not the kind platoon replaces (a
+/// directory for `want_dir`, else a regular file): symbolic links (followed or not, a
+/// link is not ours to replace), devices, FIFOs and sockets are refused by name.
+pub fn check_out_kind(path: &Path, want_dir: bool) -> Result<()> {
+    let Ok(md) = std::fs::symlink_metadata(path) else {
+        // missing (or unreachable: creating it then fails with its own error)
+        return Ok(());
+    };
+    let ft = md.file_type();
+    if (want_dir && ft.is_dir()) || (!want_dir && ft.is_file()) {
+        return Ok(());
+    }
+    Err(Error::invalid(
+        path,
+        "--out",
+        format!(
+            "exists and is {}: platoon writes {} and never replaces anything else (nor follows a link); give a new name",
+            crate::config::kind_of(&ft),
+            if want_dir {
+                "output directories (new, empty, or written by platoon)"
+            } else {
+                "regular files"
+            }
+        ),
+    ))
+}
+
 /// Refuse to replace a directory holding files platoon did not write.
 fn check_replaceable(dir: &Path) -> Result<()> {
     // an unreadable or foreign manifest: judge the names alone, as without one
@@ -556,6 +583,7 @@ fn clean_leftovers(parent: &Path, name: &str) {
 /// Write `contents` to `path` through a fsynced temporary file in the same directory
 /// and a rename (a single file; directories go through [`Staging`]).
 pub fn write_atomic(path: &Path, contents: &str) -> Result<()> {
+    check_out_kind(path, false)?;
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
@@ -569,7 +597,12 @@ pub fn write_atomic(path: &Path, contents: &str) -> Result<()> {
     let e = werr(path);
     let _g = io_lock();
     let res = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
+        // a stale temporary (or a link planted under its name) is removed, not followed
+        match std::fs::remove_file(&tmp) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
+            _ => {}
+        }
+        let mut f = std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp)?;
         f.write_all(contents.as_bytes())?;
         f.sync_all()?;
         std::fs::rename(&tmp, path)

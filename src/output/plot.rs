@@ -659,10 +659,7 @@ fn render_clearance(
 pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
     fonts();
     crate::output::outdir::verify(dir, Some("sweep"))?;
-    let read = |name: &str| {
-        let p = dir.join(name);
-        std::fs::read_to_string(&p).map_err(|source| Error::Read { path: p, source })
-    };
+    let read = |name: &str| crate::config::read_text(&dir.join(name));
     let p = dir.join("results.csv");
     let text = read("results.csv")?;
     let mut rate: std::collections::BTreeMap<String, std::collections::BTreeMap<u64, (usize, usize)>> =

@@ -155,10 +155,7 @@ impl Columns {
 }
 
 fn read(p: &Path) -> Result<String> {
-    std::fs::read_to_string(p).map_err(|source| Error::Read {
-        path: p.to_path_buf(),
-        source,
-    })
+    crate::config::read_text(p)
 }
 
 impl RunData {

@@ -56,17 +56,13 @@ pub fn read(dir: &Path, sweep: &Sweep) -> Result<Results> {
 
 /// The text of `dir/name`.
 fn read_text(dir: &Path, name: &str) -> Result<String> {
-    let p = dir.join(name);
-    std::fs::read_to_string(&p).map_err(|source| Error::Read { path: p, source })
+    crate::config::read_text(&dir.join(name))
 }
 
 /// `dir/sweep.id` must hold this sweep's fingerprint.
 fn check_fingerprint(dir: &Path, sweep: &Sweep) -> Result<()> {
     let idp = dir.join("sweep.id");
-    let id = std::fs::read_to_string(&idp).map_err(|source| Error::Read {
-        path: idp.clone(),
-        source,
-    })?;
+    let id = crate::config::read_text(&idp)?;
     let fp = sweep.fingerprint()?;
     if id.trim() != fp {
         return Err(Error::invalid(

@@ -98,6 +98,8 @@ impl Trial {
 /// What `platoon identify` takes from the trial.json beside a trial.csv.
 #[derive(Clone, Debug, Deserialize)]
 pub struct TrialHead {
+    /// [`TRIAL_SCHEMA_VERSION`] of the platoon that wrote it.
+    pub schema_version: u32,
     /// The vessel file the trial read.
     pub vessel_file: String,
     /// Its contents.
@@ -124,12 +126,34 @@ pub fn trial_beside(log: &std::path::Path) -> Result<Option<TrialHead>> {
         return Ok(None);
     }
     let text = crate::config::read_text(&p)?;
-    serde_json::from_str(&text).map(Some).map_err(|e| Error::Parse {
+    let head: TrialHead = serde_json::from_str(&text).map_err(|e| Error::Parse {
         path: p.clone(),
         line: e.line(),
         col: e.column(),
         msg: format!("not a platoon trial.json: {e}"),
-    })
+    })?;
+    if head.schema_version != TRIAL_SCHEMA_VERSION {
+        return Err(Error::invalid(
+            &p,
+            "schema_version",
+            format!(
+                "{}: this platoon reads trial.json version {TRIAL_SCHEMA_VERSION}; run the trial again",
+                head.schema_version
+            ),
+        ));
+    }
+    // the identified vessel keeps these fields: a bad one is this file's, not --out's
+    crate::vessel::model::validate_file_at(&head.vessel, &p, "vessel.")?;
+    for (i, c) in head.parameters.current.iter().enumerate() {
+        if !c.is_finite() || c.abs() > 10.0 {
+            return Err(Error::invalid(
+                &p,
+                format!("parameters.current[{i}]"),
+                format!("{}: a trial's current is within ±10 m/s", crate::error::num(*c)),
+            ));
+        }
+    }
+    Ok(Some(head))
 }
 
 /// Gaussian motion-capture noise (Box–Muller on a seeded ChaCha8).

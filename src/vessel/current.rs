@@ -468,11 +468,7 @@ pub fn sum_currents(currents: &[Current], p: [f64; 2], t: f64, pdot: [f64; 2]) -
 impl Grid {
     /// Read `x,y,vx,vy` rows on a regular grid; every error names the file and line.
     pub fn load(path: &Path) -> Result<Grid> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Grid::parse(&text, path)
+        Grid::parse(&crate::config::read_text(path)?, path)
     }
 
     /// Parse grid CSV text (read with the `csv` crate): a header naming `x`, `y`, `vx`,

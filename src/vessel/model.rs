@@ -324,10 +324,16 @@ impl Fields<'_> {
 
 /// Every field of `f` within its range, as [`Vessel::load`] checks a file at `path`.
 pub(crate) fn validate_file(f: &VesselFile, path: &Path) -> Result<()> {
-    validate(f, path, "")?;
+    validate_file_at(f, path, "")
+}
+
+/// [`validate_file`] for a vessel held in field `prefix` of another file (`vessel.`
+/// of a trial.json), so errors name that file and field.
+pub(crate) fn validate_file_at(f: &VesselFile, path: &Path, prefix: &str) -> Result<()> {
+    validate(f, path, prefix)?;
     outline(&f.hull)
         .map(|_| ())
-        .map_err(|m| Error::invalid(path, "hull", m))
+        .map_err(|m| Error::invalid(path, format!("{prefix}hull"), m))
 }
 
 /// Every field of `f` within its range, in the order of the file.

@@ -28,7 +28,7 @@ pub use schema::{
 };
 
 use crate::config::WorkLimits;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::guidance::graph::Graph;
 use crate::path::Path;
 use std::path::{Path as FsPath, PathBuf};
@@ -305,16 +305,7 @@ pub fn load_unchecked(path: &FsPath, seed: Option<u64>) -> Result<World> {
 
 /// [`load_unchecked`] against the given work limits.
 pub fn load_unchecked_with_limits(path: &FsPath, seed: Option<u64>, limits: &WorkLimits) -> Result<World> {
-    if path.is_dir() {
-        return Err(Error::Read {
-            path: path.to_path_buf(),
-            source: std::io::Error::other("is a directory, not a world file"),
-        });
-    }
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = crate::config::read_text(path)?;
     parse_unchecked_with_limits(&text, path, seed, limits)
 }
 

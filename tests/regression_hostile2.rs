@@ -1,0 +1,265 @@
+//! Regressions of issue 20 (hostile input, second round), one module per finding. Each
+//! runs the command line (or the library) as a user would and checks that the error
+//! names the file, field or row, and that nothing outside platoon's outputs changed.
+
+mod common;
+use common::platoon;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+/// A path as a test argument.
+fn s(p: &Path) -> &str {
+    p.to_str().expect("a UTF-8 path")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Make a FIFO at `p` (with the system's mkfifo, as a user would).
+fn mkfifo(p: &Path) {
+    let st = Command::new("mkfifo").arg(p).status().expect("run mkfifo");
+    assert!(st.success(), "mkfifo {}", p.display());
+}
+
+fn is_fifo(p: &Path) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    std::fs::symlink_metadata(p).is_ok_and(|m| m.file_type().is_fifo())
+}
+
+fn is_link(p: &Path) -> bool {
+    std::fs::symlink_metadata(p).is_ok_and(|m| m.file_type().is_symlink())
+}
+
+/// Run `platoon ARGS`, killed if it has not ended after a generous minute (a hang
+/// guard, not a timing check: the finding was a read that never returned).
+fn platoon_bounded(args: &[&str]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_platoon"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env_remove("RUST_BACKTRACE")
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run the platoon binary");
+    for _ in 0..600 {
+        if child.try_wait().expect("wait").is_some() {
+            return child.wait_with_output().expect("collect output");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    // ignored: the child is being killed because it hung
+    let _ = child.kill();
+    panic!("platoon {args:?} did not return (blocked on a read?)");
+}
+
+/// A short excitation trial in `dir/ex` (trial.csv, trial.json).
+fn trial_dir(dir: &Path) -> PathBuf {
+    let out = dir.join("ex");
+    let o = platoon(&[
+        "trial",
+        "vessels/huster-0.3.ron",
+        "--maneuver",
+        "excitation",
+        "--duration",
+        "30",
+        "--out",
+        s(&out),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    out
+}
+
+/// Finding 1: outputs never replace a device, FIFO or link, nor an input.
+mod outputs {
+    use super::*;
+
+    #[test]
+    fn identify_out_on_a_fifo_or_link_is_refused_and_both_stay() {
+        let dir = tempfile::tempdir().unwrap();
+        let ex = trial_dir(dir.path());
+        let fifo = dir.path().join("fifo");
+        mkfifo(&fifo);
+        let link = dir.path().join("link");
+        std::os::unix::fs::symlink("/dev/full", &link).unwrap();
+        let log = ex.join("trial.csv");
+        for (out, kind) in [(&fifo, "a FIFO"), (&link, "a symbolic link")] {
+            let o = platoon(&["identify", s(&log), "--out", s(out)]);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{err}");
+            assert!(
+                err.contains(&format!("{}: --out: exists and is {kind}", out.display())),
+                "{err}"
+            );
+        }
+        assert!(is_fifo(&fifo), "the FIFO was replaced");
+        assert!(is_link(&link), "the link was replaced");
+        assert_eq!(std::fs::read_link(&link).unwrap(), Path::new("/dev/full"));
+    }
+
+    #[test]
+    fn identify_out_on_dev_full_is_refused() {
+        use std::os::unix::fs::FileTypeExt;
+        let dir = tempfile::tempdir().unwrap();
+        let ex = trial_dir(dir.path());
+        let o = platoon(&["identify", s(&ex.join("trial.csv")), "--out", "/dev/full"]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("/dev/full: --out: exists and is a character device"),
+            "{err}"
+        );
+        let md = std::fs::symlink_metadata("/dev/full").unwrap();
+        assert!(md.file_type().is_char_device(), "/dev/full is no longer a device");
+    }
+
+    #[test]
+    fn directory_outs_on_a_link_are_refused_for_every_subcommand() {
+        let dir = tempfile::tempdir().unwrap();
+        let real = dir.path().join("real");
+        std::fs::create_dir(&real).unwrap();
+        let link = dir.path().join("link");
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        let fifo = dir.path().join("fifo");
+        mkfifo(&fifo);
+        for out in [&link, &fifo] {
+            for args in [
+                vec!["run", "worlds/si-circle.ron", "--quiet", "--out", s(out)],
+                vec![
+                    "trial",
+                    "vessels/huster-0.3.ron",
+                    "--maneuver",
+                    "acceleration",
+                    "--out",
+                    s(out),
+                ],
+                vec![
+                    "sweep",
+                    "worlds/sweep-si-disturbance.ron",
+                    "--shard",
+                    "1/100000",
+                    "--quiet",
+                    "--out",
+                    s(out),
+                ],
+            ] {
+                let o = platoon(&args);
+                let err = stderr(&o);
+                assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+                assert!(err.contains("--out: exists and is a"), "{args:?}: {err}");
+            }
+        }
+        assert!(is_link(&link) && is_fifo(&fifo));
+        assert_eq!(
+            std::fs::read_dir(&real).unwrap().count(),
+            0,
+            "the link's directory was written"
+        );
+    }
+
+    #[test]
+    fn run_out_holding_the_world_file_is_refused_and_the_world_kept() {
+        let dir = tempfile::tempdir().unwrap();
+        let w = dir.path().join("world.ron");
+        let text = std::fs::read_to_string("worlds/si-circle.ron").unwrap();
+        std::fs::write(&w, &text).unwrap();
+        let o = platoon(&["run", s(&w), "--quiet", "--out", s(dir.path())]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("--out: holds the world file"), "{err}");
+        assert_eq!(std::fs::read_to_string(&w).unwrap(), text);
+    }
+}
+
+/// Finding 2: every input is a regular file under a size limit, read with a bound.
+mod reads {
+    use super::*;
+
+    #[test]
+    fn devices_and_fifos_are_refused_by_every_reader() {
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("fifo");
+        mkfifo(&fifo);
+        for f in [Path::new("/dev/zero"), fifo.as_path()] {
+            for args in [
+                vec!["check", s(f)],
+                vec!["run", s(f), "--quiet"],
+                vec!["sweep", s(f), "--quiet", "--out", s(&dir.path().join("sw"))],
+                vec!["trial", s(f), "--maneuver", "acceleration"],
+                vec!["identify", s(f)],
+            ] {
+                let o = platoon_bounded(&args);
+                let err = stderr(&o);
+                assert!(matches!(o.status.code(), Some(1 | 2)), "{args:?}: {err}");
+                assert!(
+                    err.contains(&format!("{}: cannot read: is a", f.display())) && err.contains("not a regular file"),
+                    "{args:?}: {err}"
+                );
+            }
+        }
+        assert!(is_fifo(&fifo));
+    }
+
+    #[test]
+    fn a_grid_file_that_is_a_device_or_fifo_is_refused_by_check() {
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("grid.csv");
+        mkfifo(&fifo);
+        let root = env!("CARGO_MANIFEST_DIR");
+        let text = std::fs::read_to_string("tests/fuzz/seed-pool-currents.ron")
+            .unwrap()
+            .replace(
+                "\"../vessels/huster-0.3.ron\"",
+                &format!("\"{root}/vessels/huster-0.3.ron\""),
+            );
+        for grid in ["/dev/zero", s(&fifo)] {
+            let w = dir.path().join("w.ron");
+            let with = text.replace("Grid(file: \"fuzz-current.csv\")", &format!("Grid(file: \"{grid}\")"));
+            assert_ne!(with, text);
+            std::fs::write(&w, with).unwrap();
+            let o = platoon_bounded(&["check", s(&w)]);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(1), "{err}");
+            assert!(err.contains(&format!("{grid}: cannot read: is a")), "{err}");
+        }
+    }
+
+    #[test]
+    fn a_file_over_the_input_limit_is_refused_naming_the_flag() {
+        let dir = tempfile::tempdir().unwrap();
+        let big = dir.path().join("big.ron");
+        std::fs::write(&big, vec![b' '; 3 << 20]).unwrap();
+        let o = platoon(&["check", s(&big), "--max-input-mb", "2"]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains("over the input limit of 2 MiB") && err.contains("--max-input-mb"),
+            "{err}"
+        );
+        // raised, the same file is read (and then found empty of a world)
+        let o = platoon(&["check", s(&big), "--max-input-mb", "4"]);
+        assert!(!stderr(&o).contains("input limit"), "{}", stderr(&o));
+    }
+
+    #[test]
+    fn replay_and_plot_refuse_a_run_file_linked_to_dev_zero() {
+        let dir = tempfile::tempdir().unwrap();
+        let run = dir.path().join("run");
+        let o = platoon(&["run", "worlds/si-circle.ron", "--quiet", "--out", s(&run)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let t = run.join("trajectory.csv");
+        std::fs::remove_file(&t).unwrap();
+        std::os::unix::fs::symlink("/dev/zero", &t).unwrap();
+        for cmd in ["replay", "plot"] {
+            let o = platoon_bounded(&[cmd, s(&run)]);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{cmd}: {err}");
+            assert!(
+                err.contains("trajectory.csv: cannot read: is a character device"),
+                "{cmd}: {err}"
+            );
+        }
+        assert!(is_link(&t));
+    }
+}
