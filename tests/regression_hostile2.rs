@@ -263,3 +263,161 @@ mod reads {
         assert!(is_link(&t));
     }
 }
+
+/// Findings 3 and 4: `check` judges the tank's currents and refuses what `run` cannot
+/// simulate or what is physically absurd, naming the file and field.
+mod check {
+    use super::*;
+
+    /// tank-disturbance.ron in `dir` with its vehicle copied beside it, both edited.
+    fn tank(dir: &Path, vehicle: impl Fn(String) -> String, world: impl Fn(String) -> String) -> PathBuf {
+        let v = std::fs::read_to_string("vessels/bluerov2-heavy.ron").unwrap();
+        std::fs::write(dir.join("v.ron"), vehicle(v)).unwrap();
+        let w = std::fs::read_to_string("worlds/tank-disturbance.ron")
+            .unwrap()
+            .replace("\"../vessels/bluerov2-heavy.ron\"", "\"v.ron\"");
+        let p = dir.join("w.ron");
+        std::fs::write(&p, world(w)).unwrap();
+        p
+    }
+
+    fn refused(w: &Path, expect: &[&str]) {
+        for cmd in ["check", "run"] {
+            let o = platoon(&[cmd, s(w), "--quiet"][..if cmd == "run" { 3 } else { 2 }]);
+            // check prints a failed condition in its report, other refusals on stderr
+            let err = stderr(&o) + &String::from_utf8_lossy(&o.stdout);
+            assert!(matches!(o.status.code(), Some(1 | 2)), "{cmd}: {err}");
+            for e in expect {
+                assert!(err.contains(e), "{cmd}: {err} lacks {e:?}");
+            }
+            assert!(!err.contains("panicked"), "{err}");
+        }
+    }
+
+    #[test]
+    fn a_current_the_vehicle_cannot_hold_against_fails_c5() {
+        let dir = tempfile::tempdir().unwrap();
+        for (cur, what) in [
+            ("Uniform(velocity: (8.0, 0.0))", "the water moves 8.0000 m/s"),
+            (
+                "Uniform(velocity: (0.0, 0.0), vertical: 5.0)",
+                "the water moves 5.0000 m/s",
+            ),
+        ] {
+            let w = tank(dir.path(), |v| v, |w| w.replace("Uniform(velocity: (0.1, 0.0))", cur));
+            let o = platoon(&["check", s(&w)]);
+            let out = String::from_utf8_lossy(&o.stdout);
+            assert_eq!(o.status.code(), Some(1), "{out}");
+            assert!(
+                out.contains("C5 FAIL  [plant.Tank.currents]") && out.contains(what),
+                "{out}"
+            );
+            assert!(out.contains("valid: no"), "{out}");
+            let o = platoon(&["run", s(&w), "--quiet"]);
+            assert_eq!(o.status.code(), Some(2));
+            assert!(
+                stderr(&o).contains("plant.Tank.currents: condition C5 fails"),
+                "{}",
+                stderr(&o)
+            );
+        }
+    }
+
+    #[test]
+    fn shipped_tank_worlds_report_their_currents_in_c5_and_feasibility() {
+        for w in ["worlds/tank-disturbance.ron", "worlds/tank-depth-shear.ron"] {
+            let o = platoon(&["check", w]);
+            let out = String::from_utf8_lossy(&o.stdout);
+            assert_eq!(o.status.code(), Some(0), "{out}");
+            assert!(
+                out.contains("C5 ok    [plant.Tank.currents] currents: sup |V| ≤"),
+                "{w}: {out}"
+            );
+            assert!(out.contains("counted in the speeds above"), "{w}: {out}");
+        }
+    }
+
+    #[test]
+    fn quadratic_damping_unresolved_by_the_step_is_refused_without_currents() {
+        let dir = tempfile::tempdir().unwrap();
+        let w = tank(
+            dir.path(),
+            |v| v.replace("quadratic_damping: (141.0,", "quadratic_damping: (1000000.0,"),
+            |w| w.replace("currents: [Uniform(velocity: (0.1, 0.0))],", ""),
+        );
+        refused(
+            &w,
+            &[
+                "plant.Tank.physics_hz",
+                "quadratic damping",
+                "rate × dt must stay ≤ 0.5",
+            ],
+        );
+    }
+
+    #[test]
+    fn implausible_vehicles_are_refused_naming_the_vehicle_field() {
+        let dir = tempfile::tempdir().unwrap();
+        for (from, to, field) in [
+            (
+                "center_of_buoyancy: (0.0, 0.0, -0.01)",
+                "center_of_buoyancy: (0.0, 0.0, -10.0)",
+                "v.ron: center_of_buoyancy[2]",
+            ),
+            ("gravity: 9.81", "gravity: 0.0", "v.ron: gravity: 0 m/s²"),
+            (
+                "inertia: (0.26, 0.23, 0.37)",
+                "inertia: (0.26, 0.23, 1000000.0)",
+                "v.ron: inertia[2]",
+            ),
+        ] {
+            let w = tank(dir.path(), |v| v.replace(from, to), |w| w);
+            refused(&w, &[field]);
+        }
+    }
+
+    #[test]
+    fn guidance_too_slow_for_t_end_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let w = tank(
+            dir.path(),
+            |v| v,
+            |w| {
+                w.replace("t_end: 200.0", "t_end: 20.0")
+                    .replace("guidance_hz: 10.0", "guidance_hz: 0.01")
+            },
+        );
+        refused(&w, &["plant.Tank.guidance_hz", "guidance ticks in time.t_end = 20 s"]);
+    }
+
+    #[test]
+    fn a_grid_wholly_outside_the_basin_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let grid = dir.path().join("g.csv");
+        let mut text = String::from("x,y,vx,vy\n");
+        for y in [500.0, 501.0] {
+            for x in [500.0, 501.0] {
+                text.push_str(&format!("{x},{y},0.1,0\n"));
+            }
+        }
+        std::fs::write(&grid, text).unwrap();
+        let w = tank(
+            dir.path(),
+            |v| v,
+            |w| w.replace("Uniform(velocity: (0.1, 0.0))", "Grid(file: \"g.csv\")"),
+        );
+        refused(&w, &["plant.Tank.currents[0].Grid.file", "wholly outside the basin"]);
+    }
+
+    #[test]
+    fn a_tracker_cap_far_above_the_vehicle_is_a_warning() {
+        let dir = tempfile::tempdir().unwrap();
+        let w = tank(dir.path(), |v| v.replace("max_speed: 1.0", "max_speed: 3.0"), |w| w);
+        let o = platoon(&["check", s(&w)]);
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            out.contains("warning: the tracker's speed cap 3.0000 m/s is more than twice"),
+            "{out}"
+        );
+    }
+}

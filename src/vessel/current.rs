@@ -466,6 +466,16 @@ pub fn sum_currents(currents: &[Current], p: [f64; 2], t: f64, pdot: [f64; 2]) -
 }
 
 impl Grid {
+    /// The box the grid's points span (lo, hi; z 0 for a planar grid).
+    pub fn extent(&self) -> ([f64; 3], [f64; 3]) {
+        let span = |v: &[f64]| match (v.first(), v.last()) {
+            (Some(a), Some(b)) => (a.min(*b), a.max(*b)),
+            _ => (0.0, 0.0),
+        };
+        let (x, y, z) = (span(&self.xs), span(&self.ys), span(&self.zs));
+        ([x.0, y.0, z.0], [x.1, y.1, z.1])
+    }
+
     /// Read `x,y,vx,vy` rows on a regular grid; every error names the file and line.
     pub fn load(path: &Path) -> Result<Grid> {
         Grid::parse(&crate::config::read_text(path)?, path)

@@ -117,7 +117,8 @@ pub fn assess(w: &World) -> Assessment {
     let (c2, m1, m2) = c2(w);
     let (c3, modes) = c3(w);
     let (c4, length, platoon_arc) = c4(w, span);
-    let (c5, bound) = c5(w);
+    let feasibility = crate::world::feasibility::assess_feasibility(w);
+    let (c5, bound) = c5(w, feasibility.as_ref());
     let verdicts = vec![c1(w), c2, c3, c4, c5];
     let crossings = crate::safety::crossings(&w.path, 1e-6 * (1.0 + m1));
     let mut warnings = crossing_warnings(&crossings, span);
@@ -130,7 +131,6 @@ pub fn assess(w: &World) -> Assessment {
         );
     }
     let hull_guarantee = hull_guarantee(w);
-    let feasibility = crate::world::feasibility::assess_feasibility(w);
     if let Some(f) = &feasibility {
         warnings.extend(f.warnings());
     }
@@ -346,8 +346,46 @@ fn c4(w: &World, span: f64) -> (Verdict, Option<f64>, f64) {
     (v, length, platoon_arc)
 }
 
-/// C5: bounded disturbances; with the bound sup |dᵢ| (m/s).
-fn c5(w: &World) -> (Verdict, f64) {
+/// C5: bounded disturbances; with the bound sup |dᵢ| (m/s). In a pool or tank the
+/// disturbance is the water: bounded by validation, and C5 asks in addition that the
+/// vehicle can hold station against it at every sample of the path (otherwise the
+/// water carries it off the path whatever the guidance asks).
+fn c5(w: &World, f: Option<&crate::world::feasibility::Feasibility>) -> (Verdict, f64) {
+    let plant = match &w.plant {
+        crate::world::Plant::Pool(_) => "Pool",
+        crate::world::Plant::Tank(_) => "Tank",
+        crate::world::Plant::SingleIntegrator => "",
+    };
+    if let Some((h, f)) = f.and_then(|f| f.hold.as_ref().map(|h| (h, f))) {
+        let ok = h.capacity >= 1.0;
+        let detail = if ok {
+            format!(
+                "currents: sup |V| ≤ {} m/s in the water, {} m/s at the path; {} can hold station against {}× the water there at worst",
+                num4(h.max_current_m_s),
+                num4(h.max_current_at_path_m_s),
+                f.vehicle,
+                crate::error::fixed(h.capacity, 2)
+            )
+        } else {
+            format!(
+                "the water moves {} m/s at ω = {:.4} ({:.3}, {:.3}, {:.3}) on the path; {} holds station only against {} m/s there (its thrust limits), so it is carried off the path: slow the currents or take a stronger vehicle",
+                num4(h.current_m_s),
+                h.omega,
+                h.position[0],
+                h.position[1],
+                h.position[2],
+                f.vehicle,
+                num4(h.current_m_s * h.capacity.max(0.0))
+            )
+        };
+        let v = Verdict {
+            name: "C5",
+            ok,
+            field: format!("plant.{plant}.currents"),
+            detail,
+        };
+        return (v, h.max_current_m_s);
+    }
     let bound: f64 = w.disturbances.iter().map(|d| d.bound()).sum();
     let v = Verdict {
         name: "C5",

@@ -15,10 +15,16 @@
 //! turns the hull about a point inside itself, and its ends sweep outside the path
 //! whatever the thrust.
 //!
+//! Currents: each sample's motion is taken through the water, ν f′ − V(f, t), at the
+//! times each gust peaks (and t = 0), the worst of them; and the vehicle must be able
+//! to hold station against the water at every sample (C5 uses that, `hold`).
+//!
 //! Not covered: transients (yaw and surge acceleration, the guidance hold), the
-//! correction −Kφ off the path, currents; a run measures those.
+//! correction −Kφ off the path, the crab angle a cross-current takes; a run measures
+//! those.
 
 use crate::error::num4;
+use crate::vessel::current::Current;
 use crate::world::{Plant, World};
 
 /// Samples of the path over one period (or over ω ∈ [−50, 50] for an open path).
@@ -45,7 +51,8 @@ pub struct WorstPoint {
     pub omega: f64,
     /// f(ω) (m).
     pub position: [f64; 3],
-    /// Speed the path asks for there (m/s), over ground.
+    /// Speed the path asks for there (m/s), through the water (over ground without
+    /// currents).
     pub speed_m_s: f64,
     /// Vertical part of it (m/s); 0 on planar paths.
     pub vertical_speed_m_s: f64,
@@ -68,6 +75,24 @@ pub struct WorstPoint {
     pub capacity: f64,
     /// What sets the capacity: "thrust", "tracker speed cap" or "tracker yaw-rate cap".
     pub limited_by: &'static str,
+}
+
+/// Holding station against the water at the path's samples (worlds with currents).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Hold {
+    /// Largest water speed at a path sample (m/s).
+    pub max_current_at_path_m_s: f64,
+    /// Largest water speed anywhere in the pool or basin (m/s).
+    pub max_current_m_s: f64,
+    /// The sample where holding station takes the most thrust: its ω.
+    pub omega: f64,
+    /// f(ω) (m).
+    pub position: [f64; 3],
+    /// Water speed there (m/s).
+    pub current_m_s: f64,
+    /// Largest factor on that water speed the thrust still holds station against
+    /// (< 1: the vehicle is carried away there, whatever the guidance does).
+    pub capacity: f64,
 }
 
 /// The path against the vehicle (pool and tank worlds).
@@ -97,6 +122,9 @@ pub struct Feasibility {
     pub min_radius_m: Option<f64>,
     /// Half the hull's length (m).
     pub hull_half_length_m: f64,
+    /// Holding station against the currents; absent without currents.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hold: Option<Hold>,
 }
 
 impl Feasibility {
@@ -148,6 +176,25 @@ impl Feasibility {
                 num4(self.hull_half_length_m)
             ));
         }
+        let e = &self.envelope;
+        if e.tracker_max_speed_m_s > 2.0 * e.max_steady_speed_m_s {
+            out.push(format!(
+                "the tracker's speed cap {} m/s is more than twice {}'s fastest steady speed {} m/s: the cap never acts, and the tracker saturates the thrusters instead",
+                num4(e.tracker_max_speed_m_s),
+                self.vehicle,
+                num4(e.max_steady_speed_m_s)
+            ));
+        }
+        if let Some(h) = &self.hold {
+            if h.max_current_m_s >= self.envelope.max_steady_speed_m_s && h.capacity >= 1.0 {
+                out.push(format!(
+                    "the currents reach {} m/s in the water, at or above {}'s fastest steady speed {} m/s: a vehicle that leaves the path there is carried away",
+                    num4(h.max_current_m_s),
+                    self.vehicle,
+                    num4(self.envelope.max_steady_speed_m_s)
+                ));
+            }
+        }
         out
     }
 }
@@ -187,6 +234,17 @@ impl std::fmt::Display for Feasibility {
             w.limited_by,
             if self.feasible { "feasible" } else { "NOT feasible" }
         )?;
+        if let Some(h) = &self.hold {
+            writeln!(
+                o,
+                "  currents up to {} m/s at the path ({} m/s in the water), counted in the speeds above; station kept against {}× the water at worst (ω = {:.4}, {} m/s)",
+                num4(h.max_current_at_path_m_s),
+                num4(h.max_current_m_s),
+                crate::error::fixed(h.capacity, 2),
+                h.omega,
+                num4(h.current_m_s)
+            )?;
+        }
         match self.min_radius_m {
             Some(r) => writeln!(
                 o,
@@ -210,11 +268,50 @@ struct Demand {
     yaw_rate: f64,
     /// Curvature of the horizontal part (1/m).
     curvature: f64,
+    /// The water's velocity at the sample, at the time that makes the demand worst.
+    current: [f64; 3],
 }
 
-/// The samples of the path's demand at ω̇ = `rate` (signed: the direction of travel).
+/// The world's currents (empty for single integrators), and whether they are a tank's.
+fn currents_of(w: &World) -> (&[Current], bool) {
+    match &w.plant {
+        Plant::SingleIntegrator => (&[], false),
+        Plant::Pool(p) => (&p.currents, false),
+        Plant::Tank(t) => (&t.currents, true),
+    }
+}
+
+/// The times at which the water is sampled: 0 and each gust's two peaks.
+fn water_times(currents: &[Current]) -> Vec<f64> {
+    let mut t = vec![0.0];
+    for c in currents {
+        if let Current::Gust { w, phase, .. } = c {
+            if *w > 0.0 {
+                let h = std::f64::consts::FRAC_PI_2;
+                t.push((h - phase).rem_euclid(std::f64::consts::TAU) / w);
+                t.push((3.0 * h - phase).rem_euclid(std::f64::consts::TAU) / w);
+            }
+        }
+    }
+    t
+}
+
+/// The water's velocity at p and t (m/s; planar worlds: z component 0).
+fn water(currents: &[Current], tank: bool, p: [f64; 3], t: f64) -> [f64; 3] {
+    if tank {
+        crate::vessel::current::sum_currents3(currents, p, t, [0.0; 3]).0
+    } else {
+        let v = crate::vessel::current::sum_currents(currents, [p[0], p[1]], t, [0.0; 2]).0;
+        [v[0], v[1], 0.0]
+    }
+}
+
+/// The samples of the path's demand at ω̇ = `rate` (signed: the direction of travel),
+/// through the water: the worst over [`water_times`] of ν f′ − V.
 fn demands(w: &World, rate: f64) -> Vec<Demand> {
     let (lo, hi) = w.path.period().map_or((-50.0, 50.0), |t| (0.0, t));
+    let (currents, tank) = currents_of(w);
+    let times = water_times(currents);
     (0..SAMPLES)
         .map(|k| {
             let omega = lo + (hi - lo) * k as f64 / SAMPLES as f64;
@@ -226,16 +323,80 @@ fn demands(w: &World, rate: f64) -> Vec<Demand> {
             } else {
                 (0.0, 0.0)
             };
-            Demand {
+            let mut d = Demand {
                 omega,
                 position: p.f,
                 horizontal: h2.sqrt() * rate.abs(),
                 vertical: p.df[2] * rate,
                 yaw_rate: yaw,
                 curvature,
+                current: [0.0; 3],
+            };
+            if !currents.is_empty() {
+                let ground = [p.df[0] * rate, p.df[1] * rate, p.df[2] * rate];
+                let mut worst = -1.0;
+                for &t in &times {
+                    let v = water(currents, tank, p.f, t);
+                    let rel = [ground[0] - v[0], ground[1] - v[1], ground[2] - v[2]];
+                    let n = rel[0].hypot(rel[1]).hypot(rel[2]);
+                    if n > worst {
+                        worst = n;
+                        d.horizontal = rel[0].hypot(rel[1]);
+                        d.vertical = rel[2];
+                        d.current = v;
+                    }
+                }
             }
+            d
         })
         .collect()
+}
+
+/// Holding station against the water at each sample, by `capacity` of the water's
+/// (horizontal, vertical) speed; None without currents.
+fn hold(w: &World, samples: &[Demand], capacity: impl Fn(f64, f64) -> f64) -> Option<Hold> {
+    if currents_of(w).0.is_empty() {
+        return None;
+    }
+    let speed = |v: &[f64; 3]| v[0].hypot(v[1]).hypot(v[2]);
+    let mut h = Hold {
+        max_current_at_path_m_s: 0.0,
+        max_current_m_s: 0.0,
+        omega: samples[0].omega,
+        position: samples[0].position,
+        current_m_s: 0.0,
+        capacity: f64::INFINITY,
+    };
+    for d in samples {
+        let s = speed(&d.current);
+        h.max_current_at_path_m_s = h.max_current_at_path_m_s.max(s);
+        let c = if s > 0.0 {
+            capacity(d.current[0].hypot(d.current[1]), d.current[2])
+        } else {
+            f64::INFINITY
+        };
+        if c < h.capacity {
+            (h.omega, h.position, h.current_m_s, h.capacity) = (d.omega, d.position, s, c);
+        }
+    }
+    h.max_current_m_s = match &w.plant {
+        Plant::Tank(t) => {
+            let (lo, hi) = (
+                [0, 1, 2].map(|k| t.center[k] - 0.5 * t.size[k]),
+                [0, 1, 2].map(|k| t.center[k] + 0.5 * t.size[k]),
+            );
+            t.currents.iter().map(|c| c.bound3(lo, hi)).sum()
+        }
+        Plant::Pool(p) => {
+            let (lo, hi) = (
+                [0, 1].map(|k| p.center[k] - 0.5 * p.size[k]),
+                [0, 1].map(|k| p.center[k] + 0.5 * p.size[k]),
+            );
+            p.currents.iter().map(|c| c.bound(lo, hi)).sum()
+        }
+        Plant::SingleIntegrator => 0.0,
+    };
+    Some(h)
 }
 
 /// Capacity of one sample against the tracker's caps, and what sets it.
@@ -261,8 +422,17 @@ pub fn assess_feasibility(w: &World) -> Option<Feasibility> {
     let min_radius = (kappa > 1e-12).then(|| 1.0 / kappa);
     let mut f = match &w.plant {
         Plant::SingleIntegrator => return None,
-        Plant::Pool(pool) => pool_feasibility(&pool.vessel, &samples),
-        Plant::Tank(tank) => tank_feasibility(&tank.vehicle, &samples),
+        Plant::Pool(pool) => {
+            let mut f = pool_feasibility(&pool.vessel, &samples);
+            // bow into the water: a straight run at the water's speed
+            f.hold = hold(w, &samples, |h, _| pool.vessel.turn_capacity(h, 0.0));
+            f
+        }
+        Plant::Tank(tank) => {
+            let mut f = tank_feasibility(&tank.vehicle, &samples);
+            f.hold = hold(w, &samples, |h, v| tank.vehicle.motion_capacity(h, v, 0.0));
+            f
+        }
     };
     f.rate = rate.abs();
     f.min_radius_m = min_radius;
@@ -296,6 +466,7 @@ fn summary(name: &str, samples: &[Demand], envelope: Envelope, worst: WorstPoint
         worst,
         min_radius_m: None,
         hull_half_length_m: half_length,
+        hold: None,
     }
 }
 

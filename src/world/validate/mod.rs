@@ -51,6 +51,9 @@ struct RandomDraw {
     near_path: Option<Vec<[f64; 3]>>,
 }
 
+/// Fewest guidance ticks a pool or tank run's t_end may hold.
+pub const MIN_GUIDANCE_TICKS: f64 = 10.0;
+
 impl RandomDraw {
     /// A fresh position (and heading) for one robot, drawn from the same stream.
     fn redraw(&mut self, dim: usize) -> ([f64; 3], f64) {
@@ -775,6 +778,7 @@ impl Validator<'_> {
         observer: Option<(f64, f64)>,
     ) -> Result<()> {
         self.memory_budget(&file.time, plant, n)?;
+        self.guidance_ticks(file.time.t_end, plant)?;
         match plant {
             Plant::Pool(p) => {
                 let t = &file.time;
@@ -806,6 +810,32 @@ impl Validator<'_> {
             }
             Plant::SingleIntegrator => self.integrator_budget(&file.time, n, disturbances, observer),
         }
+    }
+
+    /// At least [`MIN_GUIDANCE_TICKS`] guidance ticks in t_end: with fewer the guidance
+    /// acts once or never, and the run reports the start, not the platoon.
+    fn guidance_ticks(&self, t_end: f64, plant: &Plant) -> Result<()> {
+        let (name, dt, every) = match plant {
+            Plant::Pool(p) => ("Pool", p.physics_dt, p.guidance_every),
+            Plant::Tank(p) => ("Tank", p.physics_dt, p.guidance_every),
+            Plant::SingleIntegrator => return Ok(()),
+        };
+        let period = dt * every as f64;
+        let ticks = t_end / period;
+        if ticks < MIN_GUIDANCE_TICKS {
+            return Err(self.err(
+                format!("plant.{name}.guidance_hz"),
+                format!(
+                    "{} Hz gives {} guidance ticks in time.t_end = {} s; at least {MIN_GUIDANCE_TICKS} are needed for the guidance to steer (raise guidance_hz to ≥ {} Hz or t_end to ≥ {} s)",
+                    num(1.0 / period),
+                    crate::error::fixed(ticks, 2),
+                    num(t_end),
+                    num(MIN_GUIDANCE_TICKS / t_end),
+                    num(MIN_GUIDANCE_TICKS * period)
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// The recorded trajectory and the motion-capture history within

@@ -257,6 +257,28 @@ impl Validator<'_> {
         let plant = if tank.is_some() { "Tank" } else { "Pool" };
         let field = format!("plant.{plant}.currents[{k}]");
         let cur = Current::from_spec(c, self.path, &field)?;
+        if let Current::Grid(g) = &cur {
+            // outside its points a grid holds its edge values: one wholly outside the
+            // water is a misplaced grid (units, offset), not a current
+            let (lo, hi) = g.extent();
+            let (zlo, zhi) = tank.map_or((0.0, 0.0), |z| (z[0], z[1]));
+            let planar = lo[2] == 0.0 && hi[2] == 0.0;
+            let apart = lo[0] > whi[0] || hi[0] < wlo[0] || lo[1] > whi[1] || hi[1] < wlo[1];
+            let apart_z = !planar && (lo[2] > zhi || hi[2] < zlo);
+            if apart || apart_z {
+                return Err(self.err(
+                    format!("{field}.Grid.file"),
+                    format!(
+                        "the grid's points span x ∈ [{}, {}], y ∈ [{}, {}]{} m, wholly outside the {} (x ∈ [{}, {}], y ∈ [{}, {}]{}): outside its points a grid holds its edge values; give the grid in the world's frame and metres",
+                        num(lo[0]), num(hi[0]), num(lo[1]), num(hi[1]),
+                        if planar { String::new() } else { format!(", z ∈ [{}, {}]", num(lo[2]), num(hi[2])) },
+                        if tank.is_some() { "basin" } else { "pool" },
+                        num(wlo[0]), num(whi[0]), num(wlo[1]), num(whi[1]),
+                        tank.map_or(String::new(), |z| format!(", z ∈ [{}, {}]", num(z[0]), num(z[1])))
+                    ),
+                ));
+            }
+        }
         // the water the hulls can meet: speeds the vessel model and f32 represent
         let top = match tank {
             Some(z) => cur.bound3([wlo[0], wlo[1], z[0]], [whi[0], whi[1], z[1]]),

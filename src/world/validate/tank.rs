@@ -34,6 +34,7 @@ impl Validator<'_> {
             ));
         }
         let vehicle = Vehicle::load(&self.dir().join(&p.vehicle))?;
+        plausible_vehicle(&vehicle)?;
         let size = [
             self.within("plant.Tank.size.0", p.size.0, &bounds::POOL_SIZE)?,
             self.within("plant.Tank.size.1", p.size.1, &bounds::POOL_SIZE)?,
@@ -128,9 +129,8 @@ impl Validator<'_> {
             .iter()
             .map(|c| c.bound3([lo[0], lo[1], z[0]], [hi[0], hi[1], z[1]]))
             .sum();
-        if top == 0.0 {
-            return Ok(());
-        }
+        // without currents the tracker's max_speed alone (a 1e6 quadratic damping at
+        // 1 m/s is a rate of 10⁵ 1/s, as unresolved as the linear one the rates refuse)
         let rel = top + v.file.tracker.max_speed;
         let rate = (0..3)
             .map(|k| v.file.quadratic_damping[k] * rel / v.mass_diag[k])
@@ -140,6 +140,17 @@ impl Validator<'_> {
                 .map(|k| 0.5 * physics_hz * v.mass_diag[k] / v.file.quadratic_damping[k].max(1e-300))
                 .fold(f64::INFINITY, f64::min)
                 - v.file.tracker.max_speed;
+            if top == 0.0 {
+                return Err(self.err(
+                    "plant.Tank.physics_hz",
+                    format!(
+                        "{} Hz is too slow for the vehicle's quadratic damping at its tracker.max_speed {} m/s: a rate of {} 1/s (D_q |ν| / M; rate × dt must stay ≤ 0.5); raise physics_hz or lower the vehicle's quadratic_damping",
+                        num(physics_hz),
+                        num(v.file.tracker.max_speed),
+                        crate::error::num4(rate)
+                    ),
+                ));
+            }
             return Err(self.err(
                 "plant.Tank.currents",
                 format!(
@@ -213,4 +224,59 @@ impl Validator<'_> {
         }
         Ok(())
     }
+}
+
+/// Limits on a vehicle file beyond its fields' own ranges, each with its physical
+/// reason (docs/model.md, "Underwater vehicles"); errors name the vehicle file:
+/// - gravity 1 ≤ g ≤ 30 m/s² (the Moon's 1.6 to Jupiter's 24.8: weight and buoyancy
+///   are what hold a vehicle level; 0 removes both);
+/// - the centre of buoyancy inside the hull's box (it is the centroid of the displaced
+///   water, which the hull holds);
+/// - each principal inertia at most m · (the other two half-extents squared, summed):
+///   all the mass at the hull's corners gives no more.
+fn plausible_vehicle(v: &Vehicle) -> Result<()> {
+    let f = &v.file;
+    let bad = |field: String, msg: String| crate::error::Error::invalid(&v.source, field, msg);
+    if !(1.0..=30.0).contains(&f.gravity) {
+        return Err(bad(
+            "gravity".into(),
+            format!(
+                "{} m/s² is not a body of water's gravity; allowed 1 ≤ gravity ≤ 30 m/s² (the Moon's 1.6 to Jupiter's 24.8): weight and buoyancy keep the vehicle level",
+                num(f.gravity)
+            ),
+        ));
+    }
+    let half = f.hull.map(|h| 0.5 * h);
+    for k in 0..3 {
+        if f.center_of_buoyancy[k].abs() > half[k] {
+            return Err(bad(
+                format!("center_of_buoyancy[{k}]"),
+                format!(
+                    "{} m lies outside the hull ({} m long on that axis, so within ±{} m): the centre of buoyancy is the centroid of the water the hull displaces",
+                    num(f.center_of_buoyancy[k]),
+                    num(f.hull[k]),
+                    num(half[k])
+                ),
+            ));
+        }
+    }
+    for k in 0..3 {
+        let (a, b) = (half[(k + 1) % 3], half[(k + 2) % 3]);
+        let most = f.mass * (a * a + b * b);
+        if f.inertia[k] > most {
+            return Err(bad(
+                format!("inertia[{k}]"),
+                format!(
+                    "{} kg·m² is more than {} kg inside its {} × {} × {} m hull can have (at most m (a² + b²) = {} kg·m², all the mass at the corners)",
+                    num(f.inertia[k]),
+                    num(f.mass),
+                    num(f.hull[0]),
+                    num(f.hull[1]),
+                    num(f.hull[2]),
+                    crate::error::num4(most)
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
