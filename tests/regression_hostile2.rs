@@ -421,3 +421,100 @@ mod check {
         );
     }
 }
+
+/// Finding 5: `identify` refuses corrupt logs naming the row, checks every used cell
+/// and trial.json's schema_version, and prints no "inf".
+mod identify {
+    use super::*;
+
+    /// `dir/NAME` written from the trial.csv of `ex` with `edit` applied to its rows.
+    fn edited(ex: &Path, dir: &Path, name: &str, edit: impl Fn(&[String], &mut Vec<Vec<String>>)) -> PathBuf {
+        let text = std::fs::read_to_string(ex.join("trial.csv")).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+        let mut rows: Vec<Vec<String>> = lines.map(|l| l.split(',').map(String::from).collect()).collect();
+        edit(&header, &mut rows);
+        let mut out = header.join(",") + "\n";
+        for r in rows {
+            out += &(r.join(",") + "\n");
+        }
+        let p = dir.join(name);
+        std::fs::write(&p, out).unwrap();
+        p
+    }
+
+    fn col(h: &[String], name: &str) -> usize {
+        h.iter().position(|c| c == name).unwrap()
+    }
+
+    #[test]
+    fn a_position_jump_is_refused_naming_its_row() {
+        let dir = tempfile::tempdir().unwrap();
+        let ex = trial_dir(dir.path());
+        let log = edited(&ex, dir.path(), "jump.csv", |h, rows| {
+            let x = col(h, "x");
+            for r in rows.iter_mut().skip(1000) {
+                r[x] = (r[x].parse::<f64>().unwrap() + 2.4).to_string();
+            }
+        });
+        let o = platoon(&["identify", s(&log)]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        // row 1000 of the data is line 1002 (header on line 1)
+        assert!(err.contains("jump.csv:1002:2: the position jumps"), "{err}");
+    }
+
+    #[test]
+    fn a_huge_heading_and_bad_thrust_cells_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let ex = trial_dir(dir.path());
+        let log = edited(&ex, dir.path(), "h.csv", |h, rows| {
+            rows[500][col(h, "heading")] = "1e308".into()
+        });
+        let err = stderr(&platoon(&["identify", s(&log)]));
+        assert!(
+            err.contains("h.csv:502:4: column 4 (`heading`): 1e308 is beyond"),
+            "{err}"
+        );
+        for bad in ["NaN", "inf", "abc", ""] {
+            for c in ["thrust_left", "thrust_right"] {
+                let log = edited(&ex, dir.path(), "t.csv", |h, rows| rows[300][col(h, c)] = bad.into());
+                let o = platoon(&["identify", s(&log)]);
+                let err = stderr(&o);
+                assert_eq!(o.status.code(), Some(2), "{err}");
+                assert!(
+                    err.contains(&format!("(`{c}`): `{bad}` is not a finite number")),
+                    "{err}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn trial_json_schema_version_and_its_vessel_are_checked_and_blamed_on_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let ex = trial_dir(dir.path());
+        let json = ex.join("trial.json");
+        let text = std::fs::read_to_string(&json).unwrap();
+        std::fs::write(&json, text.replace("\"schema_version\": 1", "\"schema_version\": 99")).unwrap();
+        let err = stderr(&platoon(&["identify", s(&ex.join("trial.csv"))]));
+        assert!(err.contains("trial.json: schema_version: 99"), "{err}");
+        let bad = text.replacen("\"mass\": ", "\"mass\": -", 1);
+        assert_ne!(bad, text);
+        std::fs::write(&json, bad).unwrap();
+        let out = dir.path().join("v.ron");
+        let err = stderr(&platoon(&["identify", s(&ex.join("trial.csv")), "--out", s(&out)]));
+        assert!(err.contains("trial.json: vessel.mass"), "{err}");
+        assert!(!out.exists());
+    }
+
+    #[test]
+    fn no_inf_in_the_report_of_a_clean_trial() {
+        let dir = tempfile::tempdir().unwrap();
+        let ex = trial_dir(dir.path());
+        let o = platoon(&["identify", s(&ex.join("trial.csv"))]);
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(!out.contains("inf"), "{out}");
+    }
+}

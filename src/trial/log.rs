@@ -11,6 +11,22 @@ use std::path::{Path, PathBuf};
 /// Most rows a log may hold (≈ 2.8 h at 200 Hz; about 200 MB in memory).
 pub const MAX_ROWS: usize = 2_000_000;
 
+/// Largest |x|, |y| in a log (m): a pool or a lab's tank, with room; beyond it the
+/// numbers are another frame or unit.
+pub const MAX_POSITION_M: f64 = 1e4;
+/// Largest |heading| (rad): unwrapped over 1.6 × 10⁵ turns, still resolved to 10⁻¹⁰ rad.
+pub const MAX_HEADING_RAD: f64 = 1e6;
+/// Largest |tau1|, |tau2|, |thrust_left|, |thrust_right| (N, N·m): a vessel file's motor limit.
+pub const MAX_FORCE: f64 = 1e5;
+/// A row's implied speed (m/s) or turn rate (rad/s) from the previous row is a jump
+/// when it exceeds this many times the log's median and [`JUMP_FLOOR_SPEED`] (or
+/// [`JUMP_FLOOR_RATE`]): a re-zeroed or swapped motion-capture sample, not motion.
+pub const JUMP_FACTOR: f64 = 50.0;
+/// Speed (m/s) below which no row is a jump: above any pool vessel's.
+pub const JUMP_FLOOR_SPEED: f64 = 10.0;
+/// Turn rate (rad/s) below which no row is a jump.
+pub const JUMP_FLOOR_RATE: f64 = 30.0;
+
 /// Which kind of file a log came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -84,6 +100,9 @@ impl Log {
 /// Required columns, then optional ones, in [`Log`]'s order.
 const REQUIRED: [&str; 6] = ["t", "x", "y", "heading", "tau1", "tau2"];
 const OPTIONAL: [&str; 5] = ["surge", "sway", "yaw_rate", "vx", "vy"];
+/// Columns not used by the fit but checked in every row (a trial.csv's thrusts, from
+/// which tau1 and tau2 came: a bad cell there means a corrupt row).
+const CHECKED: [&str; 2] = ["thrust_left", "thrust_right"];
 
 /// Read and parse the log at `path`; `robot` chooses the vessel of a trajectory.csv.
 pub fn read_log(path: &Path, robot: Option<usize>) -> Result<Log> {
@@ -107,6 +126,7 @@ struct Columns {
     opt: [Option<usize>; 5],
     robot: Option<usize>,
     alive: Option<usize>,
+    checked: Vec<usize>,
     names: Vec<String>,
 }
 
@@ -140,6 +160,7 @@ fn header(rec: &csv::StringRecord, path: &Path, line: usize) -> Result<Columns> 
         opt,
         robot: find("robot"),
         alive: find("alive"),
+        checked: CHECKED.iter().filter_map(|n| find(n)).collect(),
         names,
     })
 }
@@ -279,6 +300,43 @@ fn push_row(log: &mut Log, rec: &csv::StringRecord, c: &Columns, path: &Path, li
     let mut v = [0.0; 6];
     for (j, &col) in c.need.iter().enumerate() {
         v[j] = cell(rec, col, c, path, line)?;
+        let (most, unit) = match j {
+            1 | 2 => (MAX_POSITION_M, "m"),
+            3 => (MAX_HEADING_RAD, "rad"),
+            4 | 5 => (MAX_FORCE, "N or N·m"),
+            _ => continue,
+        };
+        if v[j].abs() > most {
+            return Err(perr(
+                path,
+                line,
+                col + 1,
+                format!(
+                    "column {} (`{}`): {} is beyond ±{} {unit}, not a vessel's",
+                    col + 1,
+                    c.names[col],
+                    crate::error::num(v[j]),
+                    crate::error::num(most)
+                ),
+            ));
+        }
+    }
+    for &col in &c.checked {
+        let x = cell(rec, col, c, path, line)?;
+        if x.abs() > MAX_FORCE {
+            return Err(perr(
+                path,
+                line,
+                col + 1,
+                format!(
+                    "column {} (`{}`): {} N is beyond ±{} N, not a motor's",
+                    col + 1,
+                    c.names[col],
+                    crate::error::num(x),
+                    crate::error::num(MAX_FORCE)
+                ),
+            ));
+        }
     }
     if let Some(&prev) = log.t.last() {
         if !(v[0] > prev) {
@@ -382,5 +440,49 @@ fn finish(log: Log, c: &Columns, ids: &[usize], path: &Path) -> Result<Log> {
     if c.robot.is_some() && log.robot.is_none() {
         log.robot = ids.first().copied();
     }
+    jumps(&log, c, path)?;
     Ok(log)
+}
+
+/// Refuse a row whose implied speed or turn rate from the previous row is a jump
+/// (see [`JUMP_FACTOR`]): one such sample every minute biases the fit without a word.
+fn jumps(log: &Log, c: &Columns, path: &Path) -> Result<()> {
+    let n = log.t.len();
+    if n < 3 {
+        return Ok(());
+    }
+    let speed: Vec<f64> = (1..n)
+        .map(|k| (log.x[k] - log.x[k - 1]).hypot(log.y[k] - log.y[k - 1]) / (log.t[k] - log.t[k - 1]))
+        .collect();
+    let rate: Vec<f64> = (1..n)
+        .map(|k| (log.heading[k] - log.heading[k - 1]).abs() / (log.t[k] - log.t[k - 1]))
+        .collect();
+    let median = |v: &[f64]| {
+        let mut s = v.to_vec();
+        let m = s.len() / 2;
+        s.select_nth_unstable_by(m, f64::total_cmp);
+        s[m]
+    };
+    for (v, floor, what, unit, col) in [
+        (&speed, JUMP_FLOOR_SPEED, "position", "m/s", c.need[1]),
+        (&rate, JUMP_FLOOR_RATE, "heading", "rad/s", c.need[3]),
+    ] {
+        let limit = (JUMP_FACTOR * median(v)).max(floor);
+        if let Some(k) = v.iter().position(|&s| !(s <= limit)) {
+            return Err(perr(
+                path,
+                log.lines[k + 1],
+                col + 1,
+                format!(
+                    "the {what} jumps from the previous row: {} {unit} over {} s, more than {} × the log's median {} {unit} and above {} {unit}; a motion-capture glitch, not motion (remove or repair the row)",
+                    crate::error::num4(v[k]),
+                    crate::error::num4(log.t[k + 1] - log.t[k]),
+                    crate::error::num(JUMP_FACTOR),
+                    crate::error::num4(median(v)),
+                    crate::error::num(floor)
+                ),
+            ));
+        }
+    }
+    Ok(())
 }

@@ -261,7 +261,12 @@ fn write_identify(o: &mut String, id: &Identification) -> std::fmt::Result {
             e.std_error,
             num4(100.0 * e.std_error / e.value.abs()),
             num4(e.independence),
-            num4(e.signal_to_noise)
+            if e.signal_to_noise.is_finite() {
+                num4(e.signal_to_noise)
+            } else {
+                // no noise floor: the log is noiseless in that column
+                "unbounded (no measurement noise in the log)".into()
+            }
         )?;
     }
     for q in &id.equations {
