@@ -518,3 +518,70 @@ mod identify {
         assert!(!out.contains("inf"), "{out}");
     }
 }
+
+/// Finding 6: `trial` ranges keep every metric finite; flags that do not apply are
+/// refused by name.
+mod trial {
+    use super::*;
+
+    fn refused(args: &[&str], expect: &str) {
+        let o = platoon(args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expect), "{args:?}: {err}");
+        assert!(!String::from_utf8_lossy(&o.stdout).contains("inf"));
+    }
+
+    #[test]
+    fn tiny_differential_and_duration_are_refused() {
+        let v = "vessels/huster-0.3.ron";
+        refused(
+            &["trial", v, "--maneuver", "turning-circle", "--differential", "1e-300"],
+            "huster-0.3.ron: --differential: 1e-300 N is below 0.001 of the largest",
+        );
+        refused(
+            &["trial", v, "--maneuver", "acceleration", "--duration", "1e-300"],
+            "--duration: 1e-300 is out of range; allowed 1 ≤ duration ≤ 600",
+        );
+    }
+
+    #[test]
+    fn vessels_with_vanishing_thrust_mass_or_offset_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let text = std::fs::read_to_string("vessels/huster-0.3.ron").unwrap();
+        for (field, key) in [
+            ("thrusters.max_thrust", "max_thrust: "),
+            ("model.l3", "l3: "),
+            ("model.l5", "l5: "),
+            ("thrusters.lateral_offset", "lateral_offset: "),
+        ] {
+            let i = text.find(key).unwrap_or_else(|| panic!("{key} in the vessel")) + key.len();
+            let j = i + text[i..].find([',', ')', '\n']).unwrap();
+            let edited = format!("{}1e-300{}", &text[..i], &text[j..]);
+            let p = dir.path().join("v.ron");
+            std::fs::write(&p, edited).unwrap();
+            refused(
+                &["trial", s(&p), "--maneuver", "acceleration"],
+                &format!("v.ron: {field}"),
+            );
+        }
+    }
+
+    #[test]
+    fn flags_that_do_not_apply_are_refused_by_name() {
+        let v = "vessels/huster-0.3.ron";
+        for (kind, flag, value) in [
+            ("stopping", "--angle", "10"),
+            ("turning-circle", "--stop-thrust", "0"),
+            ("zigzag", "--hold", "5"),
+            ("acceleration", "--differential", "0.5"),
+            ("excitation", "--approach", "1"),
+            ("excitation", "--thrust", "0.5"),
+        ] {
+            refused(
+                &["trial", v, "--maneuver", kind, flag, value],
+                &format!("{flag}: does not apply to --maneuver {kind}"),
+            );
+        }
+    }
+}

@@ -81,15 +81,19 @@ impl std::str::FromStr for ManeuverKind {
     }
 }
 
+/// Smallest |Δ| of a turn, as a fraction of the largest the motors allow about the
+/// common thrust (the steady turn's diameter grows as 1/Δ).
+pub const MIN_DIFFERENTIAL: f64 = 1e-3;
+
 /// Ranges of the numeric options of `platoon trial` and `platoon identify`.
 pub mod bounds {
     use crate::error::Bound;
     /// Simulated duration (s).
-    pub const DURATION: Bound = Bound::above(
-        0.0,
+    pub const DURATION: Bound = Bound::closed(
+        1.0,
         600.0,
         "duration",
-        "s; at most 10 min, so the log stays below 600,000 rows",
+        "s; at least 1 s (20 rows at the slowest rate) so every metric has samples, at most 10 min so the log stays below 600,000 rows",
     );
     /// Physics (and log) rate (Hz).
     pub const PHYSICS_HZ: Bound = Bound::closed(
@@ -253,6 +257,7 @@ impl TrialSpec {
     /// checked against its range; errors name the vessel file and the flag.
     pub fn resolve(&self, vessel: &Vessel) -> Result<Parameters> {
         let p = vessel.source.as_path();
+        self.only_flags_that_apply(p)?;
         let physics_hz = arg(p, "--physics-hz", self.physics_hz, &bounds::PHYSICS_HZ)?;
         for (k, c) in self.current.iter().enumerate() {
             arg(p, &format!("--current[{k}]"), *c, &bounds::CURRENT)?;
@@ -289,6 +294,72 @@ impl TrialSpec {
             heading_noise_rad: self.heading_noise_rad,
             seed: self.seed,
         })
+    }
+
+    /// A flag given for a manoeuvre that does not use it is refused by name (silently
+    /// ignoring it would report a trial the user did not ask for).
+    fn only_flags_that_apply(&self, p: &Path) -> Result<()> {
+        use ManeuverKind::*;
+        let flags: [(&str, bool, &[ManeuverKind], &str); 6] = [
+            (
+                "--thrust",
+                self.thrust.is_some(),
+                &[
+                    TurningCircle,
+                    Zigzag,
+                    Spiral,
+                    ReverseSpiral,
+                    Acceleration,
+                    Stopping,
+                    FreeDecay,
+                ],
+                "the common thrust of the approach or run",
+            ),
+            (
+                "--differential",
+                self.differential.is_some(),
+                &[TurningCircle, Zigzag, Spiral],
+                "the rudder of a turn",
+            ),
+            (
+                "--angle",
+                self.angle_deg.is_some(),
+                &[Zigzag],
+                "the zig-zag's heading threshold",
+            ),
+            (
+                "--stop-thrust",
+                self.stop_thrust.is_some(),
+                &[Stopping],
+                "the thrust after the stopping order",
+            ),
+            (
+                "--hold",
+                self.hold_s.is_some(),
+                &[Spiral, ReverseSpiral],
+                "the hold of each spiral level",
+            ),
+            (
+                "--approach",
+                self.approach_s.is_some(),
+                &[TurningCircle, Zigzag, Spiral, ReverseSpiral, Stopping],
+                "the straight run before the order",
+            ),
+        ];
+        for (flag, given, kinds, what) in flags {
+            if given && !kinds.contains(&self.maneuver) {
+                return Err(Error::invalid(
+                    p,
+                    flag,
+                    format!(
+                        "does not apply to --maneuver {} ({flag} sets {what}; it applies to {})",
+                        self.maneuver.name(),
+                        kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ")
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// (common thrust, differential, largest differential about it, stop thrust), each
@@ -341,6 +412,19 @@ impl TrialSpec {
                 format!(
                     "0 at --thrust {}: this manoeuvre needs a differential ({why})",
                     num(thrust)
+                ),
+            ));
+        }
+        if turns && differential.abs() < MIN_DIFFERENTIAL * dmax {
+            return Err(Error::invalid(
+                p,
+                "--differential",
+                format!(
+                    "{} N is below {} of the largest ±{} N: the turn would be over a thousand times wider than at full differential and its metrics unbounded; give |Δ| ≥ {} N",
+                    num(differential),
+                    num(MIN_DIFFERENTIAL),
+                    num(dmax),
+                    num(MIN_DIFFERENTIAL * dmax)
                 ),
             ));
         }

@@ -43,11 +43,11 @@ pub struct Model {
     pub l1: f64,
     /// m₂₂/m₁₁, 0 ≤ l2 ≤ 100.
     pub l2: f64,
-    /// 1/m₁₁ (1/kg), 0 < l3 ≤ 10³.
+    /// 1/m₁₁ (1/kg), 10⁻⁶ ≤ l3 ≤ 10³.
     pub l3: f64,
     /// −d₃₃/m₃₃ (1/s), yaw damping: −10³ ≤ l4 < 0.
     pub l4: f64,
-    /// 1/m₃₃ (1/(kg·m²)), 0 < l5 ≤ 10⁹.
+    /// 1/m₃₃ (1/(kg·m²)), 10⁻⁹ ≤ l5 ≤ 10⁹.
     pub l5: f64,
     /// −d₂₂/m₂₂ (1/s), sway damping: −10³ ≤ l6 < 0.
     pub l6: f64,
@@ -60,11 +60,11 @@ pub struct Model {
 #[serde(deny_unknown_fields)]
 pub struct Thrusters {
     /// Lateral offset b of each propeller from the centre line (m): τ₂ = (T_R − T_L)·b;
-    /// 0 < b ≤ 100.
+    /// 10⁻³ ≤ b ≤ 100.
     pub lateral_offset: f64,
     /// Lowest thrust of each motor (N), below max_thrust, |T| ≤ 10⁶.
     pub min_thrust: f64,
-    /// Highest thrust of each motor (N), > 0, |T| ≤ 10⁶.
+    /// Highest thrust of each motor (N), ≥ 10⁻⁶, |T| ≤ 10⁶.
     pub max_thrust: f64,
     /// First-order motor lag (s); 0 for none; 0 ≤ τ_m ≤ 100.
     pub time_constant: f64,
@@ -270,16 +270,26 @@ pub mod bounds {
         "−m₁₁/m₂₂, a negative mass ratio of magnitude at most 100",
     );
     /// l₃ = 1/m₁₁ (1/kg).
-    pub const L3: Bound = Bound::above(
-        0.0,
+    pub const L3: Bound = Bound::closed(
+        1e-6,
         1e3,
         "l3",
-        "1/kg, 1/m₁₁: positive, at most 10³ (a hull of at least 1 g)",
+        "1/kg, 1/m₁₁: at least 10⁻⁶ (a hull of at most 1000 t) and at most 10³ (at least 1 g)",
     );
     /// l₅ = 1/m₃₃ (1/(kg·m²)).
-    pub const L5: Bound = Bound::above(0.0, 1e9, "l5", "1/(kg·m²), 1/m₃₃: positive and finite in f32 products");
+    pub const L5: Bound = Bound::closed(
+        1e-9,
+        1e9,
+        "l5",
+        "1/(kg·m²), 1/m₃₃: at least 10⁻⁹ (a turn a thrust can start) and finite in f32 products",
+    );
     /// The propellers' lateral offset b (m).
-    pub const LATERAL_OFFSET: Bound = Bound::above(0.0, 100.0, "b", "m, propeller offset from the centre line");
+    pub const LATERAL_OFFSET: Bound = Bound::closed(
+        1e-3,
+        100.0,
+        "b",
+        "m, propeller offset from the centre line: at least 1 mm, or the motors cannot turn the hull",
+    );
     /// A motor thrust limit (N).
     pub const THRUST: Bound = Bound::sym(1e6, "T", "N per motor; Rapier's f32 forces stay meaningful");
     /// The motor lag τ_m (s).
@@ -379,10 +389,13 @@ fn validate_thrusters(at: &Fields, t: &Thrusters) -> Result<()> {
         t.max_thrust,
         &bounds::THRUST.named("max_thrust"),
     )?;
-    if t.max_thrust <= 0.0 {
+    if t.max_thrust < 1e-6 {
         return Err(at.err(
             "thrusters.max_thrust",
-            format!("{} must be > 0 (no forward thrust)", num(t.max_thrust)),
+            format!(
+                "{} must be ≥ 1e-6 N (below it there is no forward thrust to speak of, and a trial's metrics are unbounded)",
+                num(t.max_thrust)
+            ),
         ));
     }
     if t.min_thrust >= t.max_thrust {
