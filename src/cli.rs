@@ -79,6 +79,12 @@ pub enum Command {
         /// No progress bar
         #[arg(long, short)]
         quiet: bool,
+        /// Print the cases per cell and the interval half-width they give, and run nothing
+        #[arg(long)]
+        plan: bool,
+        /// Draw the figures (SVG and PNG) of the sweep directory afterwards
+        #[arg(long)]
+        plot: bool,
     },
     /// Join shard directories of one sweep into the files a whole run writes.
     Merge {
@@ -211,6 +217,13 @@ fn write_sweep(out: &std::path::Path, sw: &crate::sweep::Sweep, res: &crate::swe
     st.write("thresholds.csv", "sweep", thresholds.as_bytes())?;
     st.write("timing.csv", "sweep", timing.as_bytes())?;
     st.write("table.txt", "sweep", crate::sweep::table(sw, res).as_bytes())?;
+    st.write("rates.csv", "sweep", crate::sweep::rates_csv(sw, res).as_bytes())?;
+    st.write("compare.csv", "sweep", crate::sweep::compare_csv(sw, res).as_bytes())?;
+    st.write(
+        "threshold_stats.csv",
+        "sweep",
+        crate::sweep::threshold_stats_csv(sw, res).as_bytes(),
+    )?;
     st.write("sweep.id", "sweep", (sw.fingerprint()? + "\n").as_bytes())?;
     st.commit()
 }
@@ -324,7 +337,9 @@ fn dispatch(cli: Cli) -> Result<i32> {
             shard,
             threads,
             quiet,
-        } => cmd_sweep(&sweep, &out, shard, threads, quiet),
+            plan,
+            plot,
+        } => cmd_sweep(&sweep, &out, shard, threads, quiet, (plan, plot)),
         Command::Merge { sweep, shards, out } => cmd_merge(&sweep, &shards, &out),
         Command::Plot { dir } => cmd_plot(&dir),
         Command::Replay { dir } => cmd_replay(&dir),
@@ -440,8 +455,13 @@ fn cmd_sweep(
     shard: Option<String>,
     threads: Option<usize>,
     quiet: bool,
+    (plan, plot): (bool, bool),
 ) -> Result<i32> {
     let sw = crate::sweep::load(sweep)?;
+    if plan {
+        say(&crate::sweep::plan(&sw));
+        return Ok(0);
+    }
     let shard = match shard {
         None => (1, 1),
         Some(s) => parse_shard(&s).ok_or_else(|| {
@@ -479,6 +499,10 @@ fn cmd_sweep(
         mine as f64 / wall.max(1e-9),
         out.display()
     ));
+    if plot {
+        let files = crate::output::plot::plot_sweep(out)?;
+        say(&format!("{} figures in {}\n", files.len(), out.display()));
+    }
     Ok(0)
 }
 

@@ -12,7 +12,7 @@ use std::path::Path;
 pub const MAX_BISECTION_STEPS: u32 = 40;
 
 /// Header of results.csv.
-pub const CASES_HEADER: &str = "case,controller,kind,speed_m_s,direction_deg,seed,perturbation,path_convergence,common_speed,gaps_in_band,no_overlap,platoon,contacts,success,convergence_time_s,final_max_abs_phi_m,final_rms_phi_m,min_hull_clearance_m,stopped";
+pub const CASES_HEADER: &str = "case,controller,kind,speed_m_s,direction_deg,seed,perturbation,path_convergence,common_speed,gaps_in_band,no_overlap,platoon,contacts,success,convergence_time_s,final_max_abs_phi_m,final_rms_phi_m,min_hull_clearance_m,stopped,start_fingerprint";
 /// Header of thresholds.csv.
 pub const THRESHOLDS_HEADER: &str = "job,controller,seed,direction_deg,kind,threshold_m_s,runs";
 
@@ -82,21 +82,25 @@ pub fn check_case_row(c: &[&str]) -> std::result::Result<(), String> {
         .map_err(|_| format!("`seed`: `{}` is not a seed", c[5]))?;
     let claims = [flag(7)?, flag(8)?, flag(9)?, flag(10)?];
     let platoon = flag(11)?;
-    let contacts = c[12]
+    c[12]
         .parse::<usize>()
         .map_err(|_| format!("`contacts`: `{}` is not a count", c[12]))?;
-    let success = flag(13)?;
+    flag(13)?;
     num(14, true, true)?;
     num(15, true, true)?;
     num(16, true, true)?;
     num(17, true, false)?;
     flag(18)?;
+    if !(c[19].len() == 16 && c[19].bytes().all(|b| b.is_ascii_hexdigit() && !b.is_ascii_uppercase())) {
+        return Err(format!(
+            "`start_fingerprint`: `{}` must be 16 lowercase hex digits",
+            c[19]
+        ));
+    }
     if platoon != claims.iter().all(|x| *x) {
         return Err("`platoon` must be 1 exactly when the four claims are".into());
     }
-    if success != (platoon && contacts == 0) {
-        return Err("`success` must be 1 exactly when `platoon` is and `contacts` is 0".into());
-    }
+    // `success` follows the sweep's own definition: `merge` checks it against the sweep
     Ok(())
 }
 

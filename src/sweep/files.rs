@@ -116,6 +116,12 @@ fn read_rows(
         }
         let (prefix, width) = if dest == 0 {
             check_case_row(&c).map_err(bad)?;
+            if (c[13] == "1") != row_success(sweep, &c) {
+                return Err(bad(format!(
+                    "`success` {} does not follow the sweep's success definition {:?} from the row's claims and contacts",
+                    c[13], sweep.success
+                )));
+            }
             (sweep.case_prefix(&sweep.cases[j]), 7)
         } else {
             check_threshold_row(&c).map_err(bad)?;
@@ -187,64 +193,126 @@ pub fn table(sweep: &Sweep, res: &Results) -> String {
 
 /// The text of [`table`] into `o`.
 fn write_table(o: &mut String, sweep: &Sweep, res: &Results) -> std::fmt::Result {
+    use super::report;
+    use super::stats::{wilson, Z95};
     let f = &sweep.file;
-    let speeds = f.current_speed.values();
-    write!(
+    let crit: Vec<String> = sweep.success.iter().map(|c| format!("{c:?}")).collect();
+    writeln!(
         o,
-        "success rate (all four claims, no contact) by controller and current speed (m/s):\n{:<28}",
-        "controller"
+        "success ({}) by variant and current speed (m/s), with Wilson 95 % intervals; per-claim rates:",
+        crit.join(" + ")
     )?;
-    for s in &speeds {
-        write!(o, " {s:>6.3}")?;
-    }
-    o.push('\n');
-    let mut rows = res.cases.clone();
-    rows.sort_by_key(|r| r.0);
-    for (ci, c) in f.controllers.iter().enumerate() {
-        write!(o, "{:<28}", c.label())?;
-        for &s in &speeds {
-            let (mut n, mut ok) = (0, 0);
-            for (j, line) in &rows {
-                let case = &sweep.cases[*j];
-                if case.controller == ci && case.speed == s {
-                    n += 1;
-                    ok += usize::from(line.split(',').nth(13) == Some("1"));
-                }
+    let width = sweep
+        .variants
+        .iter()
+        .map(|v| v.name().chars().count())
+        .max()
+        .unwrap_or(8)
+        .max(8);
+    let v = report::verdicts(sweep, res);
+    let multi_kind = f.current_kind.len() > 1;
+    let mut last_kind = usize::MAX;
+    for cell in report::cells(sweep) {
+        if cell.kind != last_kind {
+            if multi_kind {
+                writeln!(o, "kind {}", super::jobs::kind_label(&f.current_kind[cell.kind]))?;
             }
-            if n == 0 {
-                write!(o, " {:>6}", "-")?;
-            } else {
-                write!(o, " {:>5.0}%", 100.0 * ok as f64 / n as f64)?;
-            }
+            writeln!(
+                o,
+                "{:<width$} {:>6} {:>5} {:>5} {:>15}  {:>6} {:>6} {:>6} {:>6} {:>8}",
+                "variant", "speed", "n", "ok", "success [95 %]", "claim1", "claim2", "claim3", "claim4", "no-cont."
+            )?;
+            last_kind = cell.kind;
         }
-        o.push('\n');
+        let (n, ok, cl, nc) = report::counts(&cell, &v);
+        if n == 0 {
+            continue;
+        }
+        let (lo, hi) = wilson(ok, n, Z95);
+        let pc = |k: usize| 100.0 * k as f64 / n as f64;
+        writeln!(
+            o,
+            "{:<width$} {:>6.3} {n:>5} {ok:>5} {:>4.0}% [{:>3.0},{:>4.0}]  {:>5.0}% {:>5.0}% {:>5.0}% {:>5.0}% {:>7.0}%",
+            sweep.variants[cell.variant].name(),
+            cell.speed,
+            pc(ok),
+            100.0 * lo,
+            100.0 * hi,
+            pc(cl[0]),
+            pc(cl[1]),
+            pc(cl[2]),
+            pc(cl[3]),
+            pc(nc)
+        )?;
+    }
+    let cmp = report::comparisons(sweep, res);
+    if !cmp.is_empty() {
+        writeln!(
+            o,
+            "paired comparisons on the same cases: success difference a − b (Newcombe 95 % interval), discordant cases, exact McNemar p; * p < 0.05, ** also after Holm over the {} comparisons:",
+            cmp.len()
+        )?;
+        for c in &cmp {
+            let mark = if c.p_holm < 0.05 {
+                "**"
+            } else if c.p < 0.05 {
+                "*"
+            } else {
+                ""
+            };
+            writeln!(
+                o,
+                "  {} − {}{} at {:.3} m/s: {:+.0} points [{:+.0}, {:+.0}], a only {}, b only {}, p = {:.3} {mark}",
+                sweep.variants[c.a].name(),
+                sweep.variants[c.b].name(),
+                if multi_kind {
+                    format!(" ({})", super::jobs::kind_label(&f.current_kind[c.kind]))
+                } else {
+                    String::new()
+                },
+                c.speed,
+                100.0 * c.diff.0,
+                100.0 * c.diff.1,
+                100.0 * c.diff.2,
+                c.table.a_only,
+                c.table.b_only,
+                c.p
+            )?;
+        }
     }
     if !res.thresholds.is_empty() {
         writeln!(
             o,
-            "threshold current speed (largest with success, bisection per seed and direction):"
+            "threshold current speed (largest with success, bisection per seed and direction), bootstrap 95 % intervals ({} resamples):",
+            super::stats::BOOTSTRAP_RESAMPLES
         )?;
-        for (ci, c) in f.controllers.iter().enumerate() {
-            let v: Vec<f64> = res
-                .thresholds
-                .iter()
-                .filter(|(j, _)| sweep.bisections[*j - sweep.cases.len()].0 == ci)
-                .filter_map(|(_, l)| l.split(',').nth(5).and_then(|x| x.parse().ok()))
-                .collect();
-            if v.is_empty() {
-                continue;
-            }
-            let mean = v.iter().sum::<f64>() / v.len() as f64;
-            let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt();
-            let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-            let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        for (vi, n, m, md) in report::threshold_stats(sweep, res) {
+            let t = report::thresholds_of(sweep, res, vi);
+            let sd = (t.iter().map(|x| (x - m.0).powi(2)).sum::<f64>() / t.len() as f64).sqrt();
+            let lo = t.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = t.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             writeln!(
                 o,
-                "  {:<28} mean {mean:.3} m/s, sd {sd:.3}, min {lo:.3}, max {hi:.3} ({} bisections)",
-                c.label(),
-                v.len()
+                "  {:<width$} mean {:.3} [{:.3}, {:.3}] m/s, median {:.3} [{:.3}, {:.3}], sd {sd:.3}, min {lo:.3}, max {hi:.3} ({n} bisections)",
+                sweep.variants[vi].name(),
+                m.0,
+                m.1,
+                m.2,
+                md.0,
+                md.1,
+                md.2
             )?;
         }
     }
     Ok(())
+}
+
+/// Whether a results.csv row meets the sweep's success criteria (a case that could not
+/// finish, with no final |φ|, never does).
+pub(super) fn row_success(sweep: &Sweep, c: &[&str]) -> bool {
+    !c[15].is_empty()
+        && sweep.success.iter().all(|k| match k {
+            super::Criterion::NoContact => c[12] == "0",
+            _ => c[k.column()] == "1",
+        })
 }

@@ -47,6 +47,12 @@ impl Sweep {
         })
     }
 
+    /// Whether `o` is a success by this sweep's definition (every criterion holds; a
+    /// case whose simulation could not finish never is).
+    pub fn judge(&self, o: &Outcome) -> bool {
+        o.final_max_abs_phi.is_finite() && self.success.iter().all(|c| c.holds(o))
+    }
+
     /// Largest speed in [0, max] with success, by bisection (first kind and perturbation).
     pub fn threshold(&self, controller: usize, seed: u64, dir: f64) -> Result<(f64, usize)> {
         let t = self
@@ -56,7 +62,7 @@ impl Sweep {
             .map_or((1.0, 0.01), |t| (t.max_speed, t.tolerance));
         let ok = |v: f64| -> Result<bool> {
             match Sweep::outcome(&self.world(controller, 0, v, dir, seed, 0)?) {
-                Ok(o) => Ok(o.success),
+                Ok(o) => Ok(self.judge(&o)),
                 Err(Error::Simulation { .. }) => Ok(false),
                 Err(e) => Err(e),
             }
@@ -89,7 +95,7 @@ impl Sweep {
 }
 
 /// The label of a current kind in results.csv and thresholds.csv.
-fn kind_label(k: &CurrentKind) -> String {
+pub(super) fn kind_label(k: &CurrentKind) -> String {
     match k {
         CurrentKind::Uniform => "uniform".into(),
         CurrentKind::Gust { frequency_hz, fraction } => format!("gust({frequency_hz}Hz;{fraction})"),
@@ -113,7 +119,7 @@ impl Sweep {
         format!(
             "{},{},{},{},{},{},{}",
             c.index,
-            f.controllers[c.controller].label(),
+            self.variants[c.variant].name(),
             kind_label(&f.current_kind[c.kind]),
             float_text(c.speed),
             float_text(c.direction_deg),
@@ -124,10 +130,10 @@ impl Sweep {
 
     /// The first five columns of bisection job `j`'s row.
     pub fn threshold_prefix(&self, j: usize) -> String {
-        let (c, seed, dir) = self.bisections[j - self.cases.len()];
+        let (v, seed, dir) = self.bisections[j - self.cases.len()];
         format!(
             "{j},{},{seed},{},{}",
-            self.file.controllers[c].label(),
+            self.variants[v].name(),
             float_text(dir),
             kind_label(&self.file.current_kind[0])
         )
@@ -165,15 +171,18 @@ fn job(sweep: &Sweep, j: usize, progress: &(dyn Fn() + Sync)) -> Result<Row> {
     let r = if j < sweep.cases.len() {
         let c = &sweep.cases[j];
         // a world that cannot be simulated is a failed case, not a failed sweep
-        let o = match Sweep::outcome(&sweep.case_world(c)?) {
+        let w = sweep.case_world(c)?;
+        let mut o = match Sweep::outcome(&w) {
             Ok(o) => o,
             Err(Error::Simulation { .. }) => Outcome::failed(),
             Err(e) => return Err(e),
         };
-        (j, Some(case_row(sweep, c, &o)), None)
+        o.success = sweep.judge(&o);
+        let start = super::worlds::start_fingerprint(&w);
+        (j, Some(case_row(sweep, c, &o, &start)), None)
     } else {
-        let (c, seed, dir) = sweep.bisections[j - sweep.cases.len()];
-        let (v, runs) = sweep.threshold(c, seed, dir)?;
+        let (v, seed, dir) = sweep.bisections[j - sweep.cases.len()];
+        let (v, runs) = sweep.threshold(sweep.variants[v].controller, seed, dir)?;
         let row = format!("{},{},{runs}", sweep.threshold_prefix(j), float_text(v));
         (j, None, Some(row))
     };
@@ -182,10 +191,10 @@ fn job(sweep: &Sweep, j: usize, progress: &(dyn Fn() + Sync)) -> Result<Row> {
 }
 
 /// The results.csv row of case `c` with outcome `o`.
-fn case_row(sweep: &Sweep, c: &Case, o: &Outcome) -> String {
+fn case_row(sweep: &Sweep, c: &Case, o: &Outcome, start: &str) -> String {
     let b = |x: bool| u8::from(x);
     format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{start}",
         sweep.case_prefix(c),
         b(o.claims.path_convergence),
         b(o.claims.common_speed),

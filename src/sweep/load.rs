@@ -6,8 +6,8 @@
 //! jobs ([`super::run`]).
 
 use super::{
-    show, Case, CurrentKind, Sweep, SweepFile, Values, Variant, MAX_BISECTION_STEPS, MAX_DIRECTION_DEG, MAX_ENTRIES,
-    MAX_JOBS, MAX_PERCENT, MAX_SPEED, MAX_VALUES,
+    show, Case, CaseVariant, CurrentKind, Sweep, SweepFile, Values, Variant, DEFAULT_SUCCESS, MAX_BISECTION_STEPS,
+    MAX_DIRECTION_DEG, MAX_ENTRIES, MAX_JITTER_M, MAX_JITTER_OMEGA, MAX_JOBS, MAX_PERCENT, MAX_SPEED, MAX_VALUES,
 };
 use crate::error::{Error, Result};
 use crate::world::PlantSpec;
@@ -18,6 +18,8 @@ pub fn load(path: &Path) -> Result<Sweep> {
     let file: SweepFile = crate::config::read_ron(path)?;
     let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
     let world = crate::world::load(&base_path, None)?;
+    // the file as written: a Random start is drawn again for every seed
+    let raw: crate::world::WorldFile = crate::config::read_ron(&base_path)?;
     let ck = Checker { path };
     let speeds = ck.axis(
         "current_speed",
@@ -39,25 +41,35 @@ pub fn load(path: &Path) -> Result<Sweep> {
     ck.perturbations(&file)?;
     ck.thresholds(&file)?;
     ck.plant_fields(&file, &world)?;
+    ck.start_jitter(&file, &raw)?;
+    let success = ck.success(&file)?;
     let seeds = if file.seeds.is_empty() {
         vec![world.seed]
     } else {
         file.seeds.clone()
     };
     ck.job_count(&file, speeds.len(), dirs.len(), seeds.len())?;
-    let cases = grid(&file, &speeds, &dirs, &seeds);
+    let variants: Vec<CaseVariant> = (0..file.controllers.len())
+        .map(|c| CaseVariant {
+            controller: c,
+            columns: vec![file.controllers[c].label()],
+        })
+        .collect();
+    let cases = grid(&file, &variants, &speeds, &dirs, &seeds);
     let mut bisections = Vec::new();
     if file.thresholds.is_some() {
-        for c in 0..file.controllers.len() {
+        for v in 0..variants.len() {
             for &seed in &seeds {
                 for &d in &dirs {
-                    bisections.push((c, seed, d));
+                    bisections.push((v, seed, d));
                 }
             }
         }
     }
     let sw = Sweep {
-        base: world.file.clone(),
+        base: raw,
+        variants,
+        success,
         base_path,
         source: path.to_path_buf(),
         file,
@@ -68,11 +80,12 @@ pub fn load(path: &Path) -> Result<Sweep> {
     Ok(sw)
 }
 
-/// Every case of the grid, in job order: controller, kind, speed, direction, seed,
-/// perturbation (the last varying fastest).
-fn grid(file: &SweepFile, speeds: &[f64], dirs: &[f64], seeds: &[u64]) -> Vec<Case> {
+/// Every case of the grid, in job order: variant, kind, speed, direction, seed,
+/// perturbation (the last varying fastest); every variant gets the same cases.
+fn grid(file: &SweepFile, variants: &[CaseVariant], speeds: &[f64], dirs: &[f64], seeds: &[u64]) -> Vec<Case> {
     let mut cases = Vec::new();
-    for c in 0..file.controllers.len() {
+    for (v, var) in variants.iter().enumerate() {
+        let c = var.controller;
         for kind in 0..file.current_kind.len() {
             for &speed in speeds {
                 for &direction_deg in dirs {
@@ -81,6 +94,7 @@ fn grid(file: &SweepFile, speeds: &[f64], dirs: &[f64], seeds: &[u64]) -> Vec<Ca
                             let index = cases.len();
                             cases.push(Case {
                                 index,
+                                variant: v,
                                 controller: c,
                                 kind,
                                 speed,
@@ -330,6 +344,49 @@ impl Checker<'_> {
             ));
         }
         Ok(())
+    }
+
+    /// The start jitter: each amount in its range, and only for an `Explicit` base.
+    fn start_jitter(&self, file: &SweepFile, raw: &crate::world::WorldFile) -> Result<()> {
+        let Some(j) = &file.start_jitter else {
+            return Ok(());
+        };
+        self.within("start_jitter.position_m", j.position_m, 0.0, MAX_JITTER_M, false, " m")?;
+        self.within(
+            "start_jitter.heading_rad",
+            j.heading_rad,
+            0.0,
+            std::f64::consts::PI,
+            false,
+            " rad",
+        )?;
+        self.within("start_jitter.omega", j.omega, 0.0, MAX_JITTER_OMEGA, false, "")?;
+        if matches!(raw.robots, crate::world::RobotsSpec::Random { .. }) {
+            return Err(self.bad(
+                "start_jitter",
+                "the base world's start is Random, already drawn per seed; jitter perturbs an Explicit start".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The success definition: one to five distinct criteria.
+    fn success(&self, file: &SweepFile) -> Result<Vec<super::Criterion>> {
+        let Some(s) = &file.success else {
+            return Ok(DEFAULT_SUCCESS.to_vec());
+        };
+        if s.is_empty() {
+            return Err(self.bad(
+                "success",
+                "needs at least one of PathConvergence, CommonSpeed, GapsInBand, NoOverlap, NoContact".into(),
+            ));
+        }
+        for (k, c) in s.iter().enumerate() {
+            if s[..k].contains(c) {
+                return Err(self.bad(&format!("success[{k}]"), format!("{c:?} is listed twice")));
+            }
+        }
+        Ok(s.clone())
     }
 
     /// Cases plus bisections, counted before allocating, at most [`MAX_JOBS`].

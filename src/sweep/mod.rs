@@ -34,11 +34,14 @@ use std::path::PathBuf;
 mod files;
 mod jobs;
 mod load;
+mod report;
+pub mod stats;
 mod worlds;
 
 pub use files::{csv, read, table};
 pub use jobs::run;
 pub use load::load;
+pub use report::{compare_csv, plan, rates_csv, threshold_stats_csv};
 
 /// Values per axis (speeds, directions, seeds): a finer grid is a mistake, not a study.
 pub const MAX_VALUES: usize = 10_000;
@@ -96,6 +99,110 @@ pub struct SweepFile {
     /// The threshold bisections, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub thresholds: Option<Thresholds>,
+    /// An `Explicit` base start perturbed per seed (a `Random` base draws its own start
+    /// per seed without it). Default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_jitter: Option<StartJitter>,
+    /// What counts as success, all of them required; default all four claims and no
+    /// contact (`[PathConvergence, CommonSpeed, GapsInBand, NoOverlap, NoContact]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub success: Option<Vec<Criterion>>,
+}
+
+/// Uniform perturbations of an `Explicit` start drawn per seed: each robot's position
+/// by ± `position_m` per axis (m, [0, [`MAX_JITTER_M`]]), its heading by ± `heading_rad`
+/// (rad, [0, π]) and its ω by ± `omega` ([0, [`MAX_JITTER_OMEGA`]]). A draw whose ω
+/// pairs come within 1.1 r (C1) or whose hulls overlap (each other or a wall) is
+/// redrawn, at most [`MAX_JITTER_TRIES`] times.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StartJitter {
+    /// ± m per axis.
+    #[serde(default)]
+    pub position_m: f64,
+    /// ± rad.
+    #[serde(default)]
+    pub heading_rad: f64,
+    /// ± ω.
+    #[serde(default)]
+    pub omega: f64,
+}
+
+/// Largest start jitter of positions (m).
+pub const MAX_JITTER_M: f64 = 100.0;
+/// Largest start jitter of ω.
+pub const MAX_JITTER_OMEGA: f64 = 100.0;
+/// Draws of a jittered start before giving up.
+pub const MAX_JITTER_TRIES: usize = 200;
+
+/// One part of a sweep's success definition.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+pub enum Criterion {
+    /// Claim 1: every robot's |φ| within tol_phi at the end.
+    PathConvergence,
+    /// Claim 2: a common ω̇.
+    CommonSpeed,
+    /// Claim 3: adjacent ω gaps in (r, R].
+    GapsInBand,
+    /// Claim 4: no ω pair within r over the run.
+    NoOverlap,
+    /// No hull–hull or hull–wall contact.
+    NoContact,
+}
+
+impl Criterion {
+    /// Whether outcome `o` meets it.
+    pub fn holds(self, o: &Outcome) -> bool {
+        match self {
+            Criterion::PathConvergence => o.claims.path_convergence,
+            Criterion::CommonSpeed => o.claims.common_speed,
+            Criterion::GapsInBand => o.claims.gaps_in_band,
+            Criterion::NoOverlap => o.claims.no_overlap,
+            Criterion::NoContact => o.contacts == 0,
+        }
+    }
+    /// The columns of results.csv it reads: (index, value meaning "holds").
+    pub fn column(self) -> usize {
+        match self {
+            Criterion::PathConvergence => 7,
+            Criterion::CommonSpeed => 8,
+            Criterion::GapsInBand => 9,
+            Criterion::NoOverlap => 10,
+            Criterion::NoContact => 12,
+        }
+    }
+}
+
+/// The default success: all four claims and no contact.
+pub const DEFAULT_SUCCESS: [Criterion; 5] = [
+    Criterion::PathConvergence,
+    Criterion::CommonSpeed,
+    Criterion::GapsInBand,
+    Criterion::NoOverlap,
+    Criterion::NoContact,
+];
+
+/// One arm of the comparison: what a case varies besides the shared draws (start, noise,
+/// disturbance), so every variant runs the same cases. Today the controller; a further
+/// axis adds a field here, a column name to [`VARIANT_COLUMNS`] and its value to
+/// `columns`, and everything keyed by variant (rates, comparisons, table, plots)
+/// follows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseVariant {
+    /// Index into [`SweepFile::controllers`].
+    pub controller: usize,
+    /// The values of [`VARIANT_COLUMNS`], in order (CSV labels).
+    pub columns: Vec<String>,
+}
+
+/// The columns naming a variant in rates.csv and compare.csv.
+pub const VARIANT_COLUMNS: [&str; 1] = ["controller"];
+
+impl CaseVariant {
+    /// The name in the table and figures: the column values joined by ` + `.
+    pub fn name(&self) -> String {
+        self.columns.join(" + ")
+    }
 }
 
 fn d_zero_list() -> Values {
@@ -239,6 +346,8 @@ fn d_tol() -> f64 {
 pub struct Case {
     /// Job index (cases come first, then bisections).
     pub index: usize,
+    /// Index into [`Sweep::variants`].
+    pub variant: usize,
     /// Index into [`SweepFile::controllers`].
     pub controller: usize,
     /// Index into [`SweepFile::current_kind`].
@@ -260,14 +369,18 @@ pub struct Sweep {
     pub file: SweepFile,
     /// Path of the sweep file.
     pub source: PathBuf,
-    /// The base world file (validated).
+    /// The base world file as written (its start resolved per seed).
     pub base: WorldFile,
     /// Path of the base world.
     pub base_path: PathBuf,
     /// The grid's cases, in job order.
     pub cases: Vec<Case>,
-    /// (controller, seed, direction) per bisection job.
+    /// (variant, seed, direction) per bisection job.
     pub bisections: Vec<(usize, u64, f64)>,
+    /// The arms compared; cases run variant-major, each variant the same cases.
+    pub variants: Vec<CaseVariant>,
+    /// The success definition (the sweep's `success`, or [`DEFAULT_SUCCESS`]).
+    pub success: Vec<Criterion>,
 }
 
 /// Outcome of one run.

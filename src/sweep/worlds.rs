@@ -134,12 +134,7 @@ impl Sweep {
             ron_text("sweep", ron::to_string(&self.file))?,
             ron_text("base", ron::to_string(&self.base))?
         );
-        // FNV-1a, 64 bit
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in text.bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
+        let h = fnv64(&text);
         Ok(format!("{h:016x} {} jobs", self.cases.len() + self.bisections.len()))
     }
 
@@ -175,7 +170,58 @@ impl Sweep {
             PlantSpec::Tank(t) => self.add_current(&mut t.currents, [t.center.0, t.center.1], kind, speed, (s, c)),
             PlantSpec::SingleIntegrator => self.add_si_drift(&mut f, speed, s, c),
         }
-        crate::world::from_file(f, &self.base_path, None).map_err(|e| self.blame(e, &j))
+        let w = crate::world::from_file(f.clone(), &self.base_path, None).map_err(|e| self.blame(e, &j))?;
+        match (&self.file.start_jitter, &f.robots) {
+            (Some(jit), crate::world::RobotsSpec::Explicit(list)) => self.jittered(f.clone(), list, jit, w, seed),
+            _ => Ok(w),
+        }
+    }
+
+    /// The world `f` with its explicit start `list` perturbed by `jit`, drawn from `seed`:
+    /// redrawn while two ω come closer than min(1.1 r, the base's closest pair) or the
+    /// validator refuses the start (hulls overlapping each other or a wall).
+    fn jittered(
+        &self,
+        f: WorldFile,
+        list: &[crate::world::RobotStart],
+        jit: &super::StartJitter,
+        base: crate::World,
+        seed: u64,
+    ) -> Result<crate::World> {
+        if jit.position_m == 0.0 && jit.heading_rad == 0.0 && jit.omega == 0.0 {
+            return Ok(base);
+        }
+        let min_gap = (1.1 * base.safety_radius).min(closest_omega_pair(&base.omegas));
+        let pool = !matches!(f.plant, PlantSpec::SingleIntegrator);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x6a69_7474_6572_0001);
+        let mut last = String::new();
+        for _ in 0..super::MAX_JITTER_TRIES {
+            let mut g = f.clone();
+            let mut u = |a: f64| a * (2.0 * rng.random::<f64>() - 1.0);
+            g.robots = crate::world::RobotsSpec::Explicit(
+                list.iter()
+                    .map(|r| crate::world::RobotStart {
+                        position: r.position.iter().map(|x| x + u(jit.position_m)).collect(),
+                        omega: r.omega + u(jit.omega),
+                        heading: pool.then(|| r.heading.unwrap_or(0.0) + u(jit.heading_rad)),
+                    })
+                    .collect(),
+            );
+            match crate::world::from_file(g, &self.base_path, None) {
+                Ok(w) if closest_omega_pair(&w.omegas) >= min_gap => return Ok(w),
+                Ok(_) => last = format!("two ω closer than {}", show(min_gap)),
+                Err(e) => last = e.to_string(),
+            }
+        }
+        Err(Error::invalid(
+            &self.source,
+            "start_jitter",
+            format!(
+                "no start for seed {seed} within {} draws keeps every ω pair at least {} apart and the hulls clear (last: {last}); use a smaller jitter",
+                super::MAX_JITTER_TRIES,
+                show(min_gap)
+            ),
+        ))
     }
 
     /// Controller variant `controller` in place of the base world's controller.
@@ -318,4 +364,34 @@ impl Sweep {
     pub(super) fn case_world(&self, c: &Case) -> Result<crate::World> {
         self.world(c.controller, c.kind, c.speed, c.direction_deg, c.seed, c.perturbation)
     }
+}
+
+/// The smallest gap between two of `omegas` (+∞ for fewer than two).
+fn closest_omega_pair(omegas: &[f64]) -> f64 {
+    let mut w = omegas.to_vec();
+    w.sort_by(f64::total_cmp);
+    w.windows(2).map(|p| p[1] - p[0]).fold(f64::INFINITY, f64::min)
+}
+
+/// FNV-1a, 64 bit.
+pub(super) fn fnv64(text: &str) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// A hash of a world's resolved start (positions, ω, headings), 16 hex digits.
+pub fn start_fingerprint(w: &crate::World) -> String {
+    let mut t = String::new();
+    for (i, (p, o)) in w.positions.iter().zip(&w.omegas).enumerate() {
+        let h = match &w.file.robots {
+            crate::world::RobotsSpec::Explicit(l) => l.get(i).and_then(|r| r.heading),
+            crate::world::RobotsSpec::Random { .. } => None,
+        };
+        t.push_str(&format!("{:?};{:?};{:?}\n", &p[..w.dim], o, h));
+    }
+    format!("{:016x}", fnv64(&t))
 }
