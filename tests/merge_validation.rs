@@ -72,14 +72,15 @@ fn merge_refuses_damaged_rows_with_file_and_line() {
     let good = std::fs::read(a.join("results.csv")).unwrap();
     // results.csv header: case,controller,kind,speed_m_s,direction_deg,seed,perturbation,
     // path_convergence(7),…,platoon(11),contacts(12),success(13),convergence_time_s(14),
-    // final_max_abs_phi_m(15),final_rms_phi_m(16),min_hull_clearance_m(17),stopped(18)
+    // final_max_abs_phi_m(15),final_rms_phi_m(16),min_hull_clearance_m(17),stopped(18),
+    // start_fingerprint(19)
     type Edit = Box<dyn Fn(&str) -> String>;
     let cases: Vec<(Edit, &str)> = vec![
         (
             Box::new(|l| set_field(l, 7, "NaN")),
             "`path_convergence`: `NaN` must be 0 or 1",
         ),
-        (Box::new(|l| format!("{l},extra")), "20 fields, the header has 19"),
+        (Box::new(|l| format!("{l},extra")), "21 fields, the header has 20"),
         (
             Box::new(|l| set_field(l, 15, "NaN")),
             "`final_max_abs_phi_m`: `NaN` must be a finite number",
@@ -93,7 +94,7 @@ fn merge_refuses_damaged_rows_with_file_and_line() {
                 let flipped = if l.split(',').nth(13) == Some("1") { "0" } else { "1" };
                 set_field(l, 13, flipped)
             }),
-            "`success` must be 1 exactly when",
+            "does not follow the sweep's success definition",
         ),
     ];
     for (edit, want) in cases {

@@ -144,7 +144,14 @@ fn shards_merge_into_the_whole_run_whatever_the_threads() {
         &d("merged"),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["results.csv", "thresholds.csv", "table.txt"] {
+    for f in [
+        "results.csv",
+        "thresholds.csv",
+        "table.txt",
+        "rates.csv",
+        "compare.csv",
+        "threshold_stats.csv",
+    ] {
         let a = std::fs::read(dir.path().join("one").join(f)).unwrap();
         assert_eq!(
             a,

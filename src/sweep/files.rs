@@ -249,7 +249,7 @@ fn write_table(o: &mut String, sweep: &Sweep, res: &Results) -> std::fmt::Result
     if !cmp.is_empty() {
         writeln!(
             o,
-            "paired comparisons on the same cases: success difference a − b (Newcombe 95 % interval), discordant cases, exact McNemar p; * p < 0.05, ** also after Holm over the {} comparisons:",
+            "paired comparisons on the same cases: success difference a − b (Bonett–Price 95 % interval), discordant cases, exact McNemar p; * p < 0.05, ** also after Holm over the {} comparisons:",
             cmp.len()
         )?;
         for c in &cmp {

@@ -1,7 +1,7 @@
 //! The sweep's summaries with their uncertainty, from the rows of results.csv and
 //! thresholds.csv: rates.csv (success and every claim per variant, kind and speed, with
 //! Wilson 95 % intervals), compare.csv (every pair of variants on the same cases: the
-//! 2×2 table, the difference with Newcombe's interval, the exact McNemar p and its Holm
+//! 2×2 table, the difference with the Bonett–Price interval, the exact McNemar p and its Holm
 //! adjustment), threshold_stats.csv (bootstrap intervals of the mean and median
 //! threshold) and the sample-size plan. Every number is a function of the rows, so the
 //! files are the same however the jobs were sharded.

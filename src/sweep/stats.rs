@@ -6,8 +6,8 @@
 //!   (p̂ + z²/2n ± z √(p̂(1−p̂)/n + z²/4n²)) / (1 + z²/n); it stays inside [0, 1] and is
 //!   not degenerate at 0 or n successes (Wilson 1927; Brown, Cai & DasGupta 2001).
 //! - [`paired_difference`]: the difference of two paired proportions p₁ − p₂ = (b − c)/n
-//!   with Newcombe's (1998) method 10 interval, from the two Wilson intervals and the
-//!   φ correlation of the 2×2 table.
+//!   with the Bonett–Price (2012) adjusted Wald interval (one added to each discordant
+//!   count, two to n), which keeps a width when no pair is discordant.
 //! - [`mcnemar_exact`]: the exact two-sided McNemar test, p = min(1, 2 P(X ≤ min(b, c)))
 //!   for X ~ Binomial(b + c, ½) over the discordant pairs b, c.
 //! - [`holm`]: Holm's step-down adjustment of a family of p-values.
@@ -72,29 +72,22 @@ impl Paired {
     }
 }
 
-/// The difference of the paired success rates, rate(a) − rate(b), with Newcombe's
-/// method 10 95 % interval: (difference, low, high). No pairs: (0, −1, 1).
+/// The difference of the paired success rates, rate(a) − rate(b) = (a_only − b_only)/n,
+/// with the Bonett–Price (2012) adjusted Wald 95 % interval: with p̃₁ = (a_only + 1)/(n + 2)
+/// and p̃₂ = (b_only + 1)/(n + 2), (p̃₁ − p̃₂) ± z √((p̃₁ + p̃₂ − (p̃₁ − p̃₂)²)/(n + 2)),
+/// clamped to [−1, 1]; (difference, low, high). No pairs: (0, −1, 1).
 pub fn paired_difference(t: &Paired) -> (f64, f64, f64) {
     let n = t.n();
     if n == 0 {
         return (0.0, -1.0, 1.0);
     }
     let nf = n as f64;
-    let (a, b, c, d) = (t.both as f64, t.a_only as f64, t.b_only as f64, t.neither as f64);
-    let p1 = (a + b) / nf;
-    let p2 = (a + c) / nf;
-    let diff = p1 - p2;
-    let (l1, u1) = wilson(t.both + t.a_only, n, Z95);
-    let (l2, u2) = wilson(t.both + t.b_only, n, Z95);
-    let den = (a + b) * (c + d) * (a + c) * (b + d);
-    let phi = if den > 0.0 { (a * d - b * c) / den.sqrt() } else { 0.0 };
-    let dl = ((p1 - l1).powi(2) - 2.0 * phi * (p1 - l1) * (u2 - p2) + (u2 - p2).powi(2))
-        .max(0.0)
-        .sqrt();
-    let du = ((u1 - p1).powi(2) - 2.0 * phi * (u1 - p1) * (p2 - l2) + (p2 - l2).powi(2))
-        .max(0.0)
-        .sqrt();
-    (diff, (diff - dl).max(-1.0), (diff + du).min(1.0))
+    let diff = (t.a_only as f64 - t.b_only as f64) / nf;
+    let p1 = (t.a_only as f64 + 1.0) / (nf + 2.0);
+    let p2 = (t.b_only as f64 + 1.0) / (nf + 2.0);
+    let d = p1 - p2;
+    let half = Z95 * ((p1 + p2 - d * d) / (nf + 2.0)).max(0.0).sqrt();
+    (diff, (d - half).max(-1.0), (d + half).min(1.0))
 }
 
 /// Exact two-sided McNemar p-value of `b` and `c` discordant pairs.
