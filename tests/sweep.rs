@@ -402,3 +402,132 @@ fn results_csv_never_holds_nan_or_inf_and_the_largest_speed_runs() {
         assert!((1..=42).contains(&runs), "{l}");
     }
 }
+
+#[test]
+fn all_new_disturbance_kinds_and_jittered_starts_shard_and_merge_byte_identically() {
+    // 2 controllers × 6 kinds × 2 seeds on the pool circle, 30 s each: every new kind,
+    // starts drawn per seed, shards and merge equal to one whole run
+    let dir = tempfile::tempdir().unwrap();
+    let base_text = std::fs::read_to_string(worlds().join("pool-circle.ron"))
+        .unwrap()
+        .replace("t_end: 60.0", "t_end: 30.0")
+        .replace("../vessels/", &format!("{}/vessels/", env!("CARGO_MANIFEST_DIR")));
+    std::fs::write(dir.path().join("base.ron"), base_text).unwrap();
+    let s = write_sweep(
+        dir.path(),
+        "Sweep(name: \"t\", base: \"base.ron\", current_speed: List([0.05]), seeds: [0, 1], \
+         controllers: [Dgvf, DgvfObserver(bandwidth: 1.0)], \
+         current_kind: [Uniform, Turbulence(correlation_time_s: 2.0), Push(force_n: 20.0, count: 3), \
+         MotorFault(scale: 0.3), MocapDropout(probability: 0.3), LatencyJitter(jitter_s: 0.2)], \
+         start_jitter: (position_m: 0.1, heading_rad: 0.2, omega: 0.05), \
+         success: [PathConvergence, GapsInBand, NoContact])",
+    );
+    let s = s.to_str().unwrap();
+    let d = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    let o = platoon(&["sweep", s, "--quiet", "--out", &d("one")]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for k in 1..=2 {
+        let o = platoon(&[
+            "sweep",
+            s,
+            "--quiet",
+            "--shard",
+            &format!("{k}/2"),
+            "--out",
+            &d(&format!("s{k}")),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let o = platoon(&["merge", s, &d("s1"), &d("s2"), "--out", &d("merged")]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "results.csv",
+        "table.txt",
+        "rates.csv",
+        "compare.csv",
+        "threshold_stats.csv",
+    ] {
+        assert_eq!(
+            std::fs::read(dir.path().join("one").join(f)).unwrap(),
+            std::fs::read(dir.path().join("merged").join(f)).unwrap(),
+            "{f}: merge"
+        );
+    }
+    let csv = std::fs::read_to_string(dir.path().join("one/results.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 24);
+    // starts differ per seed, and every variant and kind runs the same start per seed
+    for r in &rows {
+        assert!(
+            rows.iter().filter(|q| q[5] == r[5]).all(|q| q[19] == r[19]),
+            "seed {}: one start",
+            r[5]
+        );
+    }
+    let s0 = rows.iter().find(|r| r[5] == "0").unwrap()[19];
+    let s1 = rows.iter().find(|r| r[5] == "1").unwrap()[19];
+    assert_ne!(s0, s1, "seeds draw their own start");
+    // the sweep's own success: path convergence, gaps and no contact (not claim 2 or 4)
+    for r in &rows {
+        let want = r[7] == "1" && r[9] == "1" && r[12] == "0" && !r[15].is_empty();
+        assert_eq!(r[13] == "1", want, "{r:?}");
+    }
+    let kinds: std::collections::BTreeSet<&str> = rows.iter().map(|r| r[2]).collect();
+    assert_eq!(kinds.len(), 6, "{kinds:?}");
+    // the disturbances act: not every kind gives the uniform current's outcome
+    let outcome = |k: &str| -> Vec<String> {
+        rows.iter()
+            .filter(|r| r[2] == k)
+            .map(|r| format!("{}{}{}", r[14], r[15], r[17]))
+            .collect()
+    };
+    for k in kinds.iter().filter(|k| **k != "uniform") {
+        assert_ne!(outcome(k), outcome("uniform"), "{k} changes nothing");
+    }
+    // rates.csv and compare.csv: one row per cell, one per kind (one pair of variants)
+    let rates = std::fs::read_to_string(dir.path().join("one/rates.csv")).unwrap();
+    assert_eq!(rates.lines().count(), 1 + 12);
+    let cmp = std::fs::read_to_string(dir.path().join("one/compare.csv")).unwrap();
+    assert_eq!(cmp.lines().count(), 1 + 6);
+}
+
+#[test]
+fn a_random_base_draws_its_start_per_seed_and_plan_prints_half_widths() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = worlds().join("lissajous3d.ron");
+    let s = write_sweep(
+        dir.path(),
+        &format!(
+            "Sweep(name: \"t\", base: {:?}, seeds: [1, 2], current_speed: List([0.0]), si_direction: [1.0, 1.0, 1.0])",
+            base.to_str().unwrap()
+        ),
+    );
+    let sw = platoon::sweep::load(&s).unwrap();
+    let a = sw.world(0, 0, 0.0, 0.0, 1, 0).unwrap();
+    let b = sw.world(0, 0, 0.0, 0.0, 2, 0).unwrap();
+    assert_ne!(a.positions, b.positions);
+    assert_ne!(
+        platoon::sweep::start_fingerprint(&a),
+        platoon::sweep::start_fingerprint(&b)
+    );
+    let o = platoon(&["sweep", s.to_str().unwrap(), "--plan"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && text.contains("cells of 2 cases"), "{text}");
+    // Wilson half-width at 50 % for n = 2: z√(1/8 + z²/16)/(1 + z²/2)
+    let z: f64 = 1.959963984540054;
+    let hw = z * (0.125 + z * z / 16.0).sqrt() / (1.0 + z * z / 2.0);
+    assert!(
+        text.contains(&format!("±{:.1} points at a 50 % rate", 100.0 * hw)),
+        "{text}"
+    );
+    // jitter on a Random start is refused, naming the field
+    let s = write_sweep(
+        dir.path(),
+        &format!(
+            "Sweep(name: \"t\", base: {:?}, si_direction: [1.0, 1.0, 1.0], start_jitter: (position_m: 0.1))",
+            base.to_str().unwrap()
+        ),
+    );
+    let e = platoon::sweep::load(&s).unwrap_err().to_string();
+    assert!(e.contains("start_jitter") && e.contains("Random"), "{e}");
+}

@@ -147,3 +147,63 @@ fn bootstrap_matches_the_sampling_distribution_of_a_known_sample() {
     // a constant sample has a degenerate interval
     assert_eq!(bootstrap(&[0.3; 9], 1).0, (0.3, 0.3, 0.3));
 }
+
+#[test]
+fn turbulence_has_the_ornstein_uhlenbeck_variance_and_correlation_time() {
+    use platoon::vessel::{Current, Turbulence};
+    let (sigma, tau) = (0.08, 2.0);
+    let mut tb = Turbulence {
+        sigma,
+        tau,
+        seed: None,
+        h: tau / 20.0,
+        series: Vec::new(),
+    };
+    // 20,000 correlation times: the estimators' relative errors are about √(2τ/T) ≈ 1 %
+    let t_end = 20_000.0 * tau;
+    tb.realise(42, t_end);
+    let x: Vec<f64> = tb
+        .series
+        .iter()
+        .map(|v| v[0])
+        .chain(tb.series.iter().map(|v| v[1]))
+        .collect();
+    let half = tb.series.len();
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / x.len() as f64;
+    assert!(mean.abs() < 0.03 * sigma, "mean {mean}");
+    assert!(
+        (var / (sigma * sigma) - 1.0).abs() < 0.05,
+        "variance {var} vs σ² {}",
+        sigma * sigma
+    );
+    // autocorrelation at lag τ (20 samples): e^{−1}; the correlation time from the lag-1
+    // autocorrelation ρ = e^{−h/τ}
+    let acf = |lag: usize| -> f64 {
+        let mut s = 0.0;
+        let mut n = 0usize;
+        for axis in [&x[..half], &x[half..]] {
+            for k in 0..axis.len() - lag {
+                s += (axis[k] - mean) * (axis[k + lag] - mean);
+                n += 1;
+            }
+        }
+        s / n as f64 / var
+    };
+    let r20 = acf(20);
+    assert!((r20 - (-1.0f64).exp()).abs() < 0.03, "ρ(τ) = {r20}");
+    let tau_hat = -tb.h / acf(1).ln();
+    assert!((tau_hat / tau - 1.0).abs() < 0.05, "τ̂ = {tau_hat}");
+    // as a current: continuous between samples, the same everywhere
+    let c = Current::Turbulence(tb.clone());
+    let (v0, _) = c.sample([0.0, 0.0], 1.0 + 1e-9, [0.0, 0.0]);
+    let (v1, _) = c.sample([1.0, -2.0], 1.0, [0.0, 0.0]);
+    assert!((v0[0] - v1[0]).abs() < 1e-6 && (v0[1] - v1[1]).abs() < 1e-6);
+    // seeded
+    let mut again = Turbulence {
+        series: Vec::new(),
+        ..tb
+    };
+    again.realise(42, t_end);
+    assert_eq!(again.series, tb.series);
+}

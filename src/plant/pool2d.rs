@@ -63,6 +63,8 @@ pub struct PoolPhysics {
     pub dt: f64,
     /// Simulated time (s).
     pub t: f64,
+    /// External forces per vessel (N, world frame); empty: none.
+    push: Vec<[f64; 2]>,
 }
 
 #[inline]
@@ -192,6 +194,7 @@ impl PoolPhysics {
             currents,
             dt,
             t: 0.0,
+            push: Vec::new(),
         })
     }
 
@@ -264,6 +267,17 @@ impl PoolPhysics {
         rb.set_angvel(r as f32, true);
     }
 
+    /// An external force on vessel i (N, world frame, at its centre), applied at every
+    /// step until changed: an impulsive push.
+    pub fn set_push(&mut self, i: usize, force: [f64; 2]) {
+        if self.push.len() < self.bodies.len() {
+            self.push.resize(self.bodies.len(), [0.0; 2]);
+        }
+        if let Some(p) = self.push.get_mut(i) {
+            *p = force;
+        }
+    }
+
     /// Apply (τ₁, τ₂) to every vessel for one step and advance the physics by dt.
     pub fn step(&mut self, taus: &[(f64, f64)]) {
         let (dt, t) = (self.dt, self.t);
@@ -287,6 +301,10 @@ impl PoolPhysics {
             let rb = &mut self.world.bodies[self.bodies[i]];
             rb.reset_forces(true);
             rb.reset_torques(true);
+            let fw = match self.push.get(i) {
+                Some(p) => [fw[0] + p[0], fw[1] + p[1]],
+                None => fw,
+            };
             rb.add_force(Vector::new(fw[0] as f32, fw[1] as f32), true);
             rb.add_torque(f[2] as f32, true);
         }

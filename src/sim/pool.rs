@@ -29,18 +29,46 @@ struct MotionCapture {
     keep: usize,
     lag: usize,
     rng: rand_chacha::ChaCha8Rng,
+    /// Dropouts and latency jitter: their own stream, so the noise draws stay the same.
+    faults: rand_chacha::ChaCha8Rng,
+    /// Largest extra lag (physics steps) of the latency jitter.
+    jitter: usize,
+    /// Per vessel this tick: the history index of its fix, and whether it was lost.
+    fix_at: Vec<usize>,
+    dropped: Vec<bool>,
+    /// Per vessel: the last fix guidance had (x, y, ψ, with their noise).
+    last: Vec<Option<[f64; 3]>>,
 }
 
 impl MotionCapture {
     fn new(world: &World, pool: &Pool) -> Self {
         let lag = (pool.mocap.latency_s / pool.physics_dt).round() as usize;
-        let keep = lag + pool.guidance_every + 1;
+        let jitter = (pool.mocap.latency_jitter_s / pool.physics_dt).round() as usize;
+        let keep = lag + jitter + pool.guidance_every + 1;
+        let n = world.len();
         MotionCapture {
             history: VecDeque::with_capacity(keep + 1),
             keep,
             lag,
             rng: rand_chacha::ChaCha8Rng::seed_from_u64(world.seed ^ 0x6d6f_6361_7000_0001),
+            faults: rand_chacha::ChaCha8Rng::seed_from_u64(world.seed ^ 0x6472_6f70_0000_0001),
+            jitter,
+            fix_at: vec![0; n],
+            dropped: vec![false; n],
+            last: vec![None; n],
         }
+    }
+
+    /// Draw vessel i's fix for this tick: its age (latency plus jitter) and whether it
+    /// is lost (then guidance holds the last one, if there is one).
+    fn draw_fix(&mut self, i: usize, p_drop: f64) {
+        let extra = if self.jitter > 0 {
+            self.faults.random_range(0..=self.jitter)
+        } else {
+            0
+        };
+        self.fix_at[i] = self.history.len().saturating_sub(1 + self.lag + extra);
+        self.dropped[i] = p_drop > 0.0 && self.faults.random::<f64>() < p_drop && self.last[i].is_some();
     }
 
     /// Record the hulls' poses at this physics step (reusing the oldest buffer).
@@ -158,22 +186,33 @@ impl<'w> PoolVessels<'w> {
         let (world, pool, n) = (self.world, self.pool, self.world.len());
         let l = self.ob.guide.layout;
         let meas_at = self.mocap.fix_index();
+        let faulty = pool.mocap.dropout_probability > 0.0 || pool.mocap.latency_jitter_s > 0.0;
         for i in 0..n {
             if !self.ob.guide.alive[i] {
                 continue;
             }
-            let meas = self.mocap.history[meas_at][i];
-            let p = [
-                meas[0] + pool.mocap.position_noise_m * self.mocap.gaussian(),
-                meas[1] + pool.mocap.position_noise_m * self.mocap.gaussian(),
-            ];
+            if faulty {
+                self.mocap.draw_fix(i, pool.mocap.dropout_probability);
+            } else {
+                self.mocap.fix_at[i] = meas_at;
+            }
+            let p = match (self.mocap.dropped[i], self.mocap.last[i]) {
+                (true, Some(h)) => [h[0], h[1]],
+                _ => {
+                    let meas = self.mocap.history[self.mocap.fix_at[i]][i];
+                    [
+                        meas[0] + pool.mocap.position_noise_m * self.mocap.gaussian(),
+                        meas[1] + pool.mocap.position_noise_m * self.mocap.gaussian(),
+                    ]
+                }
+            };
             self.ob.guide.set_position(&mut self.ob.y, i, &p);
         }
         self.ob.rates(t)?;
         for i in 0..n {
             rec.wdot[i] = self.ob.f[l.w(i)];
             if self.ob.guide.alive[i] {
-                self.vessel_guidance(i, meas_at);
+                self.vessel_guidance(i, self.mocap.fix_at[i]);
             }
         }
         let t_next = (t + pool.guidance_every as f64 * pool.physics_dt).min(world.time.t_end);
@@ -215,7 +254,15 @@ impl<'w> PoolVessels<'w> {
         } else {
             false
         };
-        let psi_meas = history[meas_at][i][2] + pool.mocap.heading_noise_rad * self.mocap.gaussian();
+        let psi_meas = match (self.mocap.dropped[i], self.mocap.last[i]) {
+            (true, Some(h)) => h[2],
+            _ => {
+                let psi = history[meas_at][i][2] + pool.mocap.heading_noise_rad * self.mocap.gaussian();
+                let q = l.x(i);
+                self.mocap.last[i] = Some([y[q], y[q + 1], psi]);
+                psi
+            }
+        };
         let s = self.phys.state(i);
         self.refs[i] = usv_reference(
             u,
@@ -318,9 +365,33 @@ impl<'w> PoolVessels<'w> {
             } else {
                 [0.0, 0.0]
             };
+            let cmd = match self.pool.motor_fault {
+                Some(f) if f.vessel == i && t >= f.t0 => {
+                    let th = &self.phys.vessel(i).file.thrusters;
+                    let mut c = cmd;
+                    c[f.motor] = c[f.motor].clamp(f.scale * th.min_thrust, f.scale * th.max_thrust);
+                    c
+                }
+                _ => cmd,
+            };
             let ves = self.phys.vessel(i);
             self.motors[i].step(ves, cmd, dt);
             self.taus[i] = self.motors[i].wrench(ves);
+        }
+        if !self.pool.pushes.is_empty() {
+            for i in 0..self.world.len() {
+                let mut f = [0.0; 2];
+                for p in self
+                    .pool
+                    .pushes
+                    .iter()
+                    .filter(|p| p.vessel == i && t >= p.t0 && t < p.t1)
+                {
+                    f[0] += p.force[0];
+                    f[1] += p.force[1];
+                }
+                self.phys.set_push(i, f);
+            }
         }
         self.phys.step(&self.taus);
         plausible(&self.phys, self.pool, t + dt)
@@ -481,4 +552,44 @@ fn record(rec: &mut Recorder, phys: &PoolPhysics, motors: &[Motors], y: &[f64], 
     }
     rec.sample(t, &buf);
     rec.buf = buf;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The dropout and jitter draws of the motion capture as the run makes them: the
+    /// observed dropout frequency against its probability, the extra lag uniform over
+    /// 0..=jitter steps.
+    #[test]
+    fn dropouts_happen_at_their_probability_and_jitter_is_uniform() {
+        let mut world = crate::world::load(std::path::Path::new("worlds/pool-circle.ron"), None).unwrap();
+        let crate::world::Plant::Pool(pool) = &mut world.plant else {
+            panic!("a pool world")
+        };
+        pool.mocap.dropout_probability = 0.2;
+        pool.mocap.latency_jitter_s = 0.02; // 4 steps at 200 Hz
+        let pool = pool.as_ref().clone();
+        let mut m = MotionCapture::new(&world, &pool);
+        assert_eq!(m.jitter, 4);
+        for _ in 0..m.keep {
+            m.history.push_back(vec![[0.0; 5]; world.len()]);
+        }
+        m.last = vec![Some([0.0; 3]); world.len()];
+        let draws = 200_000;
+        let (mut dropped, mut lags) = (0usize, [0usize; 5]);
+        for k in 0..draws {
+            let i = k % world.len();
+            m.draw_fix(i, 0.2);
+            dropped += usize::from(m.dropped[i]);
+            lags[m.history.len() - 1 - m.lag - m.fix_at[i]] += 1;
+        }
+        let f = dropped as f64 / draws as f64;
+        // binomial standard error √(p(1 − p)/n) ≈ 0.0009: within 4 of them
+        assert!((f - 0.2).abs() < 4.0 * (0.2f64 * 0.8 / draws as f64).sqrt(), "{f}");
+        for (k, &c) in lags.iter().enumerate() {
+            let q = c as f64 / draws as f64;
+            assert!((q - 0.2).abs() < 0.005, "extra lag {k}: {q}");
+        }
+    }
 }

@@ -212,7 +212,10 @@ fn write_table(o: &mut String, sweep: &Sweep, res: &Results) -> std::fmt::Result
     let v = report::verdicts(sweep, res);
     let multi_kind = f.current_kind.len() > 1;
     let mut last_kind = usize::MAX;
-    for cell in report::cells(sweep) {
+    let mut cells = report::cells(sweep);
+    // one block per kind, the variants one after another within it (stable: speeds in order)
+    cells.sort_by_key(|c| (c.kind, c.variant));
+    for cell in cells {
         if cell.kind != last_kind {
             if multi_kind {
                 writeln!(o, "kind {}", super::jobs::kind_label(&f.current_kind[cell.kind]))?;

@@ -100,6 +100,15 @@ pub(super) fn kind_label(k: &CurrentKind) -> String {
         CurrentKind::Uniform => "uniform".into(),
         CurrentKind::Gust { frequency_hz, fraction } => format!("gust({frequency_hz}Hz;{fraction})"),
         CurrentKind::Vortex { core_radius } => format!("vortex({core_radius}m)"),
+        CurrentKind::Turbulence { correlation_time_s } => format!("turbulence({correlation_time_s}s)"),
+        CurrentKind::Push {
+            force_n,
+            duration_s,
+            count,
+        } => format!("push({count}x{force_n}N;{duration_s}s)"),
+        CurrentKind::MotorFault { scale } => format!("motor-fault({scale})"),
+        CurrentKind::MocapDropout { probability } => format!("dropout({probability})"),
+        CurrentKind::LatencyJitter { jitter_s } => format!("jitter({jitter_s}s)"),
     }
 }
 

@@ -256,6 +256,66 @@ impl Checker<'_> {
                     true,
                     " m",
                 )?,
+                CurrentKind::Turbulence { correlation_time_s } => self.within(
+                    &format!("current_kind[{k}].Turbulence.correlation_time_s"),
+                    *correlation_time_s,
+                    0.1,
+                    1e3,
+                    false,
+                    " s",
+                )?,
+                CurrentKind::Push {
+                    force_n,
+                    duration_s,
+                    count,
+                } => {
+                    self.within(
+                        &format!("current_kind[{k}].Push.force_n"),
+                        *force_n,
+                        0.0,
+                        1e3,
+                        false,
+                        " N",
+                    )?;
+                    self.within(
+                        &format!("current_kind[{k}].Push.duration_s"),
+                        *duration_s,
+                        0.0,
+                        10.0,
+                        true,
+                        " s",
+                    )?;
+                    if !(1..=1000).contains(count) {
+                        return Err(self.bad(
+                            &format!("current_kind[{k}].Push.count"),
+                            format!("{count} is outside the allowed [1, 1000]"),
+                        ));
+                    }
+                }
+                CurrentKind::MotorFault { scale } => self.within(
+                    &format!("current_kind[{k}].MotorFault.scale"),
+                    *scale,
+                    0.0,
+                    1.0,
+                    false,
+                    "",
+                )?,
+                CurrentKind::MocapDropout { probability } => self.within(
+                    &format!("current_kind[{k}].MocapDropout.probability"),
+                    *probability,
+                    0.0,
+                    0.99,
+                    false,
+                    "",
+                )?,
+                CurrentKind::LatencyJitter { jitter_s } => self.within(
+                    &format!("current_kind[{k}].LatencyJitter.jitter_s"),
+                    *jitter_s,
+                    0.0,
+                    1.0,
+                    false,
+                    " s",
+                )?,
             }
         }
         Ok(())
@@ -335,6 +395,22 @@ impl Checker<'_> {
             }
             for (k, &x) in d.iter().enumerate() {
                 self.within(&format!("si_direction[{k}]"), x, -1e3, 1e3, false, "")?;
+            }
+        }
+        if tank {
+            if let Some(k) = file.current_kind.iter().position(|k| {
+                matches!(
+                    k,
+                    CurrentKind::Push { .. }
+                        | CurrentKind::MotorFault { .. }
+                        | CurrentKind::MocapDropout { .. }
+                        | CurrentKind::LatencyJitter { .. }
+                )
+            }) {
+                return Err(self.bad(
+                    &format!("current_kind[{k}]"),
+                    "pushes, motor faults, mocap dropouts and latency jitter act on pool worlds; a tank takes Uniform, Gust, Vortex or Turbulence".into(),
+                ));
             }
         }
         if !pool && file.current_kind.iter().any(|k| *k != CurrentKind::Uniform) {

@@ -42,6 +42,7 @@ pub use files::{csv, read, table};
 pub use jobs::run;
 pub use load::load;
 pub use report::{compare_csv, plan, rates_csv, threshold_stats_csv};
+pub use worlds::start_fingerprint;
 
 /// Values per axis (speeds, directions, seeds): a finer grid is a mistake, not a study.
 pub const MAX_VALUES: usize = 10_000;
@@ -274,6 +275,49 @@ pub enum CurrentKind {
         /// Core radius ρc (m).
         core_radius: f64,
     },
+    /// Ornstein–Uhlenbeck turbulence of intensity σ = `speed` (m/s per axis) and
+    /// correlation time τ (s, [0.1, 1000]); the direction axis does not act. Pool and tank.
+    Turbulence {
+        /// τ (s).
+        correlation_time_s: f64,
+    },
+    /// The uniform current plus `count` (1–1000) pushes of `force_n` N ([0, 1000]) for
+    /// `duration_s` s ((0, 10]) on random vessels at random times. Pool worlds.
+    Push {
+        /// Force (N).
+        force_n: f64,
+        /// Duration (s).
+        #[serde(default = "d_push_duration")]
+        duration_s: f64,
+        /// Number of pushes.
+        #[serde(default = "d_one")]
+        count: usize,
+    },
+    /// The uniform current plus one motor of a random vessel with its thrust limits
+    /// scaled by `scale` ([0, 1]) from the start. Pool worlds.
+    MotorFault {
+        /// Factor on the motor's limits.
+        scale: f64,
+    },
+    /// The uniform current plus motion-capture dropouts: each vessel's fix lost with
+    /// `probability` ([0, 0.99]) per guidance tick, the last fix held. Pool worlds.
+    MocapDropout {
+        /// Probability per tick and vessel.
+        probability: f64,
+    },
+    /// The uniform current plus a latency jitter: each fix older by U[0, `jitter_s`] s
+    /// ([0, 1]). Pool worlds.
+    LatencyJitter {
+        /// Largest extra latency (s).
+        jitter_s: f64,
+    },
+}
+
+fn d_push_duration() -> f64 {
+    0.5
+}
+fn d_one() -> usize {
+    1
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

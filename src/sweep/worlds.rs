@@ -165,6 +165,7 @@ impl Sweep {
         match &mut f.plant {
             PlantSpec::Pool(p) => {
                 self.add_current(&mut p.currents, [p.center.0, p.center.1], kind, speed, (s, c));
+                self.add_fault(p, kind);
                 self.perturb_vessel(p, &j)?;
             }
             PlantSpec::Tank(t) => self.add_current(&mut t.currents, [t.center.0, t.center.1], kind, speed, (s, c)),
@@ -297,6 +298,50 @@ impl Sweep {
                 circulation: c.signum() * speed * 2.0 * std::f64::consts::PI * core_radius / 0.638_1,
                 core_radius: *core_radius,
             }),
+            CurrentKind::Turbulence { correlation_time_s } => currents.push(CurrentSpec::Turbulence {
+                intensity: speed,
+                correlation_time_s: *correlation_time_s,
+                seed: None,
+            }),
+            // a uniform current with a fault the plant draws from the world's seed
+            CurrentKind::Push { .. }
+            | CurrentKind::MotorFault { .. }
+            | CurrentKind::MocapDropout { .. }
+            | CurrentKind::LatencyJitter { .. } => currents.push(CurrentSpec::Uniform {
+                velocity: v,
+                vertical: 0.0,
+            }),
+        }
+    }
+
+    /// The fault of kind `kind` in a pool world (pushes, a motor fault, mocap dropouts
+    /// or latency jitter), drawn by the world from its seed.
+    fn add_fault(&self, p: &mut PoolSpec, kind: usize) {
+        match &self.file.current_kind[kind] {
+            CurrentKind::Push {
+                force_n,
+                duration_s,
+                count,
+            } => {
+                p.pushes = Some(crate::world::faults::PushSpec {
+                    count: *count,
+                    force_n: *force_n,
+                    duration_s: *duration_s,
+                    start_s: 0.0,
+                    end_s: None,
+                })
+            }
+            CurrentKind::MotorFault { scale } => {
+                p.motor_fault = Some(crate::world::faults::MotorFaultSpec {
+                    scale: *scale,
+                    t_s: 0.0,
+                    vessel: None,
+                    motor: None,
+                })
+            }
+            CurrentKind::MocapDropout { probability } => p.mocap.dropout_probability = *probability,
+            CurrentKind::LatencyJitter { jitter_s } => p.mocap.latency_jitter_s = *jitter_s,
+            _ => {}
         }
     }
 

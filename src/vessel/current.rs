@@ -51,6 +51,19 @@ pub const PHASE: Bound = Bound::sym(1e6, "phase", "rad; sin loses precision beyo
 pub const GRID_COORD: Bound = Bound::sym(1e3, "x", "m, within the pool's ±1000 m");
 /// Smallest spacing of a Grid current's points (m).
 pub const GRID_MIN_SPACING: f64 = 1e-3;
+/// A Turbulence intensity σ (m/s): the stationary standard deviation per axis.
+pub const TURBULENCE_INTENSITY: Bound = Bound::closed(0.0, 10.0, "intensity", "m/s, the standard deviation per axis");
+/// A Turbulence correlation time τ (s).
+pub const CORRELATION_TIME: Bound = Bound::closed(
+    0.1,
+    1e3,
+    "correlation_time_s",
+    "s; the series is sampled at τ/20, so a shorter τ needs more samples than a run may hold",
+);
+/// Most samples of a Turbulence series (t_end / (τ/20)); 16 MB each.
+pub const TURBULENCE_MAX_SAMPLES: usize = 1_000_000;
+/// Samples of a Turbulence series per correlation time.
+pub const TURBULENCE_SAMPLES_PER_TAU: f64 = 20.0;
 /// Most currents a pool or tank may hold: each is evaluated for every hull at every
 /// physics step, and each grid may hold [`GRID_MAX_POINTS`].
 pub const MAX_CURRENTS: usize = 16;
@@ -119,6 +132,19 @@ pub enum CurrentSpec {
         /// The CSV file, relative to the world file. Required.
         file: String,
     },
+    /// Turbulence: the same horizontal velocity everywhere, each axis an independent
+    /// Ornstein–Uhlenbeck process dV = −V/τ dt + σ√(2/τ) dW, stationary from t = 0 (mean
+    /// 0, variance σ², autocorrelation e^{−|Δt|/τ}); sampled exactly every τ/20 and
+    /// interpolated linearly. Seeded by `seed`, default the world's seed.
+    Turbulence {
+        /// σ (m/s), 0 ≤ σ ≤ 10. Required.
+        intensity: f64,
+        /// τ (s), 0.1 ≤ τ ≤ 1000, with t_end/(τ/20) ≤ 10⁶ samples. Required.
+        correlation_time_s: f64,
+        /// Seed of the series; default the world's seed (mixed with the current's index).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        seed: Option<u64>,
+    },
 }
 
 fn is_zero(x: &f64) -> bool {
@@ -168,6 +194,88 @@ pub enum Current {
     },
     /// A gridded field.
     Grid(Grid),
+    /// An Ornstein–Uhlenbeck series, realised for the run by [`realise_turbulence`].
+    Turbulence(Turbulence),
+}
+
+/// An Ornstein–Uhlenbeck current's parameters and its series.
+#[derive(Clone, Debug)]
+pub struct Turbulence {
+    /// σ (m/s).
+    pub sigma: f64,
+    /// τ (s).
+    pub tau: f64,
+    /// The spec's seed, if it gives one.
+    pub seed: Option<u64>,
+    /// Sample spacing (s).
+    pub h: f64,
+    /// V at k·h (m/s); empty until realised.
+    pub series: Vec<[f64; 2]>,
+}
+
+impl Turbulence {
+    /// Draw the series over [0, t_end] from `seed`: V₀ ~ N(0, σ²) per axis, then the
+    /// exact update V_{k+1} = a V_k + σ √(1 − a²) ξ_k, a = e^{−h/τ}, ξ standard normal.
+    pub fn realise(&mut self, seed: u64, t_end: f64) {
+        use rand::{Rng, SeedableRng};
+        let n = (t_end / self.h).ceil() as usize + 2;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(self.seed.unwrap_or(seed));
+        let mut gauss = || {
+            let u1: f64 = rng.random::<f64>().max(1e-300);
+            let u2: f64 = rng.random::<f64>();
+            (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+        };
+        let a = (-self.h / self.tau).exp();
+        let b = self.sigma * (1.0 - a * a).sqrt();
+        let mut v = [self.sigma * gauss(), self.sigma * gauss()];
+        self.series = Vec::with_capacity(n);
+        for _ in 0..n {
+            self.series.push(v);
+            v = [a * v[0] + b * gauss(), a * v[1] + b * gauss()];
+        }
+    }
+
+    fn eval(&self, t: f64) -> ([f64; 2], [f64; 2]) {
+        let n = self.series.len();
+        if n < 2 {
+            return ([0.0; 2], [0.0; 2]);
+        }
+        let x = (t / self.h).max(0.0);
+        let k = (x.floor() as usize).min(n - 2);
+        let s = (x - k as f64).clamp(0.0, 1.0);
+        let (p, q) = (self.series[k], self.series[k + 1]);
+        (
+            [p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1])],
+            [(q[0] - p[0]) / self.h, (q[1] - p[1]) / self.h],
+        )
+    }
+}
+
+/// Realise every Turbulence current of a world over [0, t_end] from the world's
+/// `seed` (mixed with the current's index; a current's own seed replaces it); an
+/// error naming `field`[k] if its series would exceed [`TURBULENCE_MAX_SAMPLES`].
+pub fn realise_turbulence(currents: &mut [Current], seed: u64, t_end: f64, world: &Path, field: &str) -> Result<()> {
+    for (k, c) in currents.iter_mut().enumerate() {
+        if let Current::Turbulence(tb) = c {
+            let n = t_end / tb.h;
+            if n > TURBULENCE_MAX_SAMPLES as f64 {
+                return Err(Error::invalid(
+                    world,
+                    format!("{field}[{k}].Turbulence.correlation_time_s"),
+                    format!(
+                        "τ = {} s over t_end = {} s needs {} samples (one per τ/20); at most {TURBULENCE_MAX_SAMPLES}: use τ ≥ {} s",
+                        num(tb.tau),
+                        num(t_end),
+                        num(n.ceil()),
+                        num(TURBULENCE_SAMPLES_PER_TAU * t_end / TURBULENCE_MAX_SAMPLES as f64)
+                    ),
+                ));
+            }
+            let s = seed ^ (0x7475_7262_0000_0000 | k as u64);
+            tb.realise(s, t_end);
+        }
+    }
+    Ok(())
 }
 
 /// Regular grid of velocities, row-major in z, then y, then x; `zs` is empty for a
@@ -292,6 +400,10 @@ impl Current {
                 )
             }
             Current::Grid(g) => g.eval(p),
+            Current::Turbulence(tb) => {
+                let (v, a) = tb.eval(t);
+                (v, a, [[0.0; 2]; 2])
+            }
         }
     }
 
@@ -306,6 +418,8 @@ impl Current {
                 ];
                 let v = match self {
                     Current::Gust { base, amp, .. } => [base[0].abs() + amp[0].abs(), base[1].abs() + amp[1].abs()],
+                    // |V| beyond 4σ per axis has probability below 10⁻⁴ per sample
+                    Current::Turbulence(tb) => [4.0 * tb.sigma, 4.0 * tb.sigma],
                     _ => self.eval(p, 0.0).0,
                 };
                 m = m.max(v[0].hypot(v[1]));
@@ -406,6 +520,20 @@ impl Current {
             CurrentSpec::Grid { file } => {
                 let p = world.parent().unwrap_or(Path::new(".")).join(file);
                 Current::Grid(Grid::load(&p)?)
+            }
+            CurrentSpec::Turbulence {
+                intensity,
+                correlation_time_s,
+                seed,
+            } => {
+                let tau = within("Turbulence.correlation_time_s", *correlation_time_s, &CORRELATION_TIME)?;
+                Current::Turbulence(Turbulence {
+                    sigma: within("Turbulence.intensity", *intensity, &TURBULENCE_INTENSITY)?,
+                    tau,
+                    seed: *seed,
+                    h: tau / TURBULENCE_SAMPLES_PER_TAU,
+                    series: Vec::new(),
+                })
             }
         })
     }

@@ -16,7 +16,7 @@ pub(crate) mod model;
 pub(crate) mod rov;
 pub(crate) mod tracker;
 
-pub use current::{Current, CurrentSpec, Grid};
+pub use current::{realise_turbulence, Current, CurrentSpec, Grid, Turbulence};
 pub use envelope::{largest_scale, SteadyMotion, SteadyTurn};
 pub use model::{bounds, convex_overlap, Hull, Model, Thrusters, TrackerGains, Vessel, VesselFile, VesselOverrides};
 pub use rov::{rov_track, BodyFrame, RovTrackerGains, ThrusterLimits, ThrusterSpec, Vehicle, VehicleFile};

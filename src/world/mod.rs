@@ -15,6 +15,7 @@
 
 pub mod bounds;
 pub(crate) mod conditions;
+pub mod faults;
 pub(crate) mod feasibility;
 mod schema;
 mod validate;
@@ -138,6 +139,10 @@ pub struct Pool {
     pub currents: Vec<crate::vessel::current::Current>,
     /// Initial heading ψ (rad) of each vessel.
     pub headings: Vec<f64>,
+    /// Impulsive pushes, drawn from the seed.
+    pub pushes: Vec<faults::Push>,
+    /// A motor fault, drawn from the seed.
+    pub motor_fault: Option<faults::MotorFault>,
 }
 
 impl Pool {

@@ -134,6 +134,12 @@ pub struct PoolSpec {
     /// Water currents, added up. Default none (still water).
     #[serde(default)]
     pub currents: Vec<crate::vessel::current::CurrentSpec>,
+    /// Impulsive pushes on vessels drawn from the seed. Default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pushes: Option<crate::world::faults::PushSpec>,
+    /// One motor of one vessel with its thrust limits scaled. Default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor_fault: Option<crate::world::faults::MotorFaultSpec>,
 }
 
 /// The seed as a non-negative integer, with a message that says so (not "Expected comma").
@@ -224,6 +230,14 @@ pub struct MocapSpec {
     /// Latency of the fixes (s); default 0; 0 ≤ latency ≤ 10.
     #[serde(default)]
     pub latency_s: f64,
+    /// Pool worlds: probability that a vessel's fix is lost at a guidance tick (guidance
+    /// then holds the last fix it had); default 0; 0 ≤ p ≤ 0.99. Drawn from the seed.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub dropout_probability: f64,
+    /// Pool worlds: each tick's fix per vessel is older by a further U[0, jitter] s
+    /// (rounded to physics steps); default 0; 0 ≤ jitter ≤ 1. Drawn from the seed.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub latency_jitter_s: f64,
 }
 
 /// The path f(ω) (docs/model.md, "Paths"); sizes in m, ω dimensionless.

@@ -233,6 +233,41 @@ impl Validator<'_> {
                 )?))
             }
         };
+        // seeded disturbances that need the seed and t_end: turbulence series, pushes, faults
+        let mut plant = plant;
+        match (&mut plant, &file.plant) {
+            (Plant::Pool(p), PlantSpec::Pool(spec)) => {
+                crate::vessel::current::realise_turbulence(
+                    &mut p.currents,
+                    seed,
+                    file.time.t_end,
+                    self.path,
+                    "plant.Pool.currents",
+                )?;
+                (p.pushes, p.motor_fault) = crate::world::faults::resolve(
+                    spec.pushes.as_ref(),
+                    spec.motor_fault.as_ref(),
+                    n,
+                    seed,
+                    file.time.t_end,
+                    self.path,
+                )?;
+            }
+            (Plant::Tank(t), _) if t.mocap.dropout_probability > 0.0 || t.mocap.latency_jitter_s > 0.0 => {
+                return Err(self.err(
+                    "plant.Tank.mocap",
+                    "dropout_probability and latency_jitter_s are for pool worlds (leave them 0 in a tank)",
+                ))
+            }
+            (Plant::Tank(t), _) => crate::vessel::current::realise_turbulence(
+                &mut t.currents,
+                seed,
+                file.time.t_end,
+                self.path,
+                "plant.Tank.currents",
+            )?,
+            _ => {}
+        }
         // Resolve the start so world.ron repeats the run exactly.
         let pool = matches!(file.plant, PlantSpec::Pool(_) | PlantSpec::Tank(_));
         file.robots = RobotsSpec::Explicit(

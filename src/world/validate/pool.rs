@@ -58,6 +58,9 @@ impl Validator<'_> {
             mocap: p.mocap.clone(),
             currents,
             headings: headings.to_vec(),
+            // drawn in `world` once the seed and t_end are known
+            pushes: Vec::new(),
+            motor_fault: None,
         })
     }
 
@@ -196,6 +199,17 @@ impl Validator<'_> {
             &bounds::HEADING_NOISE,
         )?;
         self.within("plant.Pool.mocap.latency_s", m.latency_s, &bounds::LATENCY)?;
+        for (f, x, hi) in [
+            ("dropout_probability", m.dropout_probability, 0.99),
+            ("latency_jitter_s", m.latency_jitter_s, 1.0),
+        ] {
+            if !(x.is_finite() && (0.0..=hi).contains(&x)) {
+                return Err(self.err(
+                    format!("plant.Pool.mocap.{f}"),
+                    format!("{} is outside the allowed [0, {hi}]", num(x)),
+                ));
+            }
+        }
         Ok(())
     }
 
