@@ -162,7 +162,8 @@ fn out_may_not_be_contain_or_lie_inside_an_input() {
     for out in [a.clone(), dotted, a.join("sub"), s.root.clone()] {
         let (code, err) = s.merge(&[&a, &b], &out);
         assert_eq!(code, Some(2), "{}: {err}", out.display());
-        assert!(err.contains("--out") && err.contains("shard"), "{err}");
+        // the root also holds the sweep file, which may be named first
+        assert!(err.contains("--out") && (err.contains("shard") || err.contains("sweep file")), "{err}");
     }
     assert_eq!(std::fs::read(a.join("results.csv")).unwrap(), before);
     assert!(complete(&a) && !a.join("sub").exists());

@@ -412,7 +412,7 @@ mod check {
     #[test]
     fn a_tracker_cap_far_above_the_vehicle_is_a_warning() {
         let dir = tempfile::tempdir().unwrap();
-        let w = tank(dir.path(), |v| v.replace("max_speed: 1.0", "max_speed: 3.0"), |w| w);
+        let w = tank(dir.path(), |v| v.replace("max_speed: 0.7", "max_speed: 3.0"), |w| w);
         let o = platoon(&["check", s(&w)]);
         let out = String::from_utf8_lossy(&o.stdout);
         assert!(
