@@ -19,6 +19,9 @@ pub struct Cli {
     /// The subcommand and its arguments.
     #[command(subcommand)]
     pub command: Command,
+    /// Largest input file read, in MiB (default 1024); inputs must be regular files
+    #[arg(long, global = true, value_name = "MIB")]
+    pub max_input_mb: Option<u64>,
 }
 
 /// The subcommands: `run`, `plot`, `replay`, `sweep`, `merge`, `check`, `trial`, `identify`.
@@ -52,6 +55,10 @@ pub enum Command {
         /// Largest memory for the recorded trajectory, in MiB (default 2048)
         #[arg(long, value_name = "MIB")]
         max_memory: Option<u64>,
+        /// Switch on the barrier safety filter with its defaults (a world's own
+        /// `safety_filter` is kept)
+        #[arg(long)]
+        safety_filter: bool,
     },
     /// Draw the figures (SVG and PNG) of a run directory or a sweep output directory.
     Plot {
@@ -79,6 +86,12 @@ pub enum Command {
         /// No progress bar
         #[arg(long, short)]
         quiet: bool,
+        /// Print the cases per cell and the interval half-width they give, and run nothing
+        #[arg(long)]
+        plan: bool,
+        /// Draw the figures (SVG and PNG) of the sweep directory afterwards
+        #[arg(long)]
+        plot: bool,
     },
     /// Join shard directories of one sweep into the files a whole run writes.
     Merge {
@@ -211,6 +224,13 @@ fn write_sweep(out: &std::path::Path, sw: &crate::sweep::Sweep, res: &crate::swe
     st.write("thresholds.csv", "sweep", thresholds.as_bytes())?;
     st.write("timing.csv", "sweep", timing.as_bytes())?;
     st.write("table.txt", "sweep", crate::sweep::table(sw, res).as_bytes())?;
+    st.write("rates.csv", "sweep", crate::sweep::rates_csv(sw, res).as_bytes())?;
+    st.write("compare.csv", "sweep", crate::sweep::compare_csv(sw, res).as_bytes())?;
+    st.write(
+        "threshold_stats.csv",
+        "sweep",
+        crate::sweep::threshold_stats_csv(sw, res).as_bytes(),
+    )?;
     st.write("sweep.id", "sweep", (sw.fingerprint()? + "\n").as_bytes())?;
     st.commit()
 }
@@ -231,6 +251,28 @@ fn thread_count(sweep: &std::path::Path, n: Option<usize>) -> Result<usize> {
             ),
         )),
     }
+}
+
+/// Refuse an output directory that is, or lies inside, a directory holding `input`'s
+/// file (it would be replaced whole), or an output file that is `input`.
+fn out_not_over_input(out: &std::path::Path, input: &std::path::Path, what: &str) -> Result<()> {
+    let abs = |p: &std::path::Path| p.canonicalize().or_else(|_| std::path::absolute(p));
+    // an unresolvable path cannot be compared; writing it then fails with its own error
+    let (Ok(o), Ok(i)) = (abs(out), abs(input)) else {
+        return Ok(());
+    };
+    if o == i || i.starts_with(&o) {
+        return Err(crate::Error::invalid(
+            out,
+            "--out",
+            format!(
+                "{} the {what} {}: writing it would replace an input; give another name",
+                if o == i { "is" } else { "holds" },
+                input.display()
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Refuse an output directory that is, contains or lies inside one of the inputs.
@@ -277,6 +319,9 @@ fn say(s: &str) {
 pub fn main() -> i32 {
     let cli = Cli::parse();
     crate::output::outdir::install_signal_cleanup();
+    if let Some(mb) = cli.max_input_mb {
+        crate::config::set_max_input_mb(mb);
+    }
     match dispatch(cli) {
         Ok(code) => code,
         Err(e) => {
@@ -308,6 +353,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
             plot,
             max_steps,
             max_memory,
+            safety_filter,
         } => cmd_run(RunArgs {
             world,
             out,
@@ -316,6 +362,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
             quiet,
             fail_on_contact,
             plot,
+            safety_filter,
             limits: limits(max_steps, max_memory),
         }),
         Command::Sweep {
@@ -324,7 +371,9 @@ fn dispatch(cli: Cli) -> Result<i32> {
             shard,
             threads,
             quiet,
-        } => cmd_sweep(&sweep, &out, shard, threads, quiet),
+            plan,
+            plot,
+        } => cmd_sweep(&sweep, &out, shard, threads, quiet, (plan, plot)),
         Command::Merge { sweep, shards, out } => cmd_merge(&sweep, &shards, &out),
         Command::Plot { dir } => cmd_plot(&dir),
         Command::Replay { dir } => cmd_replay(&dir),
@@ -349,6 +398,7 @@ struct RunArgs {
     quiet: bool,
     fail_on_contact: bool,
     plot: bool,
+    safety_filter: bool,
     limits: crate::config::WorkLimits,
 }
 
@@ -367,7 +417,13 @@ fn progress_bar(quiet: bool, len: u64, template: &str, msg: String) -> Option<in
 
 /// `platoon run`: simulate, write the outputs (and figures) if asked, print the report.
 fn cmd_run(a: RunArgs) -> Result<i32> {
-    let w = crate::world::load_with_limits(&a.world, a.seed, &a.limits)?;
+    if let Some(out) = &a.out {
+        out_not_over_input(out, &a.world, "world file")?;
+    }
+    let mut w = crate::world::load_with_limits(&a.world, a.seed, &a.limits)?;
+    if a.safety_filter {
+        w = crate::world::with_safety_filter(&w)?;
+    }
     let bar = progress_bar(
         a.quiet,
         1000,
@@ -440,8 +496,14 @@ fn cmd_sweep(
     shard: Option<String>,
     threads: Option<usize>,
     quiet: bool,
+    (plan, plot): (bool, bool),
 ) -> Result<i32> {
+    out_not_over_input(out, sweep, "sweep file")?;
     let sw = crate::sweep::load(sweep)?;
+    if plan {
+        say(&crate::sweep::plan(&sw));
+        return Ok(0);
+    }
     let shard = match shard {
         None => (1, 1),
         Some(s) => parse_shard(&s).ok_or_else(|| {
@@ -479,6 +541,10 @@ fn cmd_sweep(
         mine as f64 / wall.max(1e-9),
         out.display()
     ));
+    if plot {
+        let files = crate::output::plot::plot_sweep(out)?;
+        say(&format!("{} figures in {}\n", files.len(), out.display()));
+    }
     Ok(0)
 }
 
@@ -504,6 +570,7 @@ fn run_on_threads<T: Send>(_threads: usize, f: impl FnOnce() -> Result<T> + Send
 
 /// `platoon merge`: join shard directories, each job exactly once, into one sweep output.
 fn cmd_merge(sweep: &std::path::Path, shards: &[PathBuf], out: &std::path::Path) -> Result<i32> {
+    out_not_over_input(out, sweep, "sweep file")?;
     let sw = crate::sweep::load(sweep)?;
     out_apart_from_inputs(out, shards)?;
     let mut all = crate::sweep::Results::default();
@@ -628,6 +695,9 @@ fn cmd_trial(a: TrialArgs) -> Result<i32> {
         .maneuver
         .parse()
         .map_err(|m: String| crate::Error::invalid(p, "--maneuver", m))?;
+    if let Some(out) = &a.out {
+        out_not_over_input(out, p, "vessel file")?;
+    }
     let vessel = crate::vessel::Vessel::load(p, None, p)?;
     let mut spec = TrialSpec::new(kind);
     spec.duration_s = a.duration;

@@ -10,6 +10,7 @@
 //! Not covered: the paper's conditions C1–C5 (`conditions`), which `check` and `run`
 //! add on top.
 
+mod barrier;
 mod path;
 mod pool;
 mod tank;
@@ -50,6 +51,9 @@ struct RandomDraw {
     /// ω of each robot when the box is an offset from f(ωᵢ), else None.
     near_path: Option<Vec<[f64; 3]>>,
 }
+
+/// Fewest guidance ticks a pool or tank run's t_end may hold.
+pub const MIN_GUIDANCE_TICKS: f64 = 10.0;
 
 impl RandomDraw {
     /// A fresh position (and heading) for one robot, drawn from the same stream.
@@ -233,6 +237,41 @@ impl Validator<'_> {
                 )?))
             }
         };
+        // seeded disturbances that need the seed and t_end: turbulence series, pushes, faults
+        let mut plant = plant;
+        match (&mut plant, &file.plant) {
+            (Plant::Pool(p), PlantSpec::Pool(spec)) => {
+                crate::vessel::current::realise_turbulence(
+                    &mut p.currents,
+                    seed,
+                    file.time.t_end,
+                    self.path,
+                    "plant.Pool.currents",
+                )?;
+                (p.pushes, p.motor_fault) = crate::world::faults::resolve(
+                    spec.pushes.as_ref(),
+                    spec.motor_fault.as_ref(),
+                    n,
+                    seed,
+                    file.time.t_end,
+                    self.path,
+                )?;
+            }
+            (Plant::Tank(t), _) if t.mocap.dropout_probability > 0.0 || t.mocap.latency_jitter_s > 0.0 => {
+                return Err(self.err(
+                    "plant.Tank.mocap",
+                    "dropout_probability and latency_jitter_s are for pool worlds (leave them 0 in a tank)",
+                ))
+            }
+            (Plant::Tank(t), _) => crate::vessel::current::realise_turbulence(
+                &mut t.currents,
+                seed,
+                file.time.t_end,
+                self.path,
+                "plant.Tank.currents",
+            )?,
+            _ => {}
+        }
         // Resolve the start so world.ron repeats the run exactly.
         let pool = matches!(file.plant, PlantSpec::Pool(_) | PlantSpec::Tank(_));
         file.robots = RobotsSpec::Explicit(
@@ -245,6 +284,7 @@ impl Validator<'_> {
                 .collect(),
         );
         let safety = self.safety(&file, &plant, dim)?;
+        let barrier = self.barrier(&file, &plant, safety.as_ref(), &disturbances, dim)?;
         let observer = self.observer(file.observer.as_ref(), &plant)?;
         self.budget(&file, &plant, n, &disturbances, observer)?;
         self.absolute_paths(&mut file)?;
@@ -267,6 +307,7 @@ impl Validator<'_> {
             seed,
             plant,
             safety,
+            barrier,
             observer,
             limits: self.limits,
             file,
@@ -775,6 +816,7 @@ impl Validator<'_> {
         observer: Option<(f64, f64)>,
     ) -> Result<()> {
         self.memory_budget(&file.time, plant, n)?;
+        self.guidance_ticks(file.time.t_end, plant)?;
         match plant {
             Plant::Pool(p) => {
                 let t = &file.time;
@@ -806,6 +848,32 @@ impl Validator<'_> {
             }
             Plant::SingleIntegrator => self.integrator_budget(&file.time, n, disturbances, observer),
         }
+    }
+
+    /// At least [`MIN_GUIDANCE_TICKS`] guidance ticks in t_end: with fewer the guidance
+    /// acts once or never, and the run reports the start, not the platoon.
+    fn guidance_ticks(&self, t_end: f64, plant: &Plant) -> Result<()> {
+        let (name, dt, every) = match plant {
+            Plant::Pool(p) => ("Pool", p.physics_dt, p.guidance_every),
+            Plant::Tank(p) => ("Tank", p.physics_dt, p.guidance_every),
+            Plant::SingleIntegrator => return Ok(()),
+        };
+        let period = dt * every as f64;
+        let ticks = t_end / period;
+        if ticks < MIN_GUIDANCE_TICKS {
+            return Err(self.err(
+                format!("plant.{name}.guidance_hz"),
+                format!(
+                    "{} Hz gives {} guidance ticks in time.t_end = {} s; at least {MIN_GUIDANCE_TICKS} are needed for the guidance to steer (raise guidance_hz to ≥ {} Hz or t_end to ≥ {} s)",
+                    num(1.0 / period),
+                    crate::error::fixed(ticks, 2),
+                    num(t_end),
+                    num(MIN_GUIDANCE_TICKS / t_end),
+                    num(MIN_GUIDANCE_TICKS * period)
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// The recorded trajectory and the motion-capture history within
