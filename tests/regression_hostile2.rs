@@ -585,3 +585,98 @@ mod trial {
         }
     }
 }
+
+/// Finding 8: `replay` and `plot` check summary.json against its schema and the ranges
+/// of what they draw, even in a directory whose manifest was re-hashed.
+mod rundir {
+    use super::*;
+
+    fn fnv(bytes: &[u8]) -> String {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for &b in bytes {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        format!("{h:016x}")
+    }
+
+    /// Replace `name` in the run directory and re-hash the manifest, as a tamperer would.
+    fn replace_rehashed(dir: &Path, name: &str, bytes: &[u8]) {
+        std::fs::write(dir.join(name), bytes).unwrap();
+        let mp = dir.join("manifest.json");
+        let mut m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&mp).unwrap()).unwrap();
+        for e in m["files"].as_array_mut().unwrap() {
+            if e["name"] == name {
+                e["bytes"] = (bytes.len() as u64).into();
+                e["fnv1a64"] = fnv(bytes).into();
+            }
+        }
+        std::fs::write(&mp, serde_json::to_string_pretty(&m).unwrap()).unwrap();
+    }
+
+    fn run_dir(dir: &Path) -> PathBuf {
+        let run = dir.join("run");
+        let o = platoon(&["run", "worlds/si-circle.ron", "--quiet", "--out", s(&run)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        run
+    }
+
+    #[test]
+    fn a_trial_json_in_place_of_summary_json_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let run = run_dir(dir.path());
+        let ex = trial_dir(dir.path());
+        replace_rehashed(&run, "summary.json", &std::fs::read(ex.join("trial.json")).unwrap());
+        for cmd in ["replay", "plot"] {
+            let o = platoon(&[cmd, s(&run)]);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{cmd}: {err}");
+            assert!(
+                err.contains("summary.json: alive: missing: not a platoon run's summary.json"),
+                "{cmd}: {err}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_position_of_1e308_is_refused_with_file_and_row() {
+        let dir = tempfile::tempdir().unwrap();
+        let run = run_dir(dir.path());
+        let text = std::fs::read_to_string(run.join("trajectory.csv")).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let x = header.iter().position(|h| *h == "x").unwrap();
+        let mut lines: Vec<String> = text.lines().map(String::from).collect();
+        let mut cells: Vec<String> = lines[5].split(',').map(String::from).collect();
+        cells[x] = "1e308".into();
+        lines[5] = cells.join(",");
+        replace_rehashed(&run, "trajectory.csv", (lines.join("\n") + "\n").as_bytes());
+        for cmd in ["replay", "plot"] {
+            let o = platoon(&[cmd, s(&run)]);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{cmd}: {err}");
+            assert!(
+                err.contains("trajectory.csv:6:1: column `x`: 1e308 is beyond ±1e7"),
+                "{cmd}: {err}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_bad_robot_id_says_which_and_what_is_allowed() {
+        let dir = tempfile::tempdir().unwrap();
+        let run = run_dir(dir.path());
+        let text = std::fs::read_to_string(run.join("trajectory.csv")).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let r = header.iter().position(|h| *h == "robot").unwrap();
+        let mut lines: Vec<String> = text.lines().map(String::from).collect();
+        let mut cells: Vec<String> = lines[1].split(',').map(String::from).collect();
+        cells[r] = "77".into();
+        lines[1] = cells.join(",");
+        replace_rehashed(&run, "trajectory.csv", (lines.join("\n") + "\n").as_bytes());
+        let err = stderr(&platoon(&["replay", s(&run)]));
+        assert!(
+            err.contains("column `robot`: `77` is not a robot id; allowed whole numbers 1 to"),
+            "{err}"
+        );
+    }
+}

@@ -180,6 +180,7 @@ impl RunData {
             col: e.column(),
             msg: e.to_string(),
         })?;
+        check_summary(&sp, &summary)?;
         let tp = dir.join("trajectory.csv");
         let text = read(&tp)?;
         let n = world.len();
@@ -258,11 +259,16 @@ impl RunData {
             )));
         }
         let f = |i: usize| finite_field(tp, header, &c, k, i);
-        let robot = c
-            .get(cols.robot)
-            .and_then(|v| v.parse::<usize>().ok())
+        let cell = c.get(cols.robot).copied().unwrap_or("");
+        let robot = cell
+            .parse::<usize>()
+            .ok()
             .filter(|r| (1..=n).contains(r))
-            .ok_or_else(|| bad("robot id"))?;
+            .ok_or_else(|| {
+                bad(&format!(
+                    "column `robot`: `{cell}` is not a robot id; allowed whole numbers 1 to {n} (the world's robots)"
+                ))
+            })?;
         if robot == 1 {
             let t = f(cols.t)?;
             if self.times.last().is_some_and(|&p| t <= p) {
@@ -356,8 +362,19 @@ impl RunData {
 /// Field `i` of row `k` (0 for the first after the header) as a finite number.
 fn finite_field(tp: &Path, header: &[&str], c: &[&str], k: usize, i: usize) -> Result<f64> {
     let v = c.get(i).copied().unwrap_or("");
+    // figures and replays scale their axes to the data: a value no run writes is refused
+    let (most, what) = match header[i] {
+        "x" | "y" | "z" => (MAX_POSITION, "m, ten times the largest start a world allows"),
+        _ => (MAX_VALUE, "beyond any run's numbers"),
+    };
     let msg = match v.parse::<f64>() {
-        Ok(x) if x.is_finite() => return Ok(x),
+        Ok(x) if x.is_finite() && x.abs() <= most => return Ok(x),
+        Ok(x) if x.is_finite() => format!(
+            "column `{}`: {} is beyond ±{} ({what})",
+            header[i],
+            crate::error::num(x),
+            crate::error::num(most)
+        ),
         Ok(_) => format!("column `{}`: `{v}` is not a finite number", header[i]),
         Err(_) => format!("column `{}`: `{v}` is not a number", header[i]),
     };
@@ -367,6 +384,74 @@ fn finite_field(tp: &Path, header: &[&str], c: &[&str], k: usize, i: usize) -> R
         col: 1,
         msg,
     })
+}
+
+/// Largest |x|, |y|, |z| read back (m).
+const MAX_POSITION: f64 = 1e7;
+/// Largest magnitude of any other column read back.
+const MAX_VALUE: f64 = 1e12;
+
+/// The schema summary.json follows (docs/summary.schema.json).
+const SUMMARY_SCHEMA: &str = include_str!("../../docs/summary.schema.json");
+
+/// Check summary.json's top level against [`SUMMARY_SCHEMA`]: an object, every required
+/// key, no key the schema does not list, each key's type, enum or const (a trial.json or
+/// another program's file in its place is refused, naming the key).
+fn check_summary(sp: &Path, s: &serde_json::Value) -> Result<()> {
+    use serde_json::Value;
+    let bad = |field: &str, msg: String| Error::invalid(sp, field, msg);
+    let schema: Value = serde_json::from_str(SUMMARY_SCHEMA)
+        .map_err(|e| bad("schema", format!("the built-in schema does not parse: {e}")))?;
+    let Some(obj) = s.as_object() else {
+        return Err(bad(
+            "(top level)",
+            "not a JSON object: not a platoon summary.json".into(),
+        ));
+    };
+    let empty = serde_json::Map::new();
+    let props = schema["properties"].as_object().unwrap_or(&empty);
+    if let Some(req) = schema["required"].as_array() {
+        for k in req.iter().filter_map(Value::as_str) {
+            if !obj.contains_key(k) {
+                return Err(bad(
+                    k,
+                    "missing: not a platoon run's summary.json (docs/summary.schema.json)".into(),
+                ));
+            }
+        }
+    }
+    for (k, v) in obj {
+        let Some(p) = props.get(k) else {
+            return Err(bad(k, "not a key of summary.json (docs/summary.schema.json)".into()));
+        };
+        let type_ok = |t: &str| match t {
+            "string" => v.is_string(),
+            "integer" => v.is_u64() || v.is_i64(),
+            "number" => v.is_number(),
+            "boolean" => v.is_boolean(),
+            "object" => v.is_object(),
+            "array" => v.is_array(),
+            "null" => v.is_null(),
+            _ => true,
+        };
+        let ok = match &p["type"] {
+            Value::String(t) => type_ok(t),
+            Value::Array(ts) => ts.iter().filter_map(Value::as_str).any(type_ok),
+            _ => true,
+        } && p["enum"].as_array().is_none_or(|e| e.contains(v))
+            && (p.get("const").is_none() || p["const"] == *v);
+        if !ok {
+            let want = if p.get("const").is_some() {
+                format!("{}", p["const"])
+            } else if let Some(e) = p["enum"].as_array() {
+                format!("one of {}", Value::Array(e.clone()))
+            } else {
+                format!("of type {}", p["type"])
+            };
+            return Err(bad(k, format!("{v} is not {want} (docs/summary.schema.json)")));
+        }
+    }
+    Ok(())
 }
 
 /// The tank columns `tc` of row `k`.
