@@ -712,18 +712,134 @@ pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
             .or_default()
             .push(c[5].parse().unwrap_or(0.0));
     }
+    let rates = match std::fs::read_to_string(dir.join("rates.csv")) {
+        Ok(text) => Some(read_rates(&dir.join("rates.csv"), &text)?),
+        // a sweep directory written before rates.csv existed: no interval bands
+        Err(_) => None,
+    };
     let mut st = crate::output::outdir::Staging::update(dir, "plot")?;
     let mut out = Vec::new();
-    render!(st, "success", out, |root| sweep_chart(
-        &root,
-        "success rate against current speed",
-        &lines
-    ));
+    match &rates {
+        Some(r) => {
+            render!(st, "success", out, |root| band_chart(
+                &root,
+                "success rate against current speed (Wilson 95 % bands)",
+                r,
+                0
+            ));
+            render!(st, "claims", out, |root| claims_chart(&root, r));
+        }
+        None => render!(st, "success", out, |root| sweep_chart(
+            &root,
+            "success rate against current speed",
+            &lines
+        )),
+    }
     if !th.is_empty() {
         render!(st, "thresholds", out, |root| threshold_chart(&root, &th));
     }
     st.commit()?;
     Ok(out.iter().map(|n| dir.join(n)).collect())
+}
+
+/// rates.csv by series (variant, and kind when there are several): per speed, the six
+/// (rate, low, high) of success, the four claims and no contact.
+type Rates = std::collections::BTreeMap<String, Vec<(f64, [(f64, f64, f64); 6])>>;
+
+/// Read rates.csv: the variant's columns are those before `kind`; every number checked.
+fn read_rates(p: &Path, text: &str) -> Result<Rates> {
+    let header = text.lines().next().unwrap_or_default();
+    let h: Vec<&str> = header.split(',').collect();
+    let bad = |line: usize, msg: String| Error::Parse {
+        path: p.to_path_buf(),
+        line,
+        col: 1,
+        msg,
+    };
+    let kind = h
+        .iter()
+        .position(|c| *c == "kind")
+        .filter(|&k| k > 0 && h.len() == k + 22)
+        .ok_or_else(|| {
+            bad(
+                1,
+                "not a rates.csv header (variant columns, kind, speed_m_s, n, …)".into(),
+            )
+        })?;
+    let rows = crate::output::sweep_files::csv_rows(p, text, header)?;
+    let kinds: std::collections::BTreeSet<&str> = rows.iter().map(|(_, c)| c[kind]).collect();
+    let mut out = Rates::new();
+    for (line, c) in &rows {
+        let num = |i: usize| -> Result<f64> {
+            c[i].parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| bad(*line, format!("`{}`: `{}` is not a finite number", h[i], c[i])))
+        };
+        let mut v = [(0.0, 0.0, 0.0); 6];
+        for (k, e) in v.iter_mut().enumerate() {
+            let at = kind + 4 + 3 * k;
+            *e = (num(at)?, num(at + 1)?, num(at + 2)?);
+        }
+        let mut name = c[..kind].join(" + ");
+        if kinds.len() > 1 {
+            name = format!("{name}, {}", c[kind]);
+        }
+        out.entry(name).or_default().push((num(kind + 1)?, v));
+    }
+    Ok(out)
+}
+
+/// Rate `which` (0 success, 1–4 the claims, 5 no contact) of every series against the
+/// speed, in %, with its interval as a shaded band.
+fn band_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str, r: &Rates, which: usize) -> DResult<DB> {
+    let x1 = r
+        .values()
+        .flat_map(|v| v.iter().map(|p| p.0))
+        .fold(0.0_f64, f64::max)
+        .max(1e-3);
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..x1, 0.0..105.0)?;
+    chart
+        .configure_mesh()
+        .x_desc("current speed, turbulence σ (m/s)")
+        .y_desc("rate (%)")
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    for (k, (name, pts)) in r.iter().enumerate() {
+        let c = color(k);
+        let mut band: Vec<(f64, f64)> = pts.iter().map(|(s, v)| (*s, 100.0 * v[which].2)).collect();
+        band.extend(pts.iter().rev().map(|(s, v)| (*s, 100.0 * v[which].1)));
+        chart.draw_series(std::iter::once(Polygon::new(band, c.mix(0.18).filled())))?;
+        chart
+            .draw_series(
+                LineSeries::new(pts.iter().map(|(s, v)| (*s, 100.0 * v[which].0)), c.stroke_width(2)).point_size(4),
+            )?
+            .label(name.as_str())
+            .legend(key(c, 2));
+    }
+    legend_box(&mut chart)?;
+    Ok(())
+}
+
+/// The four claims' and no contact's rates against the speed, one panel each.
+fn claims_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, r: &Rates) -> DResult<DB> {
+    let names = [
+        "claim 1: path convergence",
+        "claim 2: common speed",
+        "claim 3: gaps in band",
+        "claim 4: no overlap",
+        "no hull contact",
+    ];
+    let panels = root.split_evenly((2, 3));
+    for (k, area) in panels.iter().enumerate().take(5) {
+        band_chart(area, names[k], r, k + 1)?;
+    }
+    Ok(())
 }
 
 fn sweep_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str, lines: &[Series]) -> DResult<DB> {
@@ -763,7 +879,7 @@ fn threshold_chart<DB: DrawingBackend>(
     let n = th.len();
     let mut chart = ChartBuilder::on(root)
         .caption(
-            "threshold current speed per controller (mean, min–max over seeds)",
+            "threshold current speed per variant (mean, min–max, each bisection)",
             ("sans-serif", 22),
         )
         .margin(12)
@@ -790,6 +906,13 @@ fn threshold_chart<DB: DrawingBackend>(
             vec![(x, lo), (x, hi)],
             c.stroke_width(2),
         )))?;
+        // every threshold, spread sideways by its rank so equal values stay visible
+        let m = v.len().max(2) as f64 - 1.0;
+        chart.draw_series(
+            v.iter()
+                .enumerate()
+                .map(|(i, &y)| Circle::new((x + 0.15 + 0.2 * i as f64 / m, y), 2, c.mix(0.6).filled())),
+        )?;
         chart
             .draw_series(std::iter::once(Circle::new((x, mean), 6, c.filled())))?
             .label(name.as_str())
