@@ -257,15 +257,15 @@ fn write_table(o: &mut String, sweep: &Sweep, res: &Results) -> std::fmt::Result
         )?;
         for c in &cmp {
             let mark = if c.p_holm < 0.05 {
-                "**"
+                " **"
             } else if c.p < 0.05 {
-                "*"
+                " *"
             } else {
                 ""
             };
             writeln!(
                 o,
-                "  {} − {}{} at {:.3} m/s: {:+.0} points [{:+.0}, {:+.0}], a only {}, b only {}, p = {:.3} {mark}",
+                "  {} − {}{} at {:.3} m/s: {:+.0} points [{:+.0}, {:+.0}], a only {}, b only {}, p = {}{mark}",
                 sweep.variants[c.a].name(),
                 sweep.variants[c.b].name(),
                 if multi_kind {
@@ -279,7 +279,11 @@ fn write_table(o: &mut String, sweep: &Sweep, res: &Results) -> std::fmt::Result
                 100.0 * c.diff.2,
                 c.table.a_only,
                 c.table.b_only,
-                c.p
+                if c.p >= 0.001 {
+                    format!("{:.3}", c.p)
+                } else {
+                    format!("{:.0e}", c.p)
+                }
             )?;
         }
     }
