@@ -19,6 +19,12 @@
 //! validator; what it refuses is reported against the sweep field that made the value.
 
 //!
+//! Each seed draws its own start (a `Random` base again, an `Explicit` one perturbed by
+//! `start_jitter`), and every variant ([`CaseVariant`]) runs the same cases, so the
+//! variants are compared pair by pair: [`rates_csv`] (Wilson intervals), [`compare_csv`]
+//! (paired differences, exact McNemar, Holm), [`threshold_stats_csv`] (bootstrap), the
+//! statistics in [`stats`], the sample-size [`plan`].
+//!
 //! The module covers the sweep file (its types and checks, [`load`]), the world of each
 //! job, running a shard's jobs ([`run`]), and the rows and table ([`csv`], [`read`],
 //! [`table`]). It does not simulate (that is [`crate::sim`]) nor put files in place

@@ -243,7 +243,11 @@ pub(super) fn thresholds_of(sweep: &Sweep, res: &Results, v: usize) -> Vec<f64> 
     let mut rows = res.thresholds.clone();
     rows.sort_by_key(|r| r.0);
     rows.iter()
-        .filter(|(j, _)| sweep.bisections.get(*j - sweep.cases.len()).is_some_and(|b| b.0 == v))
+        .filter(|(j, _)| {
+            j.checked_sub(sweep.cases.len())
+                .and_then(|k| sweep.bisections.get(k))
+                .is_some_and(|b| b.0 == v)
+        })
         .filter_map(|(_, l)| l.split(',').nth(5).and_then(|x| x.parse().ok()))
         .collect()
 }
