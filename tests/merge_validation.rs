@@ -163,7 +163,10 @@ fn out_may_not_be_contain_or_lie_inside_an_input() {
         let (code, err) = s.merge(&[&a, &b], &out);
         assert_eq!(code, Some(2), "{}: {err}", out.display());
         // the root also holds the sweep file, which may be named first
-        assert!(err.contains("--out") && (err.contains("shard") || err.contains("sweep file")), "{err}");
+        assert!(
+            err.contains("--out") && (err.contains("shard") || err.contains("sweep file")),
+            "{err}"
+        );
     }
     assert_eq!(std::fs::read(a.join("results.csv")).unwrap(), before);
     assert!(complete(&a) && !a.join("sub").exists());
