@@ -125,13 +125,33 @@ impl PyWorld {
     fn to_ron(&self) -> String {
         platoon::world::to_ron(&self.inner.file)
     }
-    /// The same world loaded again with another seed.
+    /// The same world loaded again with another seed (a barrier filter switched on by
+    /// `with_safety_filter` stays on).
     #[pyo3(signature = (seed=None))]
     fn with_seed(&self, seed: Option<u64>) -> PyResult<PyWorld> {
+        let mut w = load(&self.origin, seed, true)?;
+        if self.inner.barrier.is_some() && w.barrier.is_none() {
+            w = platoon::world::with_safety_filter(&w).map_err(py_err)?;
+        }
         Ok(PyWorld {
-            inner: Arc::new(load(&self.origin, seed, true)?),
+            inner: Arc::new(w),
             origin: self.origin.clone(),
         })
+    }
+    /// The same world with the default barrier safety filter (`safety_filter:
+    /// Barrier()`, docs/model.md): every velocity command, the built-in guidance's or
+    /// one given with `Simulation.set_commands(..., kind="velocity")`, is filtered so
+    /// that hulls keep apart; a shield for a learning controller.
+    fn with_safety_filter(&self) -> PyResult<PyWorld> {
+        Ok(PyWorld {
+            inner: Arc::new(platoon::world::with_safety_filter(&self.inner).map_err(py_err)?),
+            origin: self.origin.clone(),
+        })
+    }
+    /// Whether the world has a barrier safety filter.
+    #[getter]
+    fn safety_filter(&self) -> bool {
+        self.inner.barrier.is_some()
     }
     fn __repr__(&self) -> String {
         format!(
