@@ -130,7 +130,13 @@ fn sweep_figures() {
     let o = platoon(&["plot", d.path().to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let s = svg(d.path(), "success");
-    assert!(s.contains("current speed (m/s)") && s.contains("success rate (%)"));
+    assert!(s.contains("current speed, turbulence σ (m/s)") && s.contains("rate (%)"));
+    // a Wilson band per variant, and the claims' panels
+    assert!(s.matches("<polygon").count() >= 3, "interval bands");
+    let c = texts(&svg(d.path(), "claims"));
+    for want in ["claim 1: path convergence", "claim 4: no overlap", "no hull contact"] {
+        assert!(c.contains(&want.to_string()), "claims: {want} in {c:?}");
+    }
     let tx = texts(&s);
     for c in ["dgvf", "dgvf+observer(2)", "fixed-ordering(kc=1)"] {
         assert!(tx.contains(&c.to_string()), "{c}: {tx:?}");
