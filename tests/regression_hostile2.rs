@@ -680,3 +680,80 @@ mod rundir {
         );
     }
 }
+
+/// Finding 9: errors name the section the value was read from, and say what is wrong.
+mod errors {
+    use super::*;
+
+    fn tank_world(dir: &Path, edit: impl Fn(String) -> String) -> PathBuf {
+        let root = env!("CARGO_MANIFEST_DIR");
+        let w = std::fs::read_to_string("worlds/tank-disturbance.ron")
+            .unwrap()
+            .replace("\"../vessels/", &format!("\"{root}/vessels/"));
+        let p = dir.join("w.ron");
+        std::fs::write(&p, edit(w)).unwrap();
+        p
+    }
+
+    fn check_err(w: &Path) -> String {
+        let o = platoon(&["check", s(w)]);
+        assert_eq!(o.status.code(), Some(1));
+        stderr(&o)
+    }
+
+    #[test]
+    fn tank_mocap_errors_name_the_tank() {
+        let dir = tempfile::tempdir().unwrap();
+        let w = tank_world(dir.path(), |w| w.replace("latency_s: 0.02", "latency_s: -1.0"));
+        let err = check_err(&w);
+        assert!(err.contains("plant.Tank.mocap.latency_s"), "{err}");
+    }
+
+    #[test]
+    fn a_random_start_that_finds_no_place_names_the_random_section() {
+        let dir = tempfile::tempdir().unwrap();
+        let w = tank_world(dir.path(), |w| {
+            w.replace("box_min: [-17.0, -7.0, -3.0]", "box_min: [500.0, 500.0, 500.0]")
+                .replace("box_max: [17.0, 7.0, 3.0]", "box_max: [501.0, 501.0, 501.0]")
+        });
+        let err = check_err(&w);
+        assert!(err.contains("robots.Random") && !err.contains("Explicit"), "{err}");
+    }
+
+    #[test]
+    fn a_negative_sweep_tolerance_is_called_negative() {
+        let dir = tempfile::tempdir().unwrap();
+        let root = env!("CARGO_MANIFEST_DIR");
+        let text = std::fs::read_to_string("worlds/sweep-si-disturbance.ron").unwrap();
+        let text = text.replace("tolerance: 0.05", "tolerance: -0.05");
+        let text = text.replace("base: \"", &format!("base: \"{root}/worlds/"));
+        let p = dir.path().join("s.ron");
+        std::fs::write(&p, text).unwrap();
+        let o = platoon(&[
+            "sweep",
+            s(&p),
+            "--shard",
+            "1/100000",
+            "--quiet",
+            "--out",
+            s(&dir.path().join("o")),
+        ]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("thresholds.tolerance: -0.05 m/s is negative"), "{err}");
+    }
+
+    #[test]
+    fn a_huge_vehicle_field_prints_as_1e308() {
+        let dir = tempfile::tempdir().unwrap();
+        let v = std::fs::read_to_string("vessels/bluerov2-heavy.ron").unwrap();
+        std::fs::write(dir.path().join("v.ron"), v.replace("mass: 13.5", "mass: 1e308")).unwrap();
+        let w = std::fs::read_to_string("worlds/tank-disturbance.ron")
+            .unwrap()
+            .replace("\"../vessels/bluerov2-heavy.ron\"", "\"v.ron\"");
+        std::fs::write(dir.path().join("w.ron"), w).unwrap();
+        let err = check_err(&dir.path().join("w.ron"));
+        assert!(err.contains("mass: 1e308 is out of range"), "{err}");
+        assert!(!err.contains("00000000000000000000"), "{err}");
+    }
+}

@@ -20,12 +20,17 @@ Stepping, with your own controller for chosen robots (0-based)::
     result = sim.finish()                # the same Result as platoon.run
 
 Errors are exceptions: WorldError (a world that cannot be loaded; the message names
-the file, the line or field and what is allowed), SimulationError, CommandError.
+the file, the line or field and what is allowed), SimulationError (also for a
+Simulation used from another thread than the one that made it), CommandError (a
+command out of range, names the robot and field), OutputError (an OSError:
+Result.write could not write, names the path). Inputs must be regular files of at
+most 1024 MiB (``set_max_input_mb`` raises it).
 The Gymnasium environment is ``platoon.gym.PlatoonEnv`` (needs gymnasium).
 """
 
 from ._platoon import (  # noqa: F401
     CommandError,
+    OutputError,
     Result,
     Simulation,
     SimulationError,
@@ -34,10 +39,12 @@ from ._platoon import (  # noqa: F401
     check,
     load_world,
     run,
+    set_max_input_mb,
 )
 
 __all__ = [
     "CommandError",
+    "OutputError",
     "Result",
     "Simulation",
     "SimulationError",
@@ -46,6 +53,7 @@ __all__ = [
     "check",
     "load_world",
     "run",
+    "set_max_input_mb",
     "to_pandas",
 ]
 

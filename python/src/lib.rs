@@ -33,6 +33,28 @@ pyo3::create_exception!(
     "A command for Simulation.set_commands was refused (unknown robot, wrong kind, not finite)."
 );
 
+pyo3::create_exception!(
+    _platoon,
+    OutputError,
+    PyOSError,
+    "An output could not be written (Result.write): an OSError whose filename is the path and whose message says why."
+);
+
+/// A write error as [`OutputError`] (errno, message, path), without the CLI's flag names.
+fn out_err(e: Error) -> PyErr {
+    match e {
+        Error::Write { path, source } => {
+            let msg = format!("{}: cannot write: {source}", path.display());
+            OutputError::new_err((source.raw_os_error().unwrap_or(0), msg, path.display().to_string()))
+        }
+        Error::Invalid { path, msg, .. } => {
+            let text = format!("{}: {msg}", path.display());
+            OutputError::new_err((0, text, path.display().to_string()))
+        }
+        e => py_err(e),
+    }
+}
+
 fn py_err(e: Error) -> PyErr {
     let msg = e.to_string();
     match e {
@@ -305,7 +327,7 @@ impl PyResult_ {
     /// Write the run directory (`trajectory.csv`, `contacts.csv`, `summary.json`,
     /// `world.ron`), whole or not at all, as `platoon run --out DIR` does.
     fn write(&self, dir: PathBuf) -> PyResult<()> {
-        platoon::output::write_outputs(&dir, &self.world, &self.run.trajectory, &self.summary).map_err(py_err)
+        platoon::output::write_outputs(&dir, &self.world, &self.run.trajectory, &self.summary).map_err(out_err)
     }
     fn __repr__(&self) -> String {
         format!(
@@ -354,17 +376,63 @@ self_cell::self_cell!(
     }
 );
 
+/// A [`SimCell`] bound to the thread that made it: a Simulation is not thread-safe
+/// (its plant is not `Send`), and pyo3's `unsendable` would answer another thread
+/// with a `PanicException`; this answers with a SimulationError instead.
+struct OnThread {
+    owner: std::thread::ThreadId,
+    cell: std::mem::ManuallyDrop<SimCell>,
+}
+
+// SAFETY: the cell is reached only through `get`/`get_mut`, which check that the
+// caller is on `owner`, and dropped only there (elsewhere it is leaked, as pyo3 does
+// for an `unsendable` class): it never leaves its thread.
+unsafe impl Send for OnThread {}
+// SAFETY: as above; shared access also happens only on `owner`.
+unsafe impl Sync for OnThread {}
+
+impl OnThread {
+    fn check(&self) -> PyResult<()> {
+        let here = std::thread::current().id();
+        if here == self.owner {
+            Ok(())
+        } else {
+            Err(SimulationError::new_err(format!(
+                "this Simulation was made on thread {:?} and is used from thread {here:?}: a Simulation is stepped from the thread that made it (make one per thread)",
+                self.owner
+            )))
+        }
+    }
+    fn get(&self) -> PyResult<&SimCell> {
+        self.check()?;
+        Ok(&self.cell)
+    }
+    fn get_mut(&mut self) -> PyResult<&mut SimCell> {
+        self.check()?;
+        Ok(&mut self.cell)
+    }
+}
+
+impl Drop for OnThread {
+    fn drop(&mut self) {
+        if std::thread::current().id() == self.owner {
+            // SAFETY: dropped once, here, on its own thread
+            unsafe { std::mem::ManuallyDrop::drop(&mut self.cell) }
+        }
+    }
+}
+
 /// A world being simulated one guidance tick at a time. Robots are numbered from 0
 /// (the rows of `state()`); commands replace chosen robots' guidance for one tick.
-#[pyclass(module = "platoon._platoon", name = "Simulation", unsendable)]
+#[pyclass(module = "platoon._platoon", name = "Simulation")]
 struct PySimulation {
-    cell: SimCell,
+    cell: OnThread,
     buf: platoon::State,
 }
 
 impl PySimulation {
     fn with<R>(&mut self, f: impl FnOnce(&mut platoon::Simulation) -> platoon::Result<R>) -> PyResult<R> {
-        self.cell.with_dependent_mut(|_, s| match s {
+        self.cell.get_mut()?.with_dependent_mut(|_, s| match s {
             Some(s) => f(s).map_err(py_err),
             None => Err(SimulationError::new_err("the simulation is finished")),
         })
@@ -384,7 +452,10 @@ impl PySimulation {
         let w = world_arg(world, seed)?;
         let cell = SimCell::try_new(w, |w| platoon::Simulation::new(w).map(Some)).map_err(py_err)?;
         Ok(PySimulation {
-            cell,
+            cell: OnThread {
+                owner: std::thread::current().id(),
+                cell: std::mem::ManuallyDrop::new(cell),
+            },
             buf: platoon::State::default(),
         })
     }
@@ -395,8 +466,11 @@ impl PySimulation {
     }
     /// Whether the run has ended (t_end, or stopped at the safety radius).
     #[getter]
-    fn done(&mut self) -> bool {
-        self.cell.with_dependent(|_, s| s.as_ref().is_none_or(|s| s.done()))
+    fn done(&mut self) -> PyResult<bool> {
+        Ok(self
+            .cell
+            .get()?
+            .with_dependent(|_, s| s.as_ref().is_none_or(|s| s.done())))
     }
     /// Seconds between ticks (guidance period for vessels, sampling period for
     /// single integrators).
@@ -498,11 +572,19 @@ impl PySimulation {
     fn finish(&mut self) -> PyResult<PyResult_> {
         let run = self
             .cell
+            .get_mut()?
             .with_dependent_mut(|_, s| s.take().map(|s| s.finish()))
             .ok_or_else(|| SimulationError::new_err("the simulation is finished"))?
             .map_err(py_err)?;
-        Ok(finished(self.cell.borrow_owner().clone(), run))
+        Ok(finished(self.cell.get()?.borrow_owner().clone(), run))
     }
+}
+
+/// Set the largest input file platoon reads, in MiB (default 1024; the command line's
+/// `--max-input-mb`). Inputs must be regular files; devices and FIFOs are refused.
+#[pyfunction]
+fn set_max_input_mb(mb: u64) {
+    platoon::config::set_max_input_mb(mb);
 }
 
 /// The Rust core of the `platoon` package.
@@ -517,5 +599,7 @@ fn _platoon(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("WorldError", m.py().get_type::<WorldError>())?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
     m.add("CommandError", m.py().get_type::<CommandError>())?;
+    m.add("OutputError", m.py().get_type::<OutputError>())?;
+    m.add_function(wrap_pyfunction!(set_max_input_mb, m)?)?;
     Ok(())
 }

@@ -351,13 +351,21 @@ impl<'w> Simulation<'w> {
                 commands.len()
             )));
         }
-        for (&i, &c) in robots.iter().zip(commands) {
+        for (k, &i) in robots.iter().enumerate() {
             if i >= self.world.len() {
                 return Err(Error::Command(format!(
                     "robot index {i} is out of range: the world has {} robots (0-based indices)",
                     self.world.len()
                 )));
             }
+            if let Some(j) = robots[..k].iter().position(|&r| r == i) {
+                return Err(Error::Command(format!(
+                    "robot {i} is given twice (commands {j} and {k}): one command per robot and tick"
+                )));
+            }
+            command_in_range(i, &commands[k])?;
+        }
+        for (&i, &c) in robots.iter().zip(commands) {
             self.plant.command(i, c)?;
         }
         Ok(())
@@ -375,6 +383,54 @@ impl<'w> Simulation<'w> {
             safety,
         })
     }
+}
+
+/// Largest |speed| of a command (m/s) and |yaw rate| (rad/s): the tracker caps a vessel
+/// file may set; beyond them the physics' f32 overflows before any cap acts.
+pub const MAX_COMMAND_SPEED: f64 = 100.0;
+/// Largest |yaw rate| of a command (rad/s).
+pub const MAX_COMMAND_YAW_RATE: f64 = 100.0;
+/// Largest |τ₁| (N) or |τ₂| (N·m) of a wrench command: a motor's thrust limit.
+pub const MAX_COMMAND_FORCE: f64 = 1e6;
+
+/// A command's numbers finite and within the limits above, for every plant; the error
+/// names the robot and the field.
+fn command_in_range(i: usize, c: &Command) -> Result<()> {
+    let fields: Vec<(&str, f64, f64, &str)> = match *c {
+        Command::Velocity(v) => (0..3)
+            .map(|k| {
+                (
+                    ["velocity[0]", "velocity[1]", "velocity[2]"][k],
+                    v[k],
+                    MAX_COMMAND_SPEED,
+                    "m/s",
+                )
+            })
+            .collect(),
+        Command::SurgeYawRate { surge, yaw_rate } => vec![
+            ("surge", surge, MAX_COMMAND_SPEED, "m/s"),
+            ("yaw_rate", yaw_rate, MAX_COMMAND_YAW_RATE, "rad/s"),
+        ],
+        Command::Wrench { tau1, tau2 } => vec![
+            ("tau1", tau1, MAX_COMMAND_FORCE, "N"),
+            ("tau2", tau2, MAX_COMMAND_FORCE, "N·m"),
+        ],
+    };
+    for (name, x, most, unit) in fields {
+        if !x.is_finite() {
+            return Err(Error::Command(format!(
+                "robot {i}: {name} = {x} is not a finite number"
+            )));
+        }
+        if x.abs() > most {
+            return Err(Error::Command(format!(
+                "robot {i}: {name} = {} {unit} is not allowed; |{name}| ≤ {} {unit} (the largest a tracker may ask for; beyond it the physics overflows)",
+                crate::error::num(x),
+                crate::error::num(most)
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Sample times k/rate for k = 0… up to t_end, with t_end itself always included.

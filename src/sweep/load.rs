@@ -275,7 +275,26 @@ impl Checker<'_> {
         if let Some(t) = &file.thresholds {
             self.within("thresholds.max_speed", t.max_speed, 0.0, MAX_SPEED, true, " m/s")?;
             let least = t.max_speed / 2f64.powi(MAX_BISECTION_STEPS as i32);
-            if !(t.tolerance.is_finite() && t.tolerance >= least) {
+            if !(t.tolerance > 0.0) || !t.tolerance.is_finite() {
+                return Err(self.bad(
+                    "thresholds.tolerance",
+                    format!(
+                        "{} m/s is {}: the bisection's tolerance is a positive width, at least {} m/s",
+                        show(t.tolerance),
+                        if t.tolerance.is_finite() {
+                            if t.tolerance < 0.0 {
+                                "negative"
+                            } else {
+                                "zero"
+                            }
+                        } else {
+                            "not a finite number"
+                        },
+                        show(least)
+                    ),
+                ));
+            }
+            if t.tolerance < least {
                 return Err(self.bad(
                     "thresholds.tolerance",
                     format!(

@@ -347,8 +347,8 @@ fn push_row(log: &mut Log, rec: &csv::StringRecord, c: &Columns, path: &Path, li
                 format!(
                     "column {} (`t`): {} is not after the previous row's {}; times must increase",
                     c.need[0] + 1,
-                    v[0],
-                    prev
+                    crate::error::num(v[0]),
+                    crate::error::num(prev)
                 ),
             ));
         }

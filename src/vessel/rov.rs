@@ -209,7 +209,12 @@ impl Vehicle {
             } else {
                 Err(bad(
                     field,
-                    format!("{v} is out of range; allowed {lo} ≤ {field} ≤ {hi} ({unit})"),
+                    format!(
+                        "{} is out of range; allowed {} ≤ {field} ≤ {} ({unit})",
+                        crate::error::num(v),
+                        crate::error::num(lo),
+                        crate::error::num(hi)
+                    ),
                 ))
             }
         };

@@ -30,7 +30,7 @@ impl Validator<'_> {
         let (size, center) = self.pool_box(p)?;
         let (physics_hz, ratio) = self.pool_rates(p, &vessel)?;
         let dt = 1.0 / physics_hz;
-        self.mocap(&p.mocap)?;
+        self.mocap("Pool", &p.mocap)?;
         let walls = walls_around(center, size);
         let (wlo, whi) = (walls.lo, walls.hi);
         let currents = self.currents(&p.currents, (wlo, whi), None, physics_hz)?;
@@ -184,18 +184,19 @@ impl Validator<'_> {
         Ok(())
     }
 
-    pub(super) fn mocap(&self, m: &MocapSpec) -> Result<()> {
+    /// The motion capture of `plant` ("Pool" or "Tank"), errors naming that section.
+    pub(super) fn mocap(&self, plant: &str, m: &MocapSpec) -> Result<()> {
         self.within(
-            "plant.Pool.mocap.position_noise_m",
+            &format!("plant.{plant}.mocap.position_noise_m"),
             m.position_noise_m,
             &bounds::POSITION_NOISE,
         )?;
         self.within(
-            "plant.Pool.mocap.heading_noise_rad",
+            &format!("plant.{plant}.mocap.heading_noise_rad"),
             m.heading_noise_rad,
             &bounds::HEADING_NOISE,
         )?;
-        self.within("plant.Pool.mocap.latency_s", m.latency_s, &bounds::LATENCY)?;
+        self.within(&format!("plant.{plant}.mocap.latency_s"), m.latency_s, &bounds::LATENCY)?;
         Ok(())
     }
 

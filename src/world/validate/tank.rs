@@ -46,7 +46,7 @@ impl Validator<'_> {
             self.within("plant.Tank.center.2", p.center.2, &bounds::POOL_CENTER)?,
         ];
         let (physics_hz, ratio) = self.tank_rates(p, &vehicle)?;
-        self.mocap(&p.mocap)?;
+        self.mocap("Tank", &p.mocap)?;
         let walls = walls_around([center[0], center[1]], [size[0], size[1]]);
         let z = [center[2] - 0.5 * size[2], center[2] + 0.5 * size[2]];
         let currents = self.currents(&p.currents, (walls.lo, walls.hi), Some(z), physics_hz)?;
@@ -208,8 +208,14 @@ impl Validator<'_> {
                             ),
                             None => format!("is not inside the basin with its {} m bounding radius", num(radius)),
                         };
+                        // a random start that found no place is the Random section's fault
+                        let field = if random.is_some() {
+                            "robots.Random".to_string()
+                        } else {
+                            format!("robots.Explicit[{i}].position")
+                        };
                         return Err(self.err(
-                            format!("robots.Explicit[{i}].position"),
+                            field,
                             format!(
                                 "vehicle {} at ({:.3}, {:.3}, {:.3}) {what}",
                                 i + 1,
