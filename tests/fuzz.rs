@@ -1394,3 +1394,207 @@ fn mutated_inputs_never_crash_hang_or_print_non_finite_numbers() {
         panic!("{} of {} fuzz cases failed\n{msg}", out.len(), cfg.cases);
     }
 }
+
+// ---------------------------------------------------------------- hostile surfaces (issue 20)
+
+/// Extreme and malformed values for a flag or a CSV cell.
+const HOSTILE: &[&str] = &[
+    "0", "-0", "1e-300", "-1e-300", "1e308", "-1e308", "NaN", "inf", "-inf", "abc", "", "0.5", "-0.5", "2", "1e3",
+];
+
+/// Seeded cases over the surfaces the world mutator does not reach: `trial` flags,
+/// `identify` logs (cells replaced, rows dropped, duplicated or jumped), 6-DOF vehicle
+/// files through a tank world, and special files (a FIFO, a device, links, a
+/// directory) as every input and `--out`. Each is judged as the world cases are (no
+/// panic, signal, hang, non-finite output, exit 0–2); a FIFO or link named as `--out`
+/// must still be one afterwards. PLATOON_FUZZ_HOSTILE_CASES (default 300).
+#[test]
+fn hostile_surfaces_never_crash_hang_or_print_non_finite_numbers() {
+    let cfg = Config::from_env();
+    let cases = env_num("PLATOON_FUZZ_HOSTILE_CASES", 300) as usize;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let tmp = tempfile::Builder::new()
+        .prefix("platoon-hostile-")
+        .tempdir()
+        .expect("temporary directory");
+    let dir = tmp.path();
+    for d in ["worlds", "vessels"] {
+        std::fs::create_dir_all(dir.join(d)).expect("layout");
+    }
+    for f in [
+        "vessels/huster-0.3.ron",
+        "vessels/bluerov2-heavy.ron",
+        "worlds/tank-disturbance.ron",
+        "worlds/si-circle.ron",
+    ] {
+        std::fs::write(dir.join(f), cap_time(&read(&root.join(f)))).expect("copy");
+    }
+    let s = |x: &str| x.to_string();
+    // a short clean trial: the log identify cases mutate
+    let e = exec(
+        &cfg,
+        dir,
+        "seed",
+        &[
+            s("trial"),
+            s("vessels/huster-0.3.ron"),
+            s("--maneuver"),
+            s("excitation"),
+            s("--duration"),
+            s("20"),
+            s("--out"),
+            s("ex"),
+        ],
+        cfg.budget * 4,
+    );
+    assert_eq!(e.code, Some(0), "seed trial: {}", e.stderr);
+    let log = std::fs::read_to_string(dir.join("ex/trial.csv")).expect("trial.csv");
+    let vehicle = read(&dir.join("vessels/bluerov2-heavy.ron"));
+    let fifo = dir.join("fifo");
+    assert!(
+        Command::new("mkfifo").arg(&fifo).status().is_ok_and(|s| s.success()),
+        "mkfifo"
+    );
+    std::os::unix::fs::symlink("/dev/zero", dir.join("zero-link")).expect("symlink");
+    std::os::unix::fs::symlink("/dev/null", dir.join("null-link")).expect("symlink");
+    let specials = ["fifo", "zero-link", "/dev/zero", "/dev/null", "worlds", "missing"];
+    let maneuvers = [
+        "turning-circle",
+        "zigzag",
+        "spiral",
+        "reverse-spiral",
+        "acceleration",
+        "stopping",
+        "free-decay",
+        "excitation",
+        "warp",
+    ];
+    let flags = [
+        "--thrust",
+        "--differential",
+        "--angle",
+        "--stop-thrust",
+        "--hold",
+        "--approach",
+        "--duration",
+        "--physics-hz",
+        "--current",
+        "--noise",
+        "--seed",
+    ];
+    let mut failures = Vec::new();
+    let mut rng = Rng::new(mix(cfg.seed, 20));
+    for i in 0..cases {
+        let id = format!("h{i}");
+        let pick = |rng: &mut Rng, v: &[&str]| v[(rng.next() % v.len() as u64) as usize].to_string();
+        let args: Vec<String> = match i % 4 {
+            0 => {
+                let mut a = vec![
+                    s("trial"),
+                    s("vessels/huster-0.3.ron"),
+                    s("--maneuver"),
+                    pick(&mut rng, &maneuvers),
+                ];
+                for _ in 0..1 + rng.next() % 3 {
+                    let f = pick(&mut rng, &flags);
+                    let v = pick(&mut rng, HOSTILE);
+                    let v = if f == "--current" || f == "--noise" {
+                        format!("{v},{}", pick(&mut rng, HOSTILE))
+                    } else {
+                        v
+                    };
+                    a.push(f);
+                    a.push(v);
+                }
+                if !a.iter().any(|x| x == "--duration") {
+                    a.extend([s("--duration"), s("5")]);
+                }
+                a
+            }
+            1 => {
+                let mut lines: Vec<String> = log.lines().map(String::from).collect();
+                for _ in 0..1 + rng.next() % 3 {
+                    let r = 1 + (rng.next() % (lines.len() as u64 - 1)) as usize;
+                    match rng.next() % 4 {
+                        0 => {
+                            let mut c: Vec<String> = lines[r].split(',').map(String::from).collect();
+                            let k = (rng.next() % c.len() as u64) as usize;
+                            c[k] = pick(&mut rng, HOSTILE);
+                            lines[r] = c.join(",");
+                        }
+                        1 => {
+                            lines.remove(r);
+                        }
+                        2 => {
+                            let l = lines[r].clone();
+                            lines.insert(r, l);
+                        }
+                        _ => {
+                            for l in lines.iter_mut().skip(r) {
+                                let mut c: Vec<String> = l.split(',').map(String::from).collect();
+                                c[1] = c[1].parse::<f64>().map_or(c[1].clone(), |x| (x + 2.4).to_string());
+                                *l = c.join(",");
+                            }
+                        }
+                    }
+                }
+                std::fs::write(dir.join(format!("{id}.csv")), lines.join("\n") + "\n").expect("log");
+                vec![
+                    s("identify"),
+                    format!("{id}.csv"),
+                    s("--vessel"),
+                    s("vessels/huster-0.3.ron"),
+                ]
+            }
+            2 => {
+                let (text, _) = mutate(&vehicle, mix(cfg.seed, i as u64));
+                std::fs::write(dir.join(format!("vessels/{id}.ron")), text).expect("vehicle");
+                let w =
+                    read(&dir.join("worlds/tank-disturbance.ron")).replace("bluerov2-heavy.ron", &format!("{id}.ron"));
+                std::fs::write(dir.join(format!("worlds/{id}.ron")), w).expect("tank world");
+                vec![s("check"), format!("worlds/{id}.ron")]
+            }
+            _ => {
+                let sp = pick(&mut rng, &specials);
+                match rng.next() % 7 {
+                    0 => vec![s("check"), sp],
+                    1 => vec![s("run"), sp, s("--quiet")],
+                    2 => vec![s("trial"), sp, s("--maneuver"), s("acceleration")],
+                    3 => vec![s("identify"), sp],
+                    4 => vec![s("replay"), sp],
+                    5 => vec![s("identify"), s("ex/trial.csv"), s("--out"), sp],
+                    _ => vec![s("run"), s("worlds/si-circle.ron"), s("--quiet"), s("--out"), sp],
+                }
+            }
+        };
+        let e = exec(&cfg, dir, &id, &args, cfg.budget);
+        if let Some((class, msg)) = judge(&e, None, false) {
+            failures.push(format!("case {i} [{class}] platoon {}: {msg}", args.join(" ")));
+        }
+        use std::os::unix::fs::FileTypeExt;
+        let fifo_ok = std::fs::symlink_metadata(&fifo).is_ok_and(|m| m.file_type().is_fifo());
+        let links_ok = ["zero-link", "null-link"]
+            .iter()
+            .all(|l| std::fs::symlink_metadata(dir.join(l)).is_ok_and(|m| m.file_type().is_symlink()));
+        let null_ok = std::fs::symlink_metadata("/dev/null").is_ok_and(|m| m.file_type().is_char_device());
+        assert!(
+            fifo_ok && links_ok && null_ok,
+            "case {i}: platoon {} replaced a special file",
+            args.join(" ")
+        );
+        for p in [
+            format!("{id}.csv"),
+            format!("vessels/{id}.ron"),
+            format!("worlds/{id}.ron"),
+        ] {
+            let _ = std::fs::remove_file(dir.join(p));
+        }
+    }
+    eprintln!("hostile surfaces: {cases} cases, {} failures", failures.len());
+    assert!(
+        failures.is_empty(),
+        "{} hostile cases failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
