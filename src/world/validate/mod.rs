@@ -52,7 +52,7 @@ struct RandomDraw {
 }
 
 /// Fewest guidance ticks a pool or tank run's t_end may hold.
-pub const MIN_GUIDANCE_TICKS: f64 = 10.0;
+pub const MIN_GUIDANCE_TICKS: f64 = 5.0;
 
 impl RandomDraw {
     /// A fresh position (and heading) for one robot, drawn from the same stream.
@@ -822,7 +822,7 @@ impl Validator<'_> {
         };
         let period = dt * every as f64;
         let ticks = t_end / period;
-        if ticks < MIN_GUIDANCE_TICKS {
+        if ticks < MIN_GUIDANCE_TICKS * (1.0 - 1e-9) {
             return Err(self.err(
                 format!("plant.{name}.guidance_hz"),
                 format!(
