@@ -55,6 +55,10 @@ pub enum Command {
         /// Largest memory for the recorded trajectory, in MiB (default 2048)
         #[arg(long, value_name = "MIB")]
         max_memory: Option<u64>,
+        /// Switch on the barrier safety filter with its defaults (a world's own
+        /// `safety_filter` is kept)
+        #[arg(long)]
+        safety_filter: bool,
     },
     /// Draw the figures (SVG and PNG) of a run directory or a sweep output directory.
     Plot {
@@ -82,6 +86,12 @@ pub enum Command {
         /// No progress bar
         #[arg(long, short)]
         quiet: bool,
+        /// Print the cases per cell and the interval half-width they give, and run nothing
+        #[arg(long)]
+        plan: bool,
+        /// Draw the figures (SVG and PNG) of the sweep directory afterwards
+        #[arg(long)]
+        plot: bool,
     },
     /// Join shard directories of one sweep into the files a whole run writes.
     Merge {
@@ -214,6 +224,13 @@ fn write_sweep(out: &std::path::Path, sw: &crate::sweep::Sweep, res: &crate::swe
     st.write("thresholds.csv", "sweep", thresholds.as_bytes())?;
     st.write("timing.csv", "sweep", timing.as_bytes())?;
     st.write("table.txt", "sweep", crate::sweep::table(sw, res).as_bytes())?;
+    st.write("rates.csv", "sweep", crate::sweep::rates_csv(sw, res).as_bytes())?;
+    st.write("compare.csv", "sweep", crate::sweep::compare_csv(sw, res).as_bytes())?;
+    st.write(
+        "threshold_stats.csv",
+        "sweep",
+        crate::sweep::threshold_stats_csv(sw, res).as_bytes(),
+    )?;
     st.write("sweep.id", "sweep", (sw.fingerprint()? + "\n").as_bytes())?;
     st.commit()
 }
@@ -336,6 +353,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
             plot,
             max_steps,
             max_memory,
+            safety_filter,
         } => cmd_run(RunArgs {
             world,
             out,
@@ -344,6 +362,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
             quiet,
             fail_on_contact,
             plot,
+            safety_filter,
             limits: limits(max_steps, max_memory),
         }),
         Command::Sweep {
@@ -352,7 +371,9 @@ fn dispatch(cli: Cli) -> Result<i32> {
             shard,
             threads,
             quiet,
-        } => cmd_sweep(&sweep, &out, shard, threads, quiet),
+            plan,
+            plot,
+        } => cmd_sweep(&sweep, &out, shard, threads, quiet, (plan, plot)),
         Command::Merge { sweep, shards, out } => cmd_merge(&sweep, &shards, &out),
         Command::Plot { dir } => cmd_plot(&dir),
         Command::Replay { dir } => cmd_replay(&dir),
@@ -377,6 +398,7 @@ struct RunArgs {
     quiet: bool,
     fail_on_contact: bool,
     plot: bool,
+    safety_filter: bool,
     limits: crate::config::WorkLimits,
 }
 
@@ -398,7 +420,10 @@ fn cmd_run(a: RunArgs) -> Result<i32> {
     if let Some(out) = &a.out {
         out_not_over_input(out, &a.world, "world file")?;
     }
-    let w = crate::world::load_with_limits(&a.world, a.seed, &a.limits)?;
+    let mut w = crate::world::load_with_limits(&a.world, a.seed, &a.limits)?;
+    if a.safety_filter {
+        w = crate::world::with_safety_filter(&w)?;
+    }
     let bar = progress_bar(
         a.quiet,
         1000,
@@ -471,9 +496,14 @@ fn cmd_sweep(
     shard: Option<String>,
     threads: Option<usize>,
     quiet: bool,
+    (plan, plot): (bool, bool),
 ) -> Result<i32> {
     out_not_over_input(out, sweep, "sweep file")?;
     let sw = crate::sweep::load(sweep)?;
+    if plan {
+        say(&crate::sweep::plan(&sw));
+        return Ok(0);
+    }
     let shard = match shard {
         None => (1, 1),
         Some(s) => parse_shard(&s).ok_or_else(|| {
@@ -511,6 +541,10 @@ fn cmd_sweep(
         mine as f64 / wall.max(1e-9),
         out.display()
     ));
+    if plot {
+        let files = crate::output::plot::plot_sweep(out)?;
+        say(&format!("{} figures in {}\n", files.len(), out.display()));
+    }
     Ok(0)
 }
 

@@ -2,7 +2,7 @@
 //! hulls at start in blue and at the end in red, trajectories, crossing points); for 3D
 //! worlds an isometric projection and the three planar views (tanks: the basin's edges
 //! and each vehicle's hull box at its recorded attitude) and the depth z(t); for tank
-//! runs roll, pitch and yaw (t); maxⱼ|φᵢⱼ|(t) with the tolerance; ω̇(t); adjacent
+//! runs roll, pitch, yaw and the tilt of the working vehicles (t) with the 10° line; maxⱼ|φᵢⱼ|(t) with the tolerance; ω̇(t); adjacent
 //! gaps(t) with r and R; the closest pair's hull clearance(t) with contacts marked. Sweeps: success rate against current speed per controller and
 //! the thresholds with their spread. Text is drawn with the bundled DejaVu Sans.
 //!
@@ -544,7 +544,7 @@ fn render_depth_attitude(
         let v = d.vehicles.iter().map(|s| s[i].attitude[a]);
         (format!("robot {}", i + 1), angle_line(&d.times, v), color(i))
     };
-    let panels: Vec<(String, &str, Vec<Series>)> = [
+    let mut panels: Vec<Panel> = [
         ("roll", "roll (°)"),
         ("pitch (positive: nose down)", "pitch (°)"),
         ("yaw", "yaw (°)"),
@@ -557,21 +557,38 @@ fn render_depth_attitude(
         } else {
             name.to_string()
         };
-        (t, *unit, (0..d.robots).map(|i| angle(a, i)).collect())
+        (t, *unit, (0..d.robots).map(|i| angle(a, i)).collect(), vec![])
     })
     .collect();
+    // tilt acos(cos roll cos pitch) of the working vehicles (broken: no line), and the
+    // report's 10° limit
+    let tilt = |i: usize| -> Series {
+        let pts = d.times.iter().zip(&d.vehicles).zip(&d.alive).map(|((&t, s), a)| {
+            let v = &s[i].attitude;
+            let deg = (v[0].cos() * v[1].cos()).clamp(-1.0, 1.0).acos().to_degrees();
+            (t, if a[i] { deg } else { f64::NAN })
+        });
+        (format!("robot {}", i + 1), pts.collect(), color(i))
+    };
+    let limit = crate::output::report::TILT_LIMIT_DEG;
+    panels.push((
+        "tilt of the working vehicles, acos(cos roll · cos pitch)".into(),
+        "tilt (°)",
+        (0..d.robots).map(tilt).collect(),
+        vec![(format!("{limit}°"), limit, RED)],
+    ));
     render!(st, "attitude", out, |root| attitude_panels(&root, &panels));
     Ok(())
 }
 
+/// A panel of a stacked figure: title, y label, lines, labelled horizontal lines.
+type Panel<'a> = (String, &'a str, Vec<Series>, Vec<(String, f64, RGBColor)>);
+
 /// Stacked time-series panels with one legend beside them.
-fn attitude_panels<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    panels: &[(String, &str, Vec<Series>)],
-) -> DResult<DB> {
+fn attitude_panels<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, panels: &[Panel]) -> DResult<DB> {
     let (plots, side) = root.split_horizontally(W as i32 - 110);
-    for (area, (t, unit, lines)) in plots.split_evenly((panels.len(), 1)).iter().zip(panels) {
-        series_panel(area, t, unit, lines, &[], &[], false)?;
+    for (area, (t, unit, lines, hl)) in plots.split_evenly((panels.len(), 1)).iter().zip(panels) {
+        series_panel(area, t, unit, lines, hl, &[], false)?;
     }
     let names = panels.first().map_or(&[][..], |p| &p.2[..]);
     for (k, (name, _, c)) in names.iter().enumerate() {
@@ -709,18 +726,134 @@ pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
             .or_default()
             .push(c[5].parse().unwrap_or(0.0));
     }
+    let rates = match std::fs::read_to_string(dir.join("rates.csv")) {
+        Ok(text) => Some(read_rates(&dir.join("rates.csv"), &text)?),
+        // a sweep directory written before rates.csv existed: no interval bands
+        Err(_) => None,
+    };
     let mut st = crate::output::outdir::Staging::update(dir, "plot")?;
     let mut out = Vec::new();
-    render!(st, "success", out, |root| sweep_chart(
-        &root,
-        "success rate against current speed",
-        &lines
-    ));
+    match &rates {
+        Some(r) => {
+            render!(st, "success", out, |root| band_chart(
+                &root,
+                "success rate against current speed (Wilson 95 % bands)",
+                r,
+                0
+            ));
+            render!(st, "claims", out, |root| claims_chart(&root, r));
+        }
+        None => render!(st, "success", out, |root| sweep_chart(
+            &root,
+            "success rate against current speed",
+            &lines
+        )),
+    }
     if !th.is_empty() {
         render!(st, "thresholds", out, |root| threshold_chart(&root, &th));
     }
     st.commit()?;
     Ok(out.iter().map(|n| dir.join(n)).collect())
+}
+
+/// rates.csv by series (variant, and kind when there are several): per speed, the six
+/// (rate, low, high) of success, the four claims and no contact.
+type Rates = std::collections::BTreeMap<String, Vec<(f64, [(f64, f64, f64); 6])>>;
+
+/// Read rates.csv: the variant's columns are those before `kind`; every number checked.
+fn read_rates(p: &Path, text: &str) -> Result<Rates> {
+    let header = text.lines().next().unwrap_or_default();
+    let h: Vec<&str> = header.split(',').collect();
+    let bad = |line: usize, msg: String| Error::Parse {
+        path: p.to_path_buf(),
+        line,
+        col: 1,
+        msg,
+    };
+    let kind = h
+        .iter()
+        .position(|c| *c == "kind")
+        .filter(|&k| k > 0 && h.len() == k + 22)
+        .ok_or_else(|| {
+            bad(
+                1,
+                "not a rates.csv header (variant columns, kind, speed_m_s, n, …)".into(),
+            )
+        })?;
+    let rows = crate::output::sweep_files::csv_rows(p, text, header)?;
+    let kinds: std::collections::BTreeSet<&str> = rows.iter().map(|(_, c)| c[kind]).collect();
+    let mut out = Rates::new();
+    for (line, c) in &rows {
+        let num = |i: usize| -> Result<f64> {
+            c[i].parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| bad(*line, format!("`{}`: `{}` is not a finite number", h[i], c[i])))
+        };
+        let mut v = [(0.0, 0.0, 0.0); 6];
+        for (k, e) in v.iter_mut().enumerate() {
+            let at = kind + 4 + 3 * k;
+            *e = (num(at)?, num(at + 1)?, num(at + 2)?);
+        }
+        let mut name = c[..kind].join(" + ");
+        if kinds.len() > 1 {
+            name = format!("{name}, {}", c[kind]);
+        }
+        out.entry(name).or_default().push((num(kind + 1)?, v));
+    }
+    Ok(out)
+}
+
+/// Rate `which` (0 success, 1–4 the claims, 5 no contact) of every series against the
+/// speed, in %, with its interval as a shaded band.
+fn band_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str, r: &Rates, which: usize) -> DResult<DB> {
+    let x1 = r
+        .values()
+        .flat_map(|v| v.iter().map(|p| p.0))
+        .fold(0.0_f64, f64::max)
+        .max(1e-3);
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..x1, 0.0..105.0)?;
+    chart
+        .configure_mesh()
+        .x_desc("current speed, turbulence σ (m/s)")
+        .y_desc("rate (%)")
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    for (k, (name, pts)) in r.iter().enumerate() {
+        let c = color(k);
+        let mut band: Vec<(f64, f64)> = pts.iter().map(|(s, v)| (*s, 100.0 * v[which].2)).collect();
+        band.extend(pts.iter().rev().map(|(s, v)| (*s, 100.0 * v[which].1)));
+        chart.draw_series(std::iter::once(Polygon::new(band, c.mix(0.18).filled())))?;
+        chart
+            .draw_series(
+                LineSeries::new(pts.iter().map(|(s, v)| (*s, 100.0 * v[which].0)), c.stroke_width(2)).point_size(4),
+            )?
+            .label(name.as_str())
+            .legend(key(c, 2));
+    }
+    legend_box(&mut chart)?;
+    Ok(())
+}
+
+/// The four claims' and no contact's rates against the speed, one panel each.
+fn claims_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, r: &Rates) -> DResult<DB> {
+    let names = [
+        "claim 1: path convergence",
+        "claim 2: common speed",
+        "claim 3: gaps in band",
+        "claim 4: no overlap",
+        "no hull contact",
+    ];
+    let panels = root.split_evenly((2, 3));
+    for (k, area) in panels.iter().enumerate().take(5) {
+        band_chart(area, names[k], r, k + 1)?;
+    }
+    Ok(())
 }
 
 fn sweep_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str, lines: &[Series]) -> DResult<DB> {
@@ -760,7 +893,7 @@ fn threshold_chart<DB: DrawingBackend>(
     let n = th.len();
     let mut chart = ChartBuilder::on(root)
         .caption(
-            "threshold current speed per controller (mean, min–max over seeds)",
+            "threshold current speed per variant (mean, min–max, each bisection)",
             ("sans-serif", 22),
         )
         .margin(12)
@@ -787,6 +920,13 @@ fn threshold_chart<DB: DrawingBackend>(
             vec![(x, lo), (x, hi)],
             c.stroke_width(2),
         )))?;
+        // every threshold, spread sideways by its rank so equal values stay visible
+        let m = v.len().max(2) as f64 - 1.0;
+        chart.draw_series(
+            v.iter()
+                .enumerate()
+                .map(|(i, &y)| Circle::new((x + 0.15 + 0.2 * i as f64 / m, y), 2, c.mix(0.6).filled())),
+        )?;
         chart
             .draw_series(std::iter::once(Circle::new((x, mean), 6, c.filled())))?
             .label(name.as_str())

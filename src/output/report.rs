@@ -52,12 +52,79 @@ pub struct Summary {
     /// Hull clearance (worlds with hulls).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub safety: Option<crate::safety::SafetyReport>,
+    /// What the barrier safety filter did (worlds with `safety_filter`); its per-tick
+    /// series is in barrier.csv.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub safety_filter: Option<crate::safety::BarrierReport>,
     /// Path crossings the final platoon is long enough to occupy twice at once.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub crossing_warnings: Vec<String>,
-    /// Pool runs: per vessel.
+    /// Tank runs: the working vehicles' attitude over the recorded samples.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub attitude: Option<AttitudeReport>,
+    /// Pool and tank runs: per vessel.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub vessels: Vec<VesselReport>,
+}
+
+/// Tilt above which a tank vehicle counts as off level in the report (deg).
+pub const TILT_LIMIT_DEG: f64 = 10.0;
+
+/// The attitude of a tank run's working vehicles: tilt = acos(cos φ cos θ), the angle
+/// between the body and world z axes, over the recorded samples while alive (record at
+/// the physics rate, `time.sample_rate_hz`, to see every step).
+#[derive(Clone, Debug, Serialize)]
+pub struct AttitudeReport {
+    /// Largest tilt (deg).
+    pub max_tilt_deg: f64,
+    /// The vehicle (from 1) of it.
+    pub max_tilt_robot: usize,
+    /// Time of the largest tilt (s).
+    pub max_tilt_t_s: f64,
+    /// Fraction of the working vehicles' samples tilted above [`TILT_LIMIT_DEG`].
+    pub above_10deg_fraction: f64,
+}
+
+/// Tilt (deg) of ZYX Euler roll and pitch.
+fn tilt_deg(attitude: &[f64; 3]) -> f64 {
+    (attitude[0].cos() * attitude[1].cos())
+        .clamp(-1.0, 1.0)
+        .acos()
+        .to_degrees()
+}
+
+/// Per vehicle the largest tilt while alive (deg), and the run's [`AttitudeReport`];
+/// None without vehicle samples (pool and single-integrator runs).
+fn attitude(traj: &Trajectory) -> Option<(Vec<f64>, AttitudeReport)> {
+    let n = traj.robots;
+    if traj.vehicles.is_empty() || n == 0 {
+        return None;
+    }
+    let mut per = vec![0.0_f64; n];
+    let mut worst = AttitudeReport {
+        max_tilt_deg: 0.0,
+        max_tilt_robot: 1,
+        max_tilt_t_s: traj.times.first().copied().unwrap_or(0.0),
+        above_10deg_fraction: 0.0,
+    };
+    let (mut above, mut rows) = (0usize, 0usize);
+    for (j, (v, s)) in traj.vehicles.iter().zip(&traj.samples).enumerate() {
+        if !s.alive {
+            continue;
+        }
+        let (k, i) = (j / n, j % n);
+        let t = tilt_deg(&v.attitude);
+        per[i] = per[i].max(t);
+        if t > worst.max_tilt_deg {
+            worst.max_tilt_deg = t;
+            worst.max_tilt_robot = i + 1;
+            worst.max_tilt_t_s = traj.times[k];
+        }
+        above += usize::from(t > TILT_LIMIT_DEG);
+        rows += 1;
+    }
+    worst.above_10deg_fraction = if rows > 0 { above as f64 / rows as f64 } else { 0.0 };
+    Some((per, worst))
 }
 
 /// Per-vessel figures of a pool run.
@@ -67,6 +134,9 @@ pub struct VesselReport {
     pub id: usize,
     /// Fraction of physics steps with a motor command clipped by its limits.
     pub saturated_fraction: f64,
+    /// Tank vehicles: the largest tilt while working, over the recorded samples (deg).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_tilt_deg: Option<f64>,
 }
 
 /// Why and when a run stopped before t_end.
@@ -90,6 +160,7 @@ pub fn controller_name(w: &World) -> &'static str {
 pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summary {
     let traj = &run.trajectory;
     let spread: f64 = metrics.final_gaps.iter().sum();
+    let att = attitude(traj);
     Summary {
         schema_version: SCHEMA_VERSION,
         world: world.file.name.clone(),
@@ -112,6 +183,7 @@ pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summar
             crate::world::Plant::Tank(_) => "tank",
         },
         safety: run.safety.clone(),
+        safety_filter: run.barrier.clone(),
         crossing_warnings: {
             crate::safety::crossings(&world.path, 1e-6)
                 .into_iter()
@@ -131,8 +203,10 @@ pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summar
             .map(|(i, &f)| VesselReport {
                 id: i + 1,
                 saturated_fraction: f,
+                max_tilt_deg: att.as_ref().map(|(per, _)| per[i]),
             })
             .collect(),
+        attitude: att.map(|(_, a)| a),
     }
 }
 
@@ -168,16 +242,33 @@ fn write_text(o: &mut String, world: &World, s: &Summary) -> std::fmt::Result {
     if let Some(sf) = &s.safety {
         write_safety(o, sf)?;
     }
+    if let Some(b) = &s.safety_filter {
+        write_barrier(o, b)?;
+    }
     for wmsg in &s.crossing_warnings {
         writeln!(o, "warning: {wmsg}")?;
     }
-    for v in &s.vessels {
+    if let Some(a) = &s.attitude {
         writeln!(
+            o,
+            "attitude: largest tilt of a working vehicle {:.2}° (vehicle {} at t = {:.3} s), {:.2} % of the working samples above {TILT_LIMIT_DEG}°",
+            a.max_tilt_deg,
+            a.max_tilt_robot,
+            a.max_tilt_t_s,
+            100.0 * a.above_10deg_fraction
+        )?;
+    }
+    for v in &s.vessels {
+        write!(
             o,
             "vessel {}: motors saturated {:.1} % of the time",
             v.id,
             100.0 * v.saturated_fraction
         )?;
+        match v.max_tilt_deg {
+            Some(t) => writeln!(o, ", largest tilt {t:.2}°")?,
+            None => writeln!(o)?,
+        }
     }
     writeln!(
         o,
@@ -321,6 +412,72 @@ fn write_safety(o: &mut String, sf: &crate::safety::SafetyReport) -> std::fmt::R
     }
     if sf.contacts.len() > 10 {
         writeln!(o, "    … {} contacts in all (contacts.csv)", sf.contacts.len())?;
+    }
+    Ok(())
+}
+
+/// The barrier filter's activity.
+fn write_barrier(o: &mut String, b: &crate::safety::BarrierReport) -> std::fmt::Result {
+    let p = &b.params;
+    let pct = |a: u64, n: u64| if n == 0 { 0.0 } else { 100.0 * a as f64 / n as f64 };
+    writeln!(
+        o,
+        "safety filter: barrier, {} (γ = {:.3} 1/s, margin {} m, enclosing radius {:.4} m, δ = {} m/s, lag {:.3} s{})",
+        match p.mode {
+            crate::safety::BarrierMode::Decentralised => "decentralised",
+            crate::safety::BarrierMode::Centralised => "centralised",
+        },
+        p.gain,
+        p.margin,
+        p.radius,
+        p.disturbance,
+        p.lag,
+        p.max_speed.map_or(String::new(), |v| format!(", speed ≤ {v} m/s"))
+    )?;
+    writeln!(
+        o,
+        "  active in {:.1} % of {} ticks ({:.1} % of robot-ticks); ‖u − u_nom‖ mean {:.4} m/s ({:.4} when active), max {:.4} m/s at t = {:.3} s",
+        pct(b.active_ticks, b.ticks),
+        b.ticks,
+        pct(b.active_robot_ticks, b.robot_ticks),
+        b.mean_correction,
+        b.mean_active_correction,
+        b.max_correction,
+        b.max_correction_t
+    )?;
+    let h = if b.min_barrier.is_finite() {
+        let who = match b.min_barrier_pair {
+            (i, 0) => format!("robot {i} and a wall"),
+            (i, j) => format!("robots {i} and {j}"),
+        };
+        format!("{:.4} m ({who} at t = {:.3} s)", b.min_barrier, b.min_barrier_t)
+    } else {
+        "none within reach".to_string()
+    };
+    writeln!(
+        o,
+        "  infeasible programs {} (largest slack {:.4} m/s), solver failures {}; smallest barrier value {h}",
+        b.infeasible, b.max_slack, b.solver_failures
+    )?;
+    if b.deadlocks.is_empty() {
+        writeln!(
+            o,
+            "  deadlocks (speed < {} of nominal for ≥ {} s, off the path): none",
+            p.deadlock_fraction, p.deadlock_time
+        )?;
+    } else {
+        writeln!(
+            o,
+            "  deadlocks (speed < {} of nominal for ≥ {} s, off the path): {}",
+            p.deadlock_fraction,
+            p.deadlock_time,
+            b.deadlocks
+                .iter()
+                .take(10)
+                .map(|d| format!("robot {} {:.2}–{:.2} s", d.robot, d.start, d.end))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )?;
     }
     Ok(())
 }
@@ -529,6 +686,23 @@ pub fn contacts_csv(sf: &crate::safety::SafetyReport) -> String {
     o
 }
 
+/// The barrier filter per guidance tick: t, robots changed, largest ‖u − u_nom‖, the
+/// smallest barrier value (empty when nothing was within reach).
+pub fn barrier_csv(b: &crate::safety::BarrierReport) -> String {
+    let mut o = String::from("t,active,max_correction_m_s,min_barrier_m\n");
+    for e in &b.series {
+        num(&mut o, e.t);
+        o.push_str(&format!(",{},", e.active));
+        num(&mut o, e.max_correction);
+        o.push(',');
+        if e.min_barrier.is_finite() {
+            num(&mut o, e.min_barrier);
+        }
+        o.push('\n');
+    }
+    o
+}
+
 /// Write the run's outputs into `dir`, whole (see `output::outdir`).
 pub fn write_outputs(dir: &Path, world: &World, traj: &Trajectory, s: &Summary) -> Result<()> {
     let mut st = crate::output::outdir::Staging::new(dir, "run")?;
@@ -536,7 +710,8 @@ pub fn write_outputs(dir: &Path, world: &World, traj: &Trajectory, s: &Summary) 
     st.commit()
 }
 
-/// Stage the run's files (trajectory.csv, world.ron, contacts.csv, summary.json).
+/// Stage the run's files (trajectory.csv, world.ron, contacts.csv, barrier.csv,
+/// summary.json).
 pub fn stage_outputs(
     st: &mut crate::output::outdir::Staging,
     world: &World,
@@ -547,6 +722,9 @@ pub fn stage_outputs(
     st.write("world.ron", "run", crate::world::to_ron(&world.file).as_bytes())?;
     if let Some(sf) = &s.safety {
         st.write("contacts.csv", "run", contacts_csv(sf).as_bytes())?;
+    }
+    if let Some(b) = &s.safety_filter {
+        st.write("barrier.csv", "run", barrier_csv(b).as_bytes())?;
     }
     st.write("summary.json", "run", (to_json(s) + "\n").as_bytes())
 }

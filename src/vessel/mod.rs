@@ -16,10 +16,12 @@ pub(crate) mod model;
 pub(crate) mod rov;
 pub(crate) mod tracker;
 
-pub use current::{Current, CurrentSpec, Grid};
+pub use current::{realise_turbulence, Current, CurrentSpec, Grid, Turbulence};
 pub use envelope::{largest_scale, SteadyMotion, SteadyTurn};
 pub use model::{bounds, convex_overlap, Hull, Model, Thrusters, TrackerGains, Vessel, VesselFile, VesselOverrides};
-pub use rov::{rov_track, BodyFrame, RovTrackerGains, ThrusterLimits, ThrusterSpec, Vehicle, VehicleFile};
+pub use rov::{
+    rov_track, BodyFrame, RovTrackerGains, ThrusterLimits, ThrusterSpec, Vehicle, VehicleFile, ALLOCATION_LEVELS,
+};
 pub use tracker::{
     track, track_surge_yaw_rate, track_surge_yaw_rate_ff, wrap, Motors, Tracker, TurnReference, MIN_SWAY_MARGIN,
 };

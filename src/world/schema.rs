@@ -53,6 +53,59 @@ pub struct WorldFile {
     /// Hull clearance checks (pool worlds: on by default with the vessel's hull).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub safety: Option<crate::safety::SafetySpec>,
+    /// A safety filter between guidance and the plant (docs/model.md, "Barrier safety
+    /// filter"; beyond the paper). Default none; `platoon run --safety-filter` sets
+    /// `Barrier()` for any world.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety_filter: Option<SafetyFilterSpec>,
+}
+
+/// A safety filter (`safety_filter: Barrier(..)`).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum SafetyFilterSpec {
+    /// Barrier certificates on the commanded velocities (Wang, Ames, Egerstedt 2017).
+    Barrier(BarrierSpec),
+}
+
+/// The barrier filter's settings; every field optional (docs/model.md, "Barrier safety
+/// filter", gives the defaults' derivation).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields, rename = "Barrier")]
+pub struct BarrierSpec {
+    /// γ (1/s): a clearance h may shrink at most at γ h. Default: single integrators
+    /// min(5, f_s) with f_s the sampling rate (the guarantee needs γ/f_s ≤ 1); vessels
+    /// 1/lag. Range 10⁻³ ≤ γ ≤ 10³, and γ ≤ f_s for single integrators.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gain: Option<f64>,
+    /// Margin m (m) added to the enclosing radii. Default 0.02; 0 ≤ m ≤ 10.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin: Option<f64>,
+    /// The velocity-tracking lag (s) the default gain respects. Default: 0 for single
+    /// integrators; for vessels the tracker's slowest time constant plus the motor lag,
+    /// half a guidance period and the motion-capture latency. 0 ≤ lag ≤ 100.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lag: Option<f64>,
+    /// ℓ (m), pool vessels only: the filtered point lies ℓ ahead of the hull's centre
+    /// on its axis, so that surge and yaw rate move it in any direction (the
+    /// Robotarium's unicycle form). Default 0.1; 0 < ℓ ≤ 10.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub look_ahead: Option<f64>,
+    /// δ (m/s): bound of each robot's velocity error. Default: the world's disturbance
+    /// bound (single integrators) or the currents' summed top speed (vessels);
+    /// 0 ≤ δ ≤ 100.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disturbance: Option<f64>,
+    /// One program for the fleet instead of one per robot. Default false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub centralised: bool,
+    /// Deadlock: filtered speed below this fraction of the nominal one. Default 0.1;
+    /// 0 ≤ f ≤ 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deadlock_fraction: Option<f64>,
+    /// Deadlock: for at least this long (s). Default 2; 0 < T ≤ 10⁶.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deadlock_time_s: Option<f64>,
 }
 
 /// What the robots are. Default `SingleIntegrator`.
@@ -134,6 +187,12 @@ pub struct PoolSpec {
     /// Water currents, added up. Default none (still water).
     #[serde(default)]
     pub currents: Vec<crate::vessel::current::CurrentSpec>,
+    /// Impulsive pushes on vessels drawn from the seed. Default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pushes: Option<crate::world::faults::PushSpec>,
+    /// One motor of one vessel with its thrust limits scaled. Default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor_fault: Option<crate::world::faults::MotorFaultSpec>,
 }
 
 /// The seed as a non-negative integer, with a message that says so (not "Expected comma").
@@ -224,6 +283,14 @@ pub struct MocapSpec {
     /// Latency of the fixes (s); default 0; 0 ≤ latency ≤ 10.
     #[serde(default)]
     pub latency_s: f64,
+    /// Pool worlds: probability that a vessel's fix is lost at a guidance tick (guidance
+    /// then holds the last fix it had); default 0; 0 ≤ p ≤ 0.99. Drawn from the seed.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub dropout_probability: f64,
+    /// Pool worlds: each tick's fix per vessel is older by a further U[0, jitter] s
+    /// (rounded to physics steps); default 0; 0 ≤ jitter ≤ 1. Drawn from the seed.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub latency_jitter_s: f64,
 }
 
 /// The path f(ω) (docs/model.md, "Paths"); sizes in m, ω dimensionless.
