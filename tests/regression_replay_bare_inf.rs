@@ -41,12 +41,14 @@ fn extreme_positions_embed_as_json_numbers() {
         }
     }
     std::fs::write(&mp, m.to_string()).unwrap();
+    // replay now refuses positions beyond ±1e7 m (issue 20, finding 8), naming the
+    // cell, so ±1e308 never reaches the page
     let o = platoon(&["replay", out.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let html = std::fs::read_to_string(out.join("replay.html")).unwrap();
-    let a = html.find("const D=").unwrap() + 8;
-    let b = a + html[a..].find(";\nconst K=").unwrap();
-    let v: serde_json::Value = serde_json::from_str(&html[a..b]).expect("valid JSON");
-    assert_eq!(v["x"][0].as_f64(), Some(1e308));
-    assert_eq!(v["y"][0].as_f64(), Some(-1e308));
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("trajectory.csv:2:") && err.contains("1e308") && err.contains("1e7"),
+        "{err}"
+    );
+    assert!(!out.join("replay.html").exists());
 }

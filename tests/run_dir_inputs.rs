@@ -57,11 +57,9 @@ fn replay_embeds_valid_json_for_extreme_finite_values() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("o");
     run_into("worlds/si-circle.ron", &out);
-    // ±1e308 used to become bare `inf` after the 4-decimal rounding (x·1e4 overflows)
-    edit_line(&out.join("trajectory.csv"), 2, |l| set_field(l, 3, "1e308"));
-    edit_line(&out.join("trajectory.csv"), 3, |l| {
-        set_field(l, 4, "-1.7976931348623157e308")
-    });
+    // the largest positions replay draws (±1e7 m) and a subnormal embed as JSON numbers
+    edit_line(&out.join("trajectory.csv"), 2, |l| set_field(l, 3, "9999999.5"));
+    edit_line(&out.join("trajectory.csv"), 3, |l| set_field(l, 4, "-9999999.5"));
     edit_line(&out.join("trajectory.csv"), 4, |l| set_field(l, 5, "5e-324"));
     reseal(&out);
     let o = platoon(&["replay", out.to_str().unwrap()]);
@@ -76,10 +74,15 @@ fn replay_embeds_valid_json_for_extreme_finite_values() {
     let v = embedded(&out);
     let x = v["x"].as_array().unwrap();
     let y = v["y"].as_array().unwrap();
-    assert_eq!(x[0].as_f64(), Some(1e308));
-    assert_eq!(y[1].as_f64(), Some(-f64::MAX));
-    assert_eq!(x.len(), 1201 * 3);
-    assert!(x.iter().chain(y).all(|n| n.as_f64().is_some_and(f64::is_finite)));
+    assert!((x[0].as_f64().unwrap() - 9999999.5).abs() < 1e-3);
+    assert!((y[1].as_f64().unwrap() + 9999999.5).abs() < 1e-3);
+    // beyond them, refused with the cell (issue 20, finding 8)
+    edit_line(&out.join("trajectory.csv"), 2, |l| set_field(l, 3, "1e308"));
+    reseal(&out);
+    let o = platoon(&["replay", out.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("trajectory.csv:2:") && err.contains("1e308"), "{err}");
 }
 
 #[test]
