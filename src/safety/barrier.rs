@@ -467,39 +467,10 @@ impl BarrierFilter {
             return;
         }
         self.push_speed(dim, 0, inp.headings[i]);
-        self.cons.push_sparse(&[(dim, -1.0)], 0.0); // s ≥ 0
         self.x0.clear();
         self.x0.extend_from_slice(&ui[..dim]);
-        self.x0.push(0.0);
-        self.w.clear();
-        self.w.resize(dim, 1.0);
-        self.w.push(SLACK_WEIGHT);
-        self.x.resize(nv, 0.0);
-        // hard first: the slack pinned at 0 by its own row's twin
-        self.cons.push_sparse(&[(dim, 1.0)], 0.0);
-        let hard = self.solver.solve(&self.w, &self.x0, &self.cons, &mut self.x);
-        let result = match hard {
-            Ok(()) => Ok(0.0),
-            Err(QpFailure::Infeasible) => {
-                // drop the pin (the last row): the slack takes what no u can
-                self.cons.pop();
-                self.solver
-                    .solve(&self.w, &self.x0, &self.cons, &mut self.x)
-                    .map(|()| self.x[dim])
-            }
-            Err(e) => Err(e),
-        };
-        match result {
-            Ok(slack) => {
-                for k in 0..dim {
-                    u[i][k] = self.x[k];
-                }
-                if hard.is_err() {
-                    self.report.infeasible += 1;
-                    self.report.max_slack = self.report.max_slack.max(slack);
-                }
-            }
-            Err(_) => self.report.solver_failures += 1,
+        if self.solve_with_slack(nv) {
+            u[i][..dim].copy_from_slice(&self.x[..dim]);
         }
     }
 
@@ -573,43 +544,54 @@ impl BarrierFilter {
                 self.push_speed(dim, i * dim, inp.headings[i]);
             }
         }
-        self.cons.push_sparse(&[(s, -1.0)], 0.0);
         self.x0.clear();
         for i in 0..n {
             self.x0.extend_from_slice(&self.nominal[i][..dim]);
         }
+        if self.solve_with_slack(nv) {
+            for i in 0..n {
+                if inp.controlled[i] {
+                    u[i][..dim].copy_from_slice(&self.x[i * dim..(i + 1) * dim]);
+                }
+            }
+        }
+    }
+
+    /// Solve the program in `self.cons` about `self.x0` (the velocities; the slack, the
+    /// last of `nv` unknowns, is added here): first with the slack pinned at 0, then, if
+    /// that is infeasible, with s ≥ 0 at [`SLACK_WEIGHT`], counted. The solution is in
+    /// `self.x`; false if the solver gave up (the nominal commands stand).
+    fn solve_with_slack(&mut self, nv: usize) -> bool {
+        let s = nv - 1;
+        self.cons.push_sparse(&[(s, -1.0)], 0.0); // s ≥ 0
+        self.cons.push_sparse(&[(s, 1.0)], 0.0); // s ≤ 0: the hard program
         self.x0.push(0.0);
         self.w.clear();
         self.w.resize(s, 1.0);
         self.w.push(SLACK_WEIGHT);
         self.x.resize(nv, 0.0);
-        self.cons.push_sparse(&[(s, 1.0)], 0.0);
         let hard = self.solver.solve(&self.w, &self.x0, &self.cons, &mut self.x);
         let result = match hard {
-            Ok(()) => Ok(0.0),
+            Ok(()) => Ok(()),
             Err(QpFailure::Infeasible) => {
+                // drop the pin (the last row): the slack takes what no u can
                 self.cons.pop();
-                self.solver
-                    .solve(&self.w, &self.x0, &self.cons, &mut self.x)
-                    .map(|()| self.x[s])
+                self.solver.solve(&self.w, &self.x0, &self.cons, &mut self.x)
             }
             Err(e) => Err(e),
         };
         match result {
-            Ok(slack) => {
-                for i in 0..n {
-                    if inp.controlled[i] {
-                        for k in 0..dim {
-                            u[i][k] = self.x[i * dim + k];
-                        }
-                    }
-                }
+            Ok(()) => {
                 if hard.is_err() {
                     self.report.infeasible += 1;
-                    self.report.max_slack = self.report.max_slack.max(slack);
+                    self.report.max_slack = self.report.max_slack.max(self.x[s]);
                 }
+                true
             }
-            Err(_) => self.report.solver_failures += 1,
+            Err(_) => {
+                self.report.solver_failures += 1;
+                false
+            }
         }
     }
 
