@@ -159,9 +159,11 @@ fn head_on_pair_follows_the_closed_form() {
         let mut x = [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]];
         let d_hull = 0.3;
         let mut changed = Vec::new();
-        let mut bound_ticks = 0;
+        let mut bound_ticks = 0u64;
+        let (mut h_min, mut max_change) = (f64::INFINITY, 0.0f64);
         for k in 0..200 {
             let h = (x[1][0] - x[0][0]) - d_hull;
+            h_min = h_min.min(h);
             let mut u = [[v, 0.0, 0.0], [-v, 0.0, 0.0]];
             // measured velocities: symmetric, so the split is at 0
             let vel = [[u[0][0], 0.0, 0.0], [u[1][0], 0.0, 0.0]];
@@ -186,7 +188,9 @@ fn head_on_pair_follows_the_closed_form() {
             x[1][0] += t_tick * u[1][0];
             let h_next = (x[1][0] - x[0][0]) - d_hull;
             if 0.5 * gain * h < v {
-                bound_ticks += 1;
+                // counted as a change above 1e-9 (1 + ‖u_nom‖), as the report documents
+                bound_ticks += u64::from(v - 0.5 * gain * h > 1e-9 * (1.0 + v));
+                max_change = max_change.max(v - 0.5 * gain * h);
                 assert!(
                     (h_next - h * (1.0 - gain * t_tick)).abs() < 1e-9 * (1.0 + h),
                     "{mode:?} tick {k}"
@@ -194,9 +198,19 @@ fn head_on_pair_follows_the_closed_form() {
             }
             assert!(h_next > 0.0);
         }
-        assert!(bound_ticks > 150);
+        assert!(bound_ticks > 150, "{bound_ticks}");
         let r = f.finish(10.0);
-        assert!(r.min_barrier > 0.0 && r.active_ticks > 100, "{r:?}");
+        // the report's figures against this test's own bookkeeping
+        assert_eq!(r.ticks, 200);
+        assert_eq!(r.active_ticks, bound_ticks, "{mode:?}");
+        assert_eq!(r.active_robot_ticks, 2 * bound_ticks);
+        assert!((r.min_barrier - h_min).abs() < 1e-12 && r.min_barrier > 0.0, "{r:?}");
+        assert!(
+            (r.max_correction - max_change).abs() < 1e-9,
+            "{} vs {max_change}",
+            r.max_correction
+        );
+        assert_eq!((r.infeasible, r.solver_failures), (0, 0));
     }
 }
 

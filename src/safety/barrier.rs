@@ -116,7 +116,8 @@ pub struct BarrierSample {
 pub struct BarrierReport {
     /// The settings.
     pub params: BarrierParams,
-    /// Guidance ticks filtered, and those in which it changed at least one command.
+    /// Guidance ticks filtered, and those in which it changed at least one command (a
+    /// change is ‖u − u_nom‖ > 10⁻⁹ (1 + ‖u_nom‖)).
     pub ticks: u64,
     /// See `ticks`.
     pub active_ticks: u64,
@@ -439,22 +440,14 @@ impl BarrierFilter {
             self.cons.push(&row[..nv], -share);
             barrier_rows += 1;
         }
-        if let Some(w) = &inp.walls {
-            let (planes, k) = w.planes();
-            for (nw, c) in &planes[..k] {
-                let h = dot(*nw, inp.positions[i]) - c - p.radius - p.margin;
-                let need = -p.gain * h + p.disturbance;
-                // a wall too far to bind: skipped
-                if need <= -self.reach_cap() {
-                    continue;
-                }
-                for kk in 0..dim {
-                    row[kk] = -nw[kk];
-                }
-                row[dim] = -1.0;
-                self.cons.push(&row[..nv], -need);
-                barrier_rows += 1;
+        let (walls, nw_count) = self.wall_needs(inp, i);
+        for (nw, need) in &walls[..nw_count] {
+            for kk in 0..dim {
+                row[kk] = -nw[kk];
             }
+            row[dim] = -1.0;
+            self.cons.push(&row[..nv], -need);
+            barrier_rows += 1;
         }
         if barrier_rows == 0 {
             return;
@@ -516,22 +509,15 @@ impl BarrierFilter {
             if !inp.controlled[i] {
                 continue;
             }
-            if let Some(w) = &inp.walls {
-                let (planes, k) = w.planes();
-                for (nw, c) in &planes[..k] {
-                    let h = dot(*nw, inp.positions[i]) - c - p.radius - p.margin;
-                    let need = -p.gain * h + p.disturbance;
-                    if need <= -self.reach_cap() {
-                        continue;
-                    }
-                    entries.clear();
-                    for kk in 0..dim {
-                        entries.push((i * dim + kk, -nw[kk]));
-                    }
-                    entries.push((s, -1.0));
-                    any_violated |= -dot(*nw, nominal[i]) > -need;
-                    self.cons.push_sparse(&entries, -need);
+            let (walls, nw_count) = self.wall_needs(inp, i);
+            for (nw, need) in &walls[..nw_count] {
+                entries.clear();
+                for kk in 0..dim {
+                    entries.push((i * dim + kk, -nw[kk]));
                 }
+                entries.push((s, -1.0));
+                any_violated |= -dot(*nw, nominal[i]) > -need;
+                self.cons.push_sparse(&entries, -need);
             }
         }
         self.entries = entries;
@@ -595,9 +581,24 @@ impl BarrierFilter {
         }
     }
 
-    /// A wall row nᵀu ≥ need can bind only if need > −(the round's reach speed).
-    fn reach_cap(&self) -> f64 {
-        self.reach
+    /// Robot i's wall rows nᵀuᵢ ≥ need = −γh + δ (n into the water), those that can
+    /// bind: need > −(the round's reach speed).
+    fn wall_needs(&self, inp: &BarrierInput, i: usize) -> ([([f64; 3], f64); 6], usize) {
+        let mut out = [([0.0; 3], 0.0); 6];
+        let mut k = 0;
+        if let Some(w) = &inp.walls {
+            let p = &self.params;
+            let (planes, count) = w.planes();
+            for (nw, c) in &planes[..count] {
+                let h = dot(*nw, inp.positions[i]) - c - p.radius - p.margin;
+                let need = -p.gain * h + p.disturbance;
+                if need > -self.reach {
+                    out[k] = (*nw, need);
+                    k += 1;
+                }
+            }
+        }
+        (out, k)
     }
 
     /// The speed polygon of the unknowns at `at..at + dim`.
