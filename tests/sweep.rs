@@ -531,3 +531,94 @@ fn a_random_base_draws_its_start_per_seed_and_plan_prints_half_widths() {
     let e = platoon::sweep::load(&s).unwrap_err().to_string();
     assert!(e.contains("start_jitter") && e.contains("Random"), "{e}");
 }
+
+#[test]
+fn the_safety_filter_axis_runs_every_case_with_and_without_the_filter_on_the_same_draws() {
+    // contact-crossing: two vessels meet head-on at the pool's centre and touch
+    let dir = tempfile::tempdir().unwrap();
+    let base = worlds().join("contact-crossing.ron");
+    let body = format!(
+        "Sweep(name: \"filter-axis\", base: {:?}, current_speed: List([0.0, 0.05]), seeds: [3, 4], safety_filter: [false, true])",
+        base.to_str().unwrap()
+    );
+    let path = write_sweep(dir.path(), &body);
+    let sw = platoon::sweep::load(&path).unwrap();
+    let names: Vec<String> = sw.variants.iter().map(|v| v.name()).collect();
+    assert_eq!(names, ["dgvf", "dgvf + barrier"]);
+    assert_eq!(sw.cases.len(), 2 * 2 * 2);
+    for c in sw.cases.iter().filter(|c| c.variant == 0) {
+        let off = sw
+            .world(0, c.kind, c.speed, c.direction_deg, c.seed, c.perturbation)
+            .unwrap();
+        let on = sw
+            .world(1, c.kind, c.speed, c.direction_deg, c.seed, c.perturbation)
+            .unwrap();
+        assert!(off.barrier.is_none() && on.barrier.is_some());
+        // the same draws: the start, and everything else but the filter
+        assert_eq!(
+            platoon::sweep::start_fingerprint(&off),
+            platoon::sweep::start_fingerprint(&on)
+        );
+        let (o_off, o_on) = (
+            platoon::sweep::Sweep::outcome(&off).unwrap(),
+            platoon::sweep::Sweep::outcome(&on).unwrap(),
+        );
+        assert!(
+            o_off.contacts >= 1,
+            "seed {} at {} m/s: the head-on meeting touches",
+            c.seed,
+            c.speed
+        );
+        assert_eq!(
+            o_on.contacts, 0,
+            "seed {} at {} m/s: the filter keeps them apart",
+            c.seed, c.speed
+        );
+    }
+    // the filter-on arm is the world `run --safety-filter` runs, whatever the seed
+    let out = dir.path().join("run");
+    let r = platoon(&[
+        "run",
+        base.to_str().unwrap(),
+        "--safety-filter",
+        "--seed",
+        "4",
+        "--quiet",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let case = sw
+        .cases
+        .iter()
+        .find(|c| c.variant == 1 && c.seed == 4 && c.speed == 0.0)
+        .unwrap();
+    let o = platoon::sweep::Sweep::outcome(&sw.case_world(case).unwrap()).unwrap();
+    assert_eq!(s["platoon"].as_bool().unwrap(), o.platoon);
+    // the rows and the per-variant files name both columns
+    let sweep_out = dir.path().join("sweep");
+    let r = platoon(&[
+        "sweep",
+        path.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        sweep_out.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let rates = std::fs::read_to_string(sweep_out.join("rates.csv")).unwrap();
+    assert!(rates.starts_with("controller,safety_filter,kind,"), "{rates}");
+    assert!(
+        rates.contains("\ndgvf,none,") && rates.contains("\ndgvf,barrier,"),
+        "{rates}"
+    );
+    let results = std::fs::read_to_string(sweep_out.join("results.csv")).unwrap();
+    assert_eq!(results.lines().filter(|l| l.contains(",dgvf + barrier,")).count(), 4);
+    // a malformed axis names the field and what is allowed
+    for bad in ["[]", "[true, true]", "[false, true, false]"] {
+        let p = write_sweep(dir.path(), &body.replace("[false, true]", bad));
+        let e = platoon::sweep::load(&p).unwrap_err().to_string();
+        assert!(e.contains("safety_filter") && e.contains("allowed"), "{bad}: {e}");
+    }
+}

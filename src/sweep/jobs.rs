@@ -53,15 +53,16 @@ impl Sweep {
         o.final_max_abs_phi.is_finite() && self.success.iter().all(|c| c.holds(o))
     }
 
-    /// Largest speed in [0, max] with success, by bisection (first kind and perturbation).
-    pub fn threshold(&self, controller: usize, seed: u64, dir: f64) -> Result<(f64, usize)> {
+    /// Variant `variant`'s largest speed in [0, max] with success, by bisection (first
+    /// kind and perturbation).
+    pub fn threshold(&self, variant: usize, seed: u64, dir: f64) -> Result<(f64, usize)> {
         let t = self
             .file
             .thresholds
             .as_ref()
             .map_or((1.0, 0.01), |t| (t.max_speed, t.tolerance));
         let ok = |v: f64| -> Result<bool> {
-            match Sweep::outcome(&self.world(controller, 0, v, dir, seed, 0)?) {
+            match Sweep::outcome(&self.world(variant, 0, v, dir, seed, 0)?) {
                 Ok(o) => Ok(self.judge(&o)),
                 Err(Error::Simulation { .. }) => Ok(false),
                 Err(e) => Err(e),
@@ -191,7 +192,7 @@ fn job(sweep: &Sweep, j: usize, progress: &(dyn Fn() + Sync)) -> Result<Row> {
         (j, Some(case_row(sweep, c, &o, &start)), None)
     } else {
         let (v, seed, dir) = sweep.bisections[j - sweep.cases.len()];
-        let (v, runs) = sweep.threshold(sweep.variants[v].controller, seed, dir)?;
+        let (v, runs) = sweep.threshold(v, seed, dir)?;
         let row = format!("{},{},{runs}", sweep.threshold_prefix(j), float_text(v));
         (j, None, Some(row))
     };

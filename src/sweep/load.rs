@@ -6,8 +6,9 @@
 //! jobs ([`super::run`]).
 
 use super::{
-    show, Case, CaseVariant, CurrentKind, Sweep, SweepFile, Values, Variant, DEFAULT_SUCCESS, MAX_BISECTION_STEPS,
-    MAX_DIRECTION_DEG, MAX_ENTRIES, MAX_JITTER_M, MAX_JITTER_OMEGA, MAX_JOBS, MAX_PERCENT, MAX_SPEED, MAX_VALUES,
+    show, Case, CaseVariant, CurrentKind, Sweep, SweepFile, Values, Variant, DEFAULT_SUCCESS, FILTER_OFF, FILTER_ON,
+    MAX_BISECTION_STEPS, MAX_DIRECTION_DEG, MAX_ENTRIES, MAX_JITTER_M, MAX_JITTER_OMEGA, MAX_JOBS, MAX_PERCENT,
+    MAX_SPEED, MAX_VALUES,
 };
 use crate::error::{Error, Result};
 use crate::world::PlantSpec;
@@ -48,13 +49,22 @@ pub fn load(path: &Path) -> Result<Sweep> {
     } else {
         file.seeds.clone()
     };
+    let filters = ck.safety_filter(&file)?;
     ck.job_count(&file, speeds.len(), dirs.len(), seeds.len())?;
-    let variants: Vec<CaseVariant> = (0..file.controllers.len())
-        .map(|c| CaseVariant {
-            controller: c,
-            columns: vec![file.controllers[c].label()],
-        })
-        .collect();
+    let mut variants = Vec::new();
+    for c in 0..file.controllers.len() {
+        for &f in &filters {
+            let mut columns = vec![file.controllers[c].label()];
+            if let Some(on) = f {
+                columns.push(if on { FILTER_ON } else { FILTER_OFF }.to_string());
+            }
+            variants.push(CaseVariant {
+                controller: c,
+                safety_filter: f,
+                columns,
+            });
+        }
+    }
     let cases = grid(&file, &variants, &speeds, &dirs, &seeds);
     let mut bisections = Vec::new();
     if file.thresholds.is_some() {
@@ -117,6 +127,24 @@ struct Checker<'a> {
 }
 
 impl Checker<'_> {
+    /// The arms of the safety-filter axis: [None] without it, else one or two distinct
+    /// settings.
+    fn safety_filter(&self, file: &SweepFile) -> Result<Vec<Option<bool>>> {
+        let Some(list) = &file.safety_filter else {
+            return Ok(vec![None]);
+        };
+        if list.is_empty() || list.len() > 2 || (list.len() == 2 && list[0] == list[1]) {
+            return Err(self.bad(
+                "safety_filter",
+                format!(
+                    "{} entries; allowed: [false, true], [true, false], [false] or [true] (each setting once)",
+                    list.len()
+                ),
+            ));
+        }
+        Ok(list.iter().map(|&b| Some(b)).collect())
+    }
+
     fn bad(&self, f: &str, m: String) -> Error {
         Error::invalid(self.path, f, m)
     }
@@ -486,8 +514,9 @@ impl Checker<'_> {
 
     /// Cases plus bisections, counted before allocating, at most [`MAX_JOBS`].
     fn job_count(&self, file: &SweepFile, n_speeds: usize, n_dirs: usize, n_seeds: usize) -> Result<()> {
+        let arms = file.safety_filter.as_ref().map_or(1, Vec::len);
         let n_cases = [
-            file.controllers.len(),
+            file.controllers.len() * arms,
             file.current_kind.len(),
             n_speeds,
             n_dirs,
@@ -497,7 +526,7 @@ impl Checker<'_> {
         .iter()
         .fold(1u128, |a, &b| a * b as u128);
         let n_bis = if file.thresholds.is_some() {
-            (file.controllers.len() * n_seeds * n_dirs) as u128
+            (file.controllers.len() * arms * n_seeds * n_dirs) as u128
         } else {
             0
         };
@@ -505,8 +534,9 @@ impl Checker<'_> {
             return Err(self.bad(
                 "cases",
                 format!(
-                    "controllers ({}) × current_kind ({}) × current_speed ({}) × current_direction_deg ({}) × seeds ({}) × perturbations ({}) = {n_cases} cases{}; at most {MAX_JOBS} jobs are allowed: use fewer values or split the study",
+                    "controllers ({}){} × current_kind ({}) × current_speed ({}) × current_direction_deg ({}) × seeds ({}) × perturbations ({}) = {n_cases} cases{}; at most {MAX_JOBS} jobs are allowed: use fewer values or split the study",
                     file.controllers.len(),
+                    if arms > 1 { format!(" × safety_filter ({arms})") } else { String::new() },
                     file.current_kind.len(),
                     n_speeds,
                     n_dirs,
@@ -521,12 +551,12 @@ impl Checker<'_> {
 }
 
 impl Sweep {
-    /// Build (and so validate) the worlds at the extremes: every controller, kind and
+    /// Build (and so validate) the worlds at the extremes: every variant, kind and
     /// perturbation at the largest speed, the bisection's upper end, and every seed.
     fn validate_corners(&self, speeds: &[f64], dirs: &[f64], seeds: &[u64]) -> Result<()> {
         let vmax = speeds.iter().copied().fold(0.0, f64::max);
         let (d0, s0) = (dirs[0], seeds[0]);
-        for c in 0..self.file.controllers.len() {
+        for c in 0..self.variants.len() {
             for k in 0..self.file.current_kind.len() {
                 for p in 0..self.file.perturbations.len() {
                     self.world(c, k, vmax, d0, s0, p)?;

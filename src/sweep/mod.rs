@@ -106,6 +106,11 @@ pub struct SweepFile {
     /// The threshold bisections, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub thresholds: Option<Thresholds>,
+    /// The safety-filter axis: `[false, true]` runs every case without and with the
+    /// barrier filter (the base world's `safety_filter`, or the default filter when it
+    /// has none) on the same draws; `[true]` only with it. Absent: as the base world.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety_filter: Option<Vec<bool>>,
     /// An `Explicit` base start perturbed per seed (a `Random` base draws its own start
     /// per seed without it). Default none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -190,25 +195,37 @@ pub const DEFAULT_SUCCESS: [Criterion; 5] = [
 ];
 
 /// One arm of the comparison: what a case varies besides the shared draws (start, noise,
-/// disturbance), so every variant runs the same cases. Today the controller; a further
-/// axis adds a field here, a column name to [`VARIANT_COLUMNS`] and its value to
-/// `columns`, and everything keyed by variant (rates, comparisons, table, plots)
-/// follows.
+/// disturbance), so every variant runs the same cases: the controller and, with the
+/// `safety_filter` axis, the barrier filter off or on. A further axis adds a field
+/// here, a column name to [`Sweep::variant_columns`] and its value to `columns`, and
+/// everything keyed by variant (rates, comparisons, table, plots) follows.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CaseVariant {
     /// Index into [`SweepFile::controllers`].
     pub controller: usize,
-    /// The values of [`VARIANT_COLUMNS`], in order (CSV labels).
+    /// The barrier filter: off, on, or None (as the base world has it).
+    pub safety_filter: Option<bool>,
+    /// The values of [`Sweep::variant_columns`], in order (CSV labels).
     pub columns: Vec<String>,
 }
 
-/// The columns naming a variant in rates.csv and compare.csv.
-pub const VARIANT_COLUMNS: [&str; 1] = ["controller"];
+/// The label of the filter-off arm (left out of variant names).
+pub const FILTER_OFF: &str = "none";
+/// The label of the filter-on arm.
+pub const FILTER_ON: &str = "barrier";
 
 impl CaseVariant {
-    /// The name in the table and figures: the column values joined by ` + `.
+    /// The name in results.csv, the table and figures: the column values joined by
+    /// ` + `, the filter-off arm's "none" left out (`dgvf`, `dgvf + barrier`).
     pub fn name(&self) -> String {
-        self.columns.join(" + ")
+        let parts: Vec<&str> = self
+            .columns
+            .iter()
+            .enumerate()
+            .filter(|(k, c)| *k == 0 || c.as_str() != FILTER_OFF)
+            .map(|(_, c)| c.as_str())
+            .collect();
+        parts.join(" + ")
     }
 }
 
@@ -431,6 +448,18 @@ pub struct Sweep {
     pub variants: Vec<CaseVariant>,
     /// The success definition (the sweep's `success`, or [`DEFAULT_SUCCESS`]).
     pub success: Vec<Criterion>,
+}
+
+impl Sweep {
+    /// The columns naming a variant in rates.csv, compare.csv and threshold_stats.csv:
+    /// `controller`, and `safety_filter` when the sweep has that axis.
+    pub fn variant_columns(&self) -> Vec<&'static str> {
+        if self.file.safety_filter.is_some() {
+            vec!["controller", "safety_filter"]
+        } else {
+            vec!["controller"]
+        }
+    }
 }
 
 /// Outcome of one run.

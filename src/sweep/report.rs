@@ -10,7 +10,7 @@
 //! (`files`), which prints these.
 
 use super::stats::{self, Paired, Z95};
-use super::{Results, Sweep, VARIANT_COLUMNS};
+use super::{Results, Sweep};
 use crate::output::report::float_text;
 use std::fmt::Write as _;
 
@@ -96,7 +96,7 @@ fn with_interval(k: usize, n: usize) -> String {
 /// The text of rates.csv.
 pub fn rates_csv(sweep: &Sweep, res: &Results) -> String {
     let v = verdicts(sweep, res);
-    let mut o = VARIANT_COLUMNS.join(",");
+    let mut o = sweep.variant_columns().join(",");
     o.push_str(",kind,speed_m_s,n,successes,rate,ci_low,ci_high");
     for c in ["claim1", "claim2", "claim3", "claim4", "no_contact"] {
         let _ = write!(o, ",{c}_rate,{c}_ci_low,{c}_ci_high");
@@ -186,7 +186,7 @@ pub(super) fn comparisons(sweep: &Sweep, res: &Results) -> Vec<Comparison> {
 pub fn compare_csv(sweep: &Sweep, res: &Results) -> String {
     let mut o = String::new();
     for s in ["a", "b"] {
-        for c in VARIANT_COLUMNS {
+        for c in sweep.variant_columns() {
             let _ = write!(o, "{c}_{s},");
         }
     }
@@ -254,7 +254,7 @@ pub(super) fn thresholds_of(sweep: &Sweep, res: &Results, v: usize) -> Vec<f64> 
 
 /// The text of threshold_stats.csv (header only without thresholds).
 pub fn threshold_stats_csv(sweep: &Sweep, res: &Results) -> String {
-    let mut o = VARIANT_COLUMNS.join(",");
+    let mut o = sweep.variant_columns().join(",");
     o.push_str(",kind,n,mean_m_s,mean_ci_low,mean_ci_high,median_m_s,median_ci_low,median_ci_high\n");
     for (v, n, m, md) in threshold_stats(sweep, res) {
         let _ = writeln!(

@@ -8,7 +8,7 @@
 
 use super::{show, Case, CurrentKind, Sweep, Values, Variant};
 use crate::error::{Error, Result};
-use crate::world::{ControllerSpec, ObserverSpec, PlantSpec, PoolSpec, WorldFile};
+use crate::world::{BarrierSpec, ControllerSpec, ObserverSpec, PlantSpec, PoolSpec, SafetyFilterSpec, WorldFile};
 use rand::{Rng, SeedableRng};
 use std::path::Path;
 
@@ -86,6 +86,8 @@ impl Sweep {
             format!("controllers[{controller}].DgvfObserver.bandwidth")
         } else if let Some(rest) = field.strip_prefix("controller.FixedOrdering") {
             format!("controllers[{controller}].FixedOrdering{rest}")
+        } else if field.starts_with("safety_filter") && self.file.safety_filter.is_some() {
+            "safety_filter".into()
         } else if field.contains("vessel") && pert > 0 {
             format!("perturbations[{pert}]")
         } else if let Some(i) = self.file.seeds.iter().position(|s| *s == seed) {
@@ -138,18 +140,19 @@ impl Sweep {
         Ok(format!("{h:016x} {} jobs", self.cases.len() + self.bisections.len()))
     }
 
-    /// The world of one case: the base world with controller variant `controller`,
-    /// current kind `kind` at `speed` (m/s) towards `dir_deg`, `seed`, and perturbation
-    /// `pert`, validated.
+    /// The world of one case: the base world with variant `variant` (an index into
+    /// [`Sweep::variants`]: its controller and safety filter), current kind `kind` at
+    /// `speed` (m/s) towards `dir_deg`, `seed`, and perturbation `pert`, validated.
     pub fn world(
         &self,
-        controller: usize,
+        variant: usize,
         kind: usize,
         speed: f64,
         dir_deg: f64,
         seed: u64,
         pert: usize,
     ) -> Result<crate::World> {
+        let controller = self.variants[variant].controller;
         let j = Knobs {
             controller,
             kind,
@@ -160,6 +163,13 @@ impl Sweep {
         let mut f = self.base.clone();
         f.seed = seed;
         self.set_controller(&mut f, controller);
+        match self.variants[variant].safety_filter {
+            Some(false) => f.safety_filter = None,
+            Some(true) if f.safety_filter.is_none() => {
+                f.safety_filter = Some(SafetyFilterSpec::Barrier(BarrierSpec::default()));
+            }
+            _ => {}
+        }
         let th = dir_deg.to_radians();
         let (s, c) = th.sin_cos();
         match &mut f.plant {
@@ -406,8 +416,8 @@ impl Sweep {
     }
 
     /// The world of case `c`.
-    pub(super) fn case_world(&self, c: &Case) -> Result<crate::World> {
-        self.world(c.controller, c.kind, c.speed, c.direction_deg, c.seed, c.perturbation)
+    pub fn case_world(&self, c: &Case) -> Result<crate::World> {
+        self.world(c.variant, c.kind, c.speed, c.direction_deg, c.seed, c.perturbation)
     }
 }
 
