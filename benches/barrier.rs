@@ -17,6 +17,7 @@ fn params() -> BarrierParams {
         margin: 0.02,
         lag: 0.5,
         disturbance: 0.0,
+        relative_disturbance: 0.0,
         radius: 0.2571,
         max_speed: Some(1.2),
         look_ahead: 0.1,

@@ -135,6 +135,7 @@ fn params(gain: f64, disturbance: f64) -> BarrierParams {
         margin: 0.0,
         lag: 0.0,
         disturbance,
+        relative_disturbance: 2.0 * disturbance,
         radius: 0.15,
         max_speed: None,
         look_ahead: 0.0,
@@ -387,4 +388,44 @@ fn a_filter_needs_a_hull() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("safety_filter") && err.contains("hull"), "{err}");
+}
+
+/// The default disturbance bounds: a uniform current drifts every vessel alike, so it
+/// bounds each robot's error (walls, obstacles) but not the difference of two (pairs);
+/// a vortex varies across the pool, so pairs take twice its bound; a given δ makes
+/// δ_rel = 2δ. Checked against the currents' speeds, computed here.
+#[test]
+fn default_disturbance_bounds_follow_the_currents() {
+    let dir = tempfile::tempdir().unwrap();
+    let vessel = std::fs::canonicalize("vessels/huster-0.3.ron").unwrap();
+    let base = std::fs::read_to_string("worlds/pool-circle.ron")
+        .unwrap()
+        .replace("../vessels/huster-0.3.ron", vessel.to_str().unwrap());
+    let world = |currents: &str, filter: &str| {
+        let text = base
+            .replace(
+                "        mocap:",
+                &format!("        currents: [{currents}],\n        mocap:"),
+            )
+            .replacen("time:", &format!("safety_filter: Barrier({filter}),\n    time:"), 1);
+        let p = dir.path().join("w.ron");
+        std::fs::write(&p, text).unwrap();
+        platoon::world::load(&p, None).unwrap().barrier.unwrap()
+    };
+    let b = world("Uniform(velocity: (0.12, -0.05))", "");
+    assert!((b.disturbance - 0.13).abs() < 1e-12, "{}", b.disturbance);
+    assert_eq!(b.relative_disturbance, 0.0);
+    let b = world("Uniform(velocity: (0.12, -0.05))", "disturbance: 0.04");
+    assert_eq!((b.disturbance, b.relative_disturbance), (0.04, 0.08));
+    let b = world("Uniform(velocity: (0.12, -0.05))", "relative_disturbance: 0.01");
+    assert_eq!(b.relative_disturbance, 0.01);
+    // a Lamb–Oseen vortex peaks at 0.0640 Γ / ρ_c at r ≈ 1.1209 ρ_c, inside the pool
+    let b = world("Vortex(center: (0.0, 0.0), circulation: 0.5, core_radius: 0.5)", "");
+    let peak = 0.5 / (2.0 * std::f64::consts::PI * 1.1209 * 0.5) * (1.0 - (-1.1209f64 * 1.1209).exp());
+    assert!(
+        (b.disturbance - peak).abs() < 2e-3 * peak,
+        "{} vs {peak}",
+        b.disturbance
+    );
+    assert!((b.relative_disturbance - 2.0 * b.disturbance).abs() < 1e-12);
 }

@@ -7,13 +7,14 @@
 //! ```text
 //!   h_ij = ‖xᵢ − xⱼ‖ − (ρᵢ + ρⱼ + m)          pairs (ρ: radius of the disc or sphere
 //!   h_iw = nᵀxᵢ − c − ρᵢ − m                   walls   that encloses the hull, m: margin)
-//!   n̂ᵀ(uᵢ − uⱼ) ≥ −γ h_ij + δᵢ + δⱼ            n̂ = (xᵢ − xⱼ)/‖xᵢ − xⱼ‖
+//!   n̂ᵀ(uᵢ − uⱼ) ≥ −γ h_ij + δ_rel              n̂ = (xᵢ − xⱼ)/‖xᵢ − xⱼ‖
 //!   nᵀuᵢ        ≥ −γ h_iw + δᵢ
 //!   ‖uᵢ‖ ≤ v_max (a 16-gon inscribed in the disc; in 3D also |w| ≤ v_max)
 //! ```
 //!
-//! with γ (1/s) the barrier gain and δ (m/s) a bound of each robot's velocity error
-//! (disturbance, current, tracking). Why it holds: for any velocity history,
+//! with γ (1/s) the barrier gain, δ (m/s) a bound of each robot's velocity error
+//! (disturbance, current, tracking) and δ_rel ≤ 2δ one of the difference of two
+//! robots' errors (against a robot not controlled, 2δ). Why it holds: for any velocity history,
 //! ‖Δx(t+τ)‖ ≥ n̂ᵀΔx(t+τ) = ‖Δx(t)‖ + ∫ n̂ᵀΔẋ, so if the robots move at u + e with
 //! ‖e‖ ≤ δ over a tick of length T ≤ 1/γ, h(t+τ) ≥ (1 − γτ) h(t) ≥ 0. Single
 //! integrators hold u over each tick (exact); vessels follow it through a tracker whose
@@ -62,8 +63,12 @@ pub struct BarrierParams {
     /// The velocity-tracking lag the gain respects (s): 0 for single integrators; for
     /// vessels the tracker's time constant, half a guidance tick and the latency.
     pub lag: f64,
-    /// δ (m/s): bound of each robot's velocity error (disturbance, current).
+    /// δ (m/s): bound of each robot's velocity error (disturbance, current), used on
+    /// walls and on robots that are not controlled.
     pub disturbance: f64,
+    /// δ_rel (m/s): bound of ‖eᵢ − eⱼ‖ for two controlled robots' velocity errors (2δ
+    /// at most; 0 for a uniform current, which drifts every robot alike).
+    pub relative_disturbance: f64,
     /// ρ (m): radius of the disc (2D) or sphere (3D) that encloses the hull.
     pub radius: f64,
     /// Speed bound of the filtered command (m/s); None: no bound (single integrators).
@@ -340,7 +345,10 @@ impl BarrierFilter {
     fn neighbours(&mut self, inp: &BarrierInput, speed: f64) -> (f64, (usize, usize)) {
         let p = &self.params;
         let n = inp.positions.len();
-        let reach = 2.0 * p.radius + p.margin + (2.0 * speed + 2.0 * p.disturbance) / p.gain + 1e-9;
+        let reach = 2.0 * p.radius
+            + p.margin
+            + (2.0 * speed + (2.0 * p.disturbance).max(p.relative_disturbance)) / p.gain
+            + 1e-9;
         self.order.clear();
         self.order.extend(0..n);
         let xs = inp.positions;
@@ -429,7 +437,7 @@ impl BarrierFilter {
                 for k in 0..dim {
                     v[k] = inp.velocities[i][k] + inp.velocities[e.j][k];
                 }
-                0.5 * dot(e.n, v) + 0.5 * (-p.gain * e.h + 2.0 * p.disturbance)
+                0.5 * dot(e.n, v) + 0.5 * (-p.gain * e.h + p.relative_disturbance)
             } else {
                 dot(e.n, inp.velocities[e.j]) - p.gain * e.h + 2.0 * p.disturbance
             };
@@ -487,8 +495,8 @@ impl BarrierFilter {
                     continue; // written from the controlled side
                 }
                 entries.clear();
-                // n̂ᵀ(uᵢ − uⱼ) ≥ −γh + 2δ  →  −n̂ᵀuᵢ + n̂ᵀuⱼ − s ≤ γh − 2δ
-                let mut rhs = p.gain * e.h - 2.0 * p.disturbance;
+                // n̂ᵀ(uᵢ − uⱼ) ≥ −γh + δ_rel  →  −n̂ᵀuᵢ + n̂ᵀuⱼ − s ≤ γh − δ_rel
+                let mut rhs = p.gain * e.h - p.relative_disturbance;
                 let mut lhs = 0.0;
                 for k in 0..dim {
                     entries.push((i * dim + k, -e.n[k]));
@@ -500,7 +508,7 @@ impl BarrierFilter {
                         lhs += e.n[k] * nominal[j][k];
                     }
                 } else {
-                    rhs -= dot(e.n, inp.velocities[j]);
+                    rhs -= dot(e.n, inp.velocities[j]) + 2.0 * p.disturbance - p.relative_disturbance;
                 }
                 entries.push((s, -1.0));
                 any_violated |= lhs > rhs;

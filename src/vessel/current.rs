@@ -407,6 +407,12 @@ impl Current {
         }
     }
 
+    /// Whether the current is the same everywhere at every instant (uniform or a gust),
+    /// so that it drifts every vessel alike.
+    pub fn is_uniform(&self) -> bool {
+        matches!(self, Current::Uniform(_) | Current::Uniform3(_) | Current::Gust { .. })
+    }
+
     /// The largest speed this current can have in the box [lo, hi] (m/s), for C5.
     pub fn bound(&self, lo: [f64; 2], hi: [f64; 2]) -> f64 {
         let mut m = 0.0_f64;

@@ -96,6 +96,13 @@ pub struct BarrierSpec {
     /// 0 ≤ δ ≤ 100.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub disturbance: Option<f64>,
+    /// δ_rel (m/s): bound of the difference of two robots' velocity errors, used on the
+    /// pairs of robots the filter steers. Default: 2δ when `disturbance` is given;
+    /// otherwise what the world's disturbances give: 0 for a term that acts alike on
+    /// every robot (a uniform current or gust, a disturbance on `All`), twice its bound
+    /// for any other. 0 ≤ δ_rel ≤ 200.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relative_disturbance: Option<f64>,
     /// One program for the fleet instead of one per robot. Default false.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub centralised: bool,

@@ -17,6 +17,12 @@ const GAIN: Bound = Bound::closed(
 const MARGIN: Bound = Bound::closed(0.0, 10.0, "m", "metres added to the enclosing radii");
 const LAG: Bound = Bound::closed(0.0, 100.0, "lag", "seconds of velocity-tracking lag");
 const DISTURBANCE: Bound = Bound::closed(0.0, 100.0, "δ", "m/s, a bound of each robot's velocity error");
+const RELATIVE: Bound = Bound::closed(
+    0.0,
+    200.0,
+    "δ_rel",
+    "m/s, a bound of the difference of two robots' velocity errors",
+);
 const FRACTION: Bound = Bound::closed(0.0, 1.0, "f", "a fraction of the nominal speed");
 const DEADLOCK_TIME: Bound = Bound::above(0.0, 1e6, "T", "seconds");
 const LOOK_AHEAD: Bound = Bound::above(0.0, 10.0, "ℓ", "metres ahead of the hull's centre on its axis");
@@ -69,11 +75,18 @@ impl Validator<'_> {
         } else {
             safety.hull.radius
         };
-        // the plant's tick, tracker lag, speed bound and water
-        let (tick, lag0, max_speed, water) = match plant {
+        // the plant's tick, tracker lag, speed bound, and water: each robot's error bound
+        // and that of the difference of two robots' errors (terms alike on every robot
+        // cancel in the difference)
+        let (tick, lag0, max_speed, (water, water_rel)) = match plant {
             Plant::SingleIntegrator => {
                 let d = disturbances.iter().map(|d| d.bound()).fold(0.0, f64::max);
-                (1.0 / file.time.sample_rate_hz, 0.0, None, d)
+                let rel = disturbances
+                    .iter()
+                    .filter(|d| !d.robots.iter().all(|&on| on))
+                    .map(|d| 2.0 * d.bound())
+                    .sum::<f64>();
+                (1.0 / file.time.sample_rate_hz, 0.0, None, (d, rel.min(2.0 * d)))
             }
             Plant::Pool(p) => {
                 let v = &p.vessel.file;
@@ -83,7 +96,13 @@ impl Validator<'_> {
                 let lag = slowest + v.thrusters.time_constant + 0.5 * tick + p.mocap.latency_s;
                 let (lo, hi) = (p.walls().lo, p.walls().hi);
                 let water = p.currents.iter().map(|c| c.bound(lo, hi)).fold(0.0, |a, b| a + b);
-                (tick, lag, Some(g.max_surge), water)
+                let rel = p
+                    .currents
+                    .iter()
+                    .filter(|c| !c.is_uniform())
+                    .map(|c| 2.0 * c.bound(lo, hi))
+                    .sum::<f64>();
+                (tick, lag, Some(g.max_surge), (water, rel))
             }
             Plant::Tank(t) => {
                 let v = &t.vehicle.file;
@@ -102,7 +121,13 @@ impl Validator<'_> {
                     t.center[2] + 0.5 * t.size[2],
                 ];
                 let water = t.currents.iter().map(|c| c.bound3(lo, hi)).fold(0.0, |a, b| a + b);
-                (tick, lag, Some(g.max_speed), water)
+                let rel = t
+                    .currents
+                    .iter()
+                    .filter(|c| !c.is_uniform())
+                    .map(|c| 2.0 * c.bound3(lo, hi))
+                    .sum::<f64>();
+                (tick, lag, Some(g.max_speed), (water, rel))
             }
         };
         let lag = match spec.lag {
@@ -132,6 +157,11 @@ impl Validator<'_> {
             Some(d) => self.within(&f("disturbance"), d, &DISTURBANCE)?,
             None => water.min(DISTURBANCE.hi),
         };
+        let relative_disturbance = match (spec.relative_disturbance, spec.disturbance) {
+            (Some(d), _) => self.within(&f("relative_disturbance"), d, &RELATIVE)?,
+            (None, Some(_)) => 2.0 * disturbance,
+            (None, None) => water_rel.min(2.0 * disturbance),
+        };
         let deadlock_fraction = self.within(
             &f("deadlock_fraction"),
             spec.deadlock_fraction.unwrap_or(0.1),
@@ -147,6 +177,7 @@ impl Validator<'_> {
             margin,
             lag,
             disturbance,
+            relative_disturbance,
             radius,
             max_speed,
             look_ahead,
