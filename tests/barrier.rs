@@ -429,3 +429,37 @@ fn default_disturbance_bounds_follow_the_currents() {
     );
     assert!((b.relative_disturbance - 2.0 * b.disturbance).abs() < 1e-12);
 }
+
+/// `--plot` draws the filter's figure from barrier.csv (and only with a filter).
+#[test]
+fn the_filter_figure_comes_from_barrier_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let (with, without) = (dir.path().join("with"), dir.path().join("without"));
+    for (out, flag) in [(&with, Some("--safety-filter")), (&without, None)] {
+        let mut args = vec![
+            "run",
+            "worlds/contact-crossing.ron",
+            "-q",
+            "--plot",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(flag);
+        let r = platoon(&args);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    }
+    let svg = std::fs::read_to_string(with.join("barrier.svg")).unwrap();
+    // one point per guidance tick on each of the three lines: 20 s at 10 Hz
+    let rows = std::fs::read_to_string(with.join("barrier.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert_eq!(rows, 200);
+    assert!(
+        svg.contains("smallest barrier value") && svg.contains("<polyline"),
+        "{svg:.300}"
+    );
+    assert!(with.join("barrier.png").exists());
+    assert!(!without.join("barrier.svg").exists() && !without.join("barrier.csv").exists());
+}

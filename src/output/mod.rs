@@ -25,4 +25,4 @@ pub use outdir::{install_signal_cleanup, verify, write_atomic, Manifest, Staging
 #[cfg(feature = "plot")]
 pub use plot::{plot_run, plot_sweep, render_run};
 pub use report::{check_text, contacts_csv, summary, text, to_json, trajectory_csv, write_outputs, Summary};
-pub use rundir::{ContactRow, RunData, VehicleRow};
+pub use rundir::{BarrierRow, ContactRow, RunData, VehicleRow};

@@ -162,6 +162,7 @@ fn known_name(n: &str) -> bool {
         "omega_dot",
         "gaps",
         "clearance",
+        "barrier",
         "success",
         "thresholds",
     ];

@@ -379,6 +379,7 @@ pub fn render_run(d: &RunData, st: &mut crate::output::outdir::Staging) -> Resul
     render_views(d, st, &mut out, &title)?;
     render_time_series(d, st, &mut out, &title)?;
     render_clearance(d, st, &mut out, &title)?;
+    render_barrier(d, st, &mut out, &title)?;
     if d.dim == 3 {
         render_depth_attitude(d, st, &mut out, &title)?;
     }
@@ -595,6 +596,69 @@ fn attitude_panels<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, panels: &[
         let y = 40 + 20 * k as i32;
         side.draw(&PathElement::new(vec![(4, y), (22, y)], c.stroke_width(2)))?;
         side.draw(&Text::new(name.as_str(), (28, y - 7), LEGEND))?;
+    }
+    Ok(())
+}
+
+/// The safety filter per guidance tick (runs with barrier.csv): the smallest barrier
+/// value h with 0, the largest correction ‖u − u_nom‖, and how many robots it steered;
+/// hull contacts shaded.
+fn render_barrier(
+    d: &RunData,
+    st: &mut crate::output::outdir::Staging,
+    out: &mut Vec<String>,
+    title: &str,
+) -> Result<()> {
+    if d.barrier.is_empty() {
+        return Ok(());
+    }
+    // a tick with nothing within reach breaks the line
+    let h: Vec<(f64, f64)> = d
+        .barrier
+        .iter()
+        .map(|b| (b.t, b.min_barrier.unwrap_or(f64::NAN)))
+        .collect();
+    let corr: Vec<(f64, f64)> = d.barrier.iter().map(|b| (b.t, b.max_correction)).collect();
+    let act: Vec<(f64, f64)> = d.barrier.iter().map(|b| (b.t, b.active as f64)).collect();
+    let bands: Vec<(f64, f64)> = d
+        .contacts
+        .iter()
+        .filter(|c| c.kind == "hull")
+        .map(|c| (c.start, c.end.unwrap_or(d.times[d.times.len() - 1])))
+        .collect();
+    let t = |what: &str| format!("{title}: {what}");
+    let panels: [(String, &str, Vec<Series>, Vec<(String, f64, RGBColor)>); 3] = [
+        (
+            t("smallest barrier value (hull contacts shaded)"),
+            "h (m)",
+            vec![("h".to_string(), h, color(0))],
+            vec![("0".to_string(), 0.0, RED)],
+        ),
+        (
+            t("largest correction"),
+            "|u - u_nom| (m/s)",
+            vec![("correction".to_string(), corr, color(1))],
+            vec![],
+        ),
+        (
+            t("robots steered"),
+            "robots",
+            vec![("active".to_string(), act, color(2))],
+            vec![],
+        ),
+    ];
+    render!(st, "barrier", out, |root| barrier_panels(&root, &panels, &bands));
+    Ok(())
+}
+
+/// Three stacked panels, the contact bands on the first.
+fn barrier_panels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    panels: &[Panel],
+    bands: &[(f64, f64)],
+) -> DResult<DB> {
+    for (k, (area, (t, unit, lines, hl))) in root.split_evenly((panels.len(), 1)).iter().zip(panels).enumerate() {
+        series_panel(area, t, unit, lines, hl, if k == 0 { bands } else { &[] }, false)?;
     }
     Ok(())
 }

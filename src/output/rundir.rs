@@ -40,6 +40,21 @@ pub struct RunData {
     pub vehicles: Vec<Vec<VehicleRow>>,
     /// The rows of `contacts.csv` (empty without the file).
     pub contacts: Vec<ContactRow>,
+    /// The rows of `barrier.csv` (runs with a safety filter; empty without the file).
+    pub barrier: Vec<BarrierRow>,
+}
+
+/// One row of `barrier.csv`: a guidance tick of the safety filter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BarrierRow {
+    /// Time (s).
+    pub t: f64,
+    /// Robots whose command the filter changed.
+    pub active: usize,
+    /// Largest ‖u − u_nom‖ (m/s).
+    pub max_correction: f64,
+    /// Smallest barrier value (m); None when nothing was within reach.
+    pub min_barrier: Option<f64>,
 }
 
 /// A tank vehicle at one sample: the columns tank runs add to `trajectory.csv`.
@@ -200,6 +215,7 @@ impl RunData {
             heading: vec![],
             vehicles: vec![],
             contacts: vec![],
+            barrier: vec![],
         };
         let has_heading = d.read_trajectory(&tp, &text)?;
         if !has_heading {
@@ -208,6 +224,10 @@ impl RunData {
         let cp = dir.join("contacts.csv");
         if cp.exists() {
             d.contacts = read_contacts(&cp, n)?;
+        }
+        let bp = dir.join("barrier.csv");
+        if bp.exists() {
+            d.barrier = read_barrier(&bp, n)?;
         }
         Ok(d)
     }
@@ -480,6 +500,55 @@ fn vehicle_row(tp: &Path, header: &[&str], c: &[&str], k: usize, tc: &[usize; 11
     Ok(v)
 }
 
+/// The rows of `barrier.csv` at `bp`: finite times, counts of at most `n` robots,
+/// finite corrections of at most 10⁶ m/s and barrier values within ±10⁷ m.
+fn read_barrier(bp: &Path, n: usize) -> Result<Vec<BarrierRow>> {
+    let text = read(bp)?;
+    if text.lines().next() != Some("t,active,max_correction_m_s,min_barrier_m") {
+        return Err(Error::Parse {
+            path: bp.to_path_buf(),
+            line: 1,
+            col: 1,
+            msg: "the header must be `t,active,max_correction_m_s,min_barrier_m`".into(),
+        });
+    }
+    let mut out = Vec::new();
+    for (k, l) in text.lines().enumerate().skip(1) {
+        let bad = |m: String| Error::Parse {
+            path: bp.to_path_buf(),
+            line: k + 1,
+            col: 1,
+            msg: m,
+        };
+        let c: Vec<&str> = l.split(',').collect();
+        if c.len() != 4 {
+            return Err(bad(format!("{} columns, the header has 4", c.len())));
+        }
+        let real = |v: &str, what: &str, lim: f64| {
+            v.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite() && x.abs() <= lim)
+                .ok_or_else(|| bad(format!("{what} `{v}` must be a finite number within ±{lim:e}")))
+        };
+        let active = c[1]
+            .parse::<usize>()
+            .ok()
+            .filter(|a| *a <= n)
+            .ok_or_else(|| bad(format!("active `{}` must be a count of robots in 0..={n}", c[1])))?;
+        out.push(BarrierRow {
+            t: real(c[0], "t", 1e9)?,
+            active,
+            max_correction: real(c[2], "max_correction_m_s", 1e6)?,
+            min_barrier: if c[3].is_empty() {
+                None
+            } else {
+                Some(real(c[3], "min_barrier_m", 1e7)?)
+            },
+        });
+    }
+    Ok(out)
+}
+
 /// The rows of `contacts.csv` at `cp`, robot ids checked against `n` robots.
 fn read_contacts(cp: &Path, n: usize) -> Result<Vec<ContactRow>> {
     let text = read(cp)?;
@@ -533,4 +602,36 @@ fn read_contacts(cp: &Path, n: usize) -> Result<Vec<ContactRow>> {
         });
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::read_barrier;
+
+    #[test]
+    fn barrier_rows_are_checked_naming_the_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("barrier.csv");
+        let head = "t,active,max_correction_m_s,min_barrier_m\n";
+        std::fs::write(&p, format!("{head}0,1,0.5,0.2\n0.1,0,0,\n")).unwrap();
+        let rows = read_barrier(&p, 3).unwrap();
+        assert_eq!(rows.len(), 2);
+        assert_eq!(
+            (rows[0].active, rows[0].min_barrier, rows[1].min_barrier),
+            (1, Some(0.2), None)
+        );
+        for (bad, what) in [
+            ("0.1,1,NaN,0.1", "max_correction_m_s"),
+            ("0.1,4,0,0.1", "active"),
+            ("0.1,1,0,1e9", "min_barrier_m"),
+            ("0.1,1,0", "columns"),
+        ] {
+            std::fs::write(&p, format!("{head}0,1,0.5,0.2\n{bad}\n")).unwrap();
+            let e = read_barrier(&p, 3).unwrap_err().to_string();
+            assert!(
+                e.contains("barrier.csv") && e.contains(":3") && e.contains(what),
+                "{bad}: {e}"
+            );
+        }
+    }
 }
