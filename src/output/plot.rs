@@ -627,7 +627,7 @@ fn render_barrier(
         .map(|c| (c.start, c.end.unwrap_or(d.times[d.times.len() - 1])))
         .collect();
     let t = |what: &str| format!("{title}: {what}");
-    let panels: [(String, &str, Vec<Series>, Vec<(String, f64, RGBColor)>); 3] = [
+    let panels: [Panel; 3] = [
         (
             t("smallest barrier value (hull contacts shaded)"),
             "h (m)",

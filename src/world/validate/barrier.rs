@@ -85,7 +85,7 @@ impl Validator<'_> {
                     .iter()
                     .filter(|d| !d.robots.iter().all(|&on| on))
                     .map(|d| 2.0 * d.bound())
-                    .sum::<f64>();
+                    .fold(0.0, |a, b| a + b);
                 (1.0 / file.time.sample_rate_hz, 0.0, None, (d, rel.min(2.0 * d)))
             }
             Plant::Pool(p) => {
@@ -95,14 +95,12 @@ impl Validator<'_> {
                 let slowest = (1.0 / g.surge_rate).max(1.0 / g.heading_gain);
                 let lag = slowest + v.thrusters.time_constant + 0.5 * tick + p.mocap.latency_s;
                 let (lo, hi) = (p.walls().lo, p.walls().hi);
-                let water = p.currents.iter().map(|c| c.bound(lo, hi)).fold(0.0, |a, b| a + b);
-                let rel = p
-                    .currents
-                    .iter()
-                    .filter(|c| !c.is_uniform())
-                    .map(|c| 2.0 * c.bound(lo, hi))
-                    .sum::<f64>();
-                (tick, lag, Some(g.max_surge), (water, rel))
+                (
+                    tick,
+                    lag,
+                    Some(g.max_surge),
+                    water_bounds(&p.currents, |c| c.bound(lo, hi)),
+                )
             }
             Plant::Tank(t) => {
                 let v = &t.vehicle.file;
@@ -120,14 +118,12 @@ impl Validator<'_> {
                     t.center[1] + 0.5 * t.size[1],
                     t.center[2] + 0.5 * t.size[2],
                 ];
-                let water = t.currents.iter().map(|c| c.bound3(lo, hi)).fold(0.0, |a, b| a + b);
-                let rel = t
-                    .currents
-                    .iter()
-                    .filter(|c| !c.is_uniform())
-                    .map(|c| 2.0 * c.bound3(lo, hi))
-                    .sum::<f64>();
-                (tick, lag, Some(g.max_speed), (water, rel))
+                (
+                    tick,
+                    lag,
+                    Some(g.max_speed),
+                    water_bounds(&t.currents, |c| c.bound3(lo, hi)),
+                )
             }
         };
         let lag = match spec.lag {
@@ -195,4 +191,16 @@ impl Validator<'_> {
             off_path: file.metrics.tol_phi,
         }))
     }
+}
+
+/// δ and δ_rel of a plant's currents: their summed top speeds, and twice those of the
+/// currents that are not the same everywhere (a uniform current drifts all alike).
+fn water_bounds(currents: &[crate::vessel::Current], bound: impl Fn(&crate::vessel::Current) -> f64) -> (f64, f64) {
+    let water = currents.iter().map(&bound).fold(0.0, |a, b| a + b);
+    let rel = currents
+        .iter()
+        .filter(|c| !c.is_uniform())
+        .map(|c| 2.0 * bound(c))
+        .fold(0.0, |a, b| a + b);
+    (water, rel)
 }
