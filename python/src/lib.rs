@@ -6,8 +6,13 @@
 //! (file, line or field, what is allowed); no panic crosses into Python (PyO3 turns
 //! one into `PanicException`, and the core does not panic on any input).
 
-use numpy::{PyArray1, PyArrayMethods};
-use platoon::{Command, Error};
+mod convert;
+mod env;
+mod owned;
+mod sim;
+
+use numpy::PyArray1;
+use platoon::Error;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -18,7 +23,7 @@ pyo3::create_exception!(
     _platoon,
     WorldError,
     PyValueError,
-    "A world (file or text) that cannot be loaded: the message names the file, the line or field, what was wrong and what is allowed."
+    "A world (file or text) that cannot be loaded: the message names the file, the line or field, what was wrong and what is allowed. Attributes: file (str or None), line and column (int, from 1, or None: for syntax and schema errors), field (str or None: the field, as a path into the file, for a value out of range), message (what was wrong and what is allowed, without the location)."
 );
 pyo3::create_exception!(
     _platoon,
@@ -55,40 +60,185 @@ fn out_err(e: Error) -> PyErr {
     }
 }
 
-fn py_err(e: Error) -> PyErr {
+pub(crate) fn py_err(e: Error) -> PyErr {
     let msg = e.to_string();
     match e {
         Error::Simulation { .. } => SimulationError::new_err(msg),
         Error::Command(_) => CommandError::new_err(msg),
         Error::Write { .. } => PyOSError::new_err(msg),
-        _ => WorldError::new_err(msg),
+        e => world_error(&e, msg),
     }
 }
 
+/// The attributes of a WorldError: file, line, column, field, message.
+type WorldErrorParts = (Option<String>, Option<usize>, Option<usize>, Option<String>, String);
+
+fn world_error_parts(e: &Error, msg: String) -> WorldErrorParts {
+    let file = |p: &Path| Some(p.display().to_string());
+    match e {
+        Error::Parse { path, line, col, msg } => (file(path), Some(*line), Some(*col), None, msg.clone()),
+        Error::Invalid { path, field, msg } => (file(path), None, None, Some(field.clone()), msg.clone()),
+        Error::Read { path, source } => (file(path), None, None, None, format!("cannot read: {source}")),
+        Error::NotExcited { path, .. } => (file(path), None, None, None, msg),
+        _ => (None, None, None, None, msg),
+    }
+}
+
+/// A WorldError whose `str` is the CLI's message, with its parts as attributes.
+fn world_error(e: &Error, msg: String) -> PyErr {
+    let parts = world_error_parts(e, msg.clone());
+    Python::attach(|py| {
+        let err = WorldError::new_err(msg);
+        let v = err.value(py);
+        let (file, line, column, field, message) = parts;
+        let set = || -> PyResult<()> {
+            v.setattr("file", file)?;
+            v.setattr("line", line)?;
+            v.setattr("column", column)?;
+            v.setattr("field", field)?;
+            v.setattr("message", message)?;
+            Ok(())
+        };
+        match set() {
+            Ok(()) => err,
+            Err(e) => e,
+        }
+    })
+}
+
+/// A WorldError for a text that is not a world at all.
+fn not_a_world(msg: &str) -> PyErr {
+    let e = Error::Invalid {
+        path: PathBuf::from("<string>"),
+        field: String::new(),
+        msg: msg.to_string(),
+    };
+    let full = format!("<string>: {msg}");
+    let mut err = world_error(&e, full);
+    Python::attach(|py| {
+        if let Err(e) = err.value(py).setattr("field", py.None()) {
+            err = e;
+        }
+    });
+    err
+}
+
 /// Where a world came from, to load it again with another seed.
-#[derive(Clone)]
-enum Origin {
+#[derive(Clone, Debug)]
+pub(crate) enum Origin {
     File(PathBuf),
-    Text(String),
+    /// RON text, and the path that names it and resolves its relative files
+    /// (`<string>`: the working directory).
+    Text(String, PathBuf),
 }
 
 /// A validated world, ready to run (immutable).
 #[pyclass(module = "platoon._platoon", name = "World", frozen)]
-struct PyWorld {
-    inner: Arc<platoon::World>,
-    origin: Origin,
+pub(crate) struct PyWorld {
+    pub(crate) inner: Arc<platoon::World>,
+    pub(crate) origin: Origin,
+}
+
+/// `origin` loaded with `seed` (None: the file's), checked against the paper's
+/// conditions when `checked`, and with the barrier filter when `filter`.
+pub(crate) fn load_core(origin: &Origin, seed: Option<u64>, checked: bool, filter: bool) -> platoon::Result<platoon::World> {
+    let mut w = match origin {
+        Origin::File(p) => platoon::load_unchecked(p, seed),
+        Origin::Text(t, p) => platoon::parse_unchecked(t, p, seed),
+    }?;
+    if checked {
+        platoon::assess(&w).require()?;
+    }
+    if filter && w.barrier.is_none() {
+        w = platoon::world::with_safety_filter(&w)?;
+    }
+    Ok(w)
 }
 
 fn load(origin: &Origin, seed: Option<u64>, checked: bool) -> PyResult<platoon::World> {
-    let w = match origin {
-        Origin::File(p) => platoon::load_unchecked(p, seed),
-        Origin::Text(t) => platoon::parse_unchecked(t, Path::new("<string>"), seed),
+    load_core(origin, seed, checked, false).map_err(py_err)
+}
+
+/// A World again from what `World.__reduce__` gave (pickle, copy).
+#[pyfunction]
+fn _restore_world(text: String, path: PathBuf, seed: u64, safety_filter: bool) -> PyResult<PyWorld> {
+    let origin = Origin::Text(text, path);
+    let inner = load_core(&origin, Some(seed), true, safety_filter).map_err(py_err)?;
+    Ok(PyWorld {
+        inner: Arc::new(inner),
+        origin,
+    })
+}
+
+/// Action bounds per robot from the world's vehicle: (low, high) of one row of the
+/// command kind, or None when the plant leaves them to the caller (single-integrator
+/// velocities).
+pub(crate) fn action_bounds(w: &platoon::World, kind: &str) -> PyResult<Option<(Vec<f64>, Vec<f64>)>> {
+    use platoon::world::Plant;
+    let refuse = |what: &str| {
+        Err(PyValueError::new_err(format!(
+            "action {kind:?} is not for {what}; {}",
+            match &w.plant {
+                Plant::SingleIntegrator => "single integrators take \"velocity\"",
+                Plant::Pool(_) => "pool vessels take \"velocity\", \"surge_yaw_rate\" or \"wrench\"",
+                Plant::Tank(_) => "tank vehicles take \"velocity\", \"surge_yaw_rate\", \"wrench\" or \"body_velocity\"",
+            }
+        )))
+    };
+    let sym = |v: &[f64]| (v.iter().map(|x| -x).collect::<Vec<_>>(), v.to_vec());
+    match (&w.plant, kind) {
+        (_, k) if !["velocity", "surge_yaw_rate", "wrench", "body_velocity"].contains(&k) => Err(PyValueError::new_err(
+            format!("action {kind:?}: one of \"velocity\", \"surge_yaw_rate\", \"wrench\", \"body_velocity\""),
+        )),
+        (Plant::SingleIntegrator, "velocity") => Ok(None),
+        (Plant::SingleIntegrator, _) => refuse("single integrators"),
+        (Plant::Pool(p), k) => {
+            let v = &p.vessel.file;
+            let (g, th) = (&v.tracker, &v.thrusters);
+            let reverse = th.min_thrust < 0.0;
+            match k {
+                "velocity" => Ok(Some(sym(&vec![g.max_surge; w.dim]))),
+                "surge_yaw_rate" => Ok(Some((
+                    vec![if reverse { -g.max_surge } else { 0.0 }, -g.max_yaw_rate],
+                    vec![g.max_surge, g.max_yaw_rate],
+                ))),
+                // τ₁ = T_L + T_R, τ₂ = (T_R − T_L)·b, each T within [min, max]
+                "wrench" => {
+                    let m = (th.max_thrust - th.min_thrust) * th.lateral_offset;
+                    Ok(Some((vec![2.0 * th.min_thrust, -m], vec![2.0 * th.max_thrust, m])))
+                }
+                _ => refuse("pool vessels"),
+            }
+        }
+        (Plant::Tank(t), k) => {
+            let v = &t.vehicle;
+            let g = &v.file.tracker;
+            // the tracker's caps within what the thrusters hold steady, as the plant uses them
+            let within = |cap: f64, steady: f64| if steady > 0.0 { cap.min(steady) } else { cap };
+            let speed = within(g.max_speed, v.max_steady_surge());
+            let yaw = within(g.max_yaw_rate, v.max_steady_yaw_rate());
+            match k {
+                "velocity" => Ok(Some(sym(&vec![speed; w.dim]))),
+                "surge_yaw_rate" => Ok(Some(sym(&[speed, yaw]))),
+                "body_velocity" => Ok(Some(sym(&[speed, speed, speed, yaw]))),
+                // surge force τ₁ and yaw moment τ₆ (N, N·m): each thruster's share at
+                // its forward or reverse limit, whichever adds
+                "wrench" => {
+                    let (fwd, rev) = (v.file.limits.max_forward, v.file.limits.max_reverse);
+                    let (mut lo, mut hi) = ([0.0; 2], [0.0; 2]);
+                    for col in &v.config {
+                        for (j, &row) in [0usize, 5].iter().enumerate() {
+                            let (a, b) = (col[row] * fwd, -col[row] * rev);
+                            hi[j] += a.max(b);
+                            lo[j] += a.min(b);
+                        }
+                    }
+                    Ok(Some((lo.to_vec(), hi.to_vec())))
+                }
+                _ => unreachable!("kinds checked above"),
+            }
+        }
     }
-    .map_err(py_err)?;
-    if checked {
-        platoon::assess(&w).require().map_err(py_err)?;
-    }
-    Ok(w)
 }
 
 #[pymethods]
@@ -118,15 +268,38 @@ impl PyWorld {
     fn t_end(&self) -> f64 {
         self.inner.time.t_end
     }
-    /// "single_integrator" or "pool".
+    /// "single_integrator", "pool" or "tank".
     #[getter]
     fn plant(&self) -> &'static str {
         match self.inner.plant {
             platoon::world::Plant::SingleIntegrator => "single_integrator",
             platoon::world::Plant::Pool(_) => "pool",
-            #[allow(unreachable_patterns)]
-            _ => "other",
+            platoon::world::Plant::Tank(_) => "tank",
         }
+    }
+    /// The bounds of one robot's command of `kind` ("velocity", "surge_yaw_rate",
+    /// "wrench" or, for tank vehicles, "body_velocity") from the world's vehicle, as
+    /// (low, high) lists: pool vessels' tracker caps and motor limits, tank vehicles'
+    /// tracker caps within what their thrusters hold steady and the thrusters' limits
+    /// (wrench: surge force τ₁ N, yaw moment N·m). None for single-integrator
+    /// velocities (they have no vehicle). Raises ValueError for a kind the plant
+    /// does not take.
+    fn action_bounds(&self, kind: &str) -> PyResult<Option<(Vec<f64>, Vec<f64>)>> {
+        action_bounds(&self.inner, kind)
+    }
+    /// Pickling (and copy.deepcopy) rebuilds the world from its RON text: the text
+    /// it was read from (for a file, the file's text with its path, so relative files
+    /// still resolve), its seed and its safety filter.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String, PathBuf, u64, bool))> {
+        let (text, path) = match &self.origin {
+            Origin::Text(t, p) => (t.clone(), p.clone()),
+            Origin::File(p) => (
+                platoon::config::read_text(p).map_err(py_err)?,
+                std::path::absolute(p).unwrap_or_else(|_| p.clone()),
+            ),
+        };
+        let f = py.import("platoon._platoon")?.getattr("_restore_world")?;
+        Ok((f, (text, path, self.inner.seed, self.inner.barrier.is_some())))
     }
     /// Safety radius r and sensing radius R of the repulsion on ω.
     #[getter]
@@ -151,10 +324,7 @@ impl PyWorld {
     /// `with_safety_filter` stays on).
     #[pyo3(signature = (seed=None))]
     fn with_seed(&self, seed: Option<u64>) -> PyResult<PyWorld> {
-        let mut w = load(&self.origin, seed, true)?;
-        if self.inner.barrier.is_some() && w.barrier.is_none() {
-            w = platoon::world::with_safety_filter(&w).map_err(py_err)?;
-        }
+        let w = load_core(&self.origin, seed, true, self.inner.barrier.is_some()).map_err(py_err)?;
         Ok(PyWorld {
             inner: Arc::new(w),
             origin: self.origin.clone(),
@@ -210,11 +380,9 @@ fn origin_of(source: &str) -> PyResult<Origin> {
         .collect::<Vec<_>>()
         .join("\n");
     if body.starts_with("World(") || body.starts_with("#![") {
-        Ok(Origin::Text(source.to_string()))
+        Ok(Origin::Text(source.to_string(), PathBuf::from("<string>")))
     } else if source.contains('\n') || source.len() > 4096 {
-        Err(WorldError::new_err(
-            "<string>: not a world: RON text must start with `World(` (after comments)",
-        ))
+        Err(not_a_world("not a world: RON text must start with `World(` (after comments)"))
     } else {
         Ok(Origin::File(PathBuf::from(source)))
     }
@@ -237,21 +405,20 @@ fn check<'py>(py: Python<'py>, world: &Bound<'py, PyAny>, seed: Option<u64>) -> 
     let d = PyDict::new(py);
     d.set_item("valid", a.ok())?;
     d.set_item("text", platoon::output::check_text(&w, &a))?;
-    let json = serde_json::to_string(&a).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-    d.set_item("assessment", py.import("json")?.call_method1("loads", (json,))?)?;
+    d.set_item("assessment", convert::to_py(py, &a)?)?;
     Ok(d)
 }
 
 /// A finished run: the summary (the keys of summary.json), the trajectory and
 /// contacts as columns, the report text, and `write(dir)` for a run directory.
 #[pyclass(module = "platoon._platoon", name = "Result", frozen)]
-struct PyResult_ {
+pub(crate) struct PyResult_ {
     world: Arc<platoon::World>,
     run: platoon::Run,
     summary: platoon::output::Summary,
 }
 
-fn finished(world: Arc<platoon::World>, run: platoon::Run) -> PyResult_ {
+pub(crate) fn finished(world: Arc<platoon::World>, run: platoon::Run) -> PyResult_ {
     let m = platoon::evaluate(
         &run.trajectory,
         &world.metrics,
@@ -262,39 +429,86 @@ fn finished(world: Arc<platoon::World>, run: platoon::Run) -> PyResult_ {
     PyResult_ { world, run, summary }
 }
 
-/// Integer columns of the output files (docs/outputs.md); every other number is float64.
-const INT_COLUMNS: [&str; 5] = ["robot", "alive", "saturated", "a", "b"];
-/// Text columns.
-const STR_COLUMNS: [&str; 1] = ["kind"];
+/// A float column.
+fn fcol<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyAny> {
+    PyArray1::from_vec(py, v).into_any()
+}
+/// An int64 column.
+fn icol<'py>(py: Python<'py>, v: Vec<i64>) -> Bound<'py, PyAny> {
+    PyArray1::from_vec(py, v).into_any()
+}
 
-/// CSV text as columns, typed as docs/outputs.md says: int64, float64 (empty: NaN),
-/// or lists of str.
-fn columns<'py>(py: Python<'py>, csv: &str) -> PyResult<Bound<'py, PyDict>> {
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let mut cols: Vec<Vec<&str>> = vec![Vec::new(); header.len()];
-    for l in lines {
-        for (c, v) in cols.iter_mut().zip(l.split(',')) {
-            c.push(v);
+/// The trajectory as the columns of trajectory.csv (docs/outputs.md), straight from
+/// the recorded samples: `robot`, `alive` and `saturated` int64, the others float64.
+fn trajectory_columns<'py>(py: Python<'py>, tr: &platoon::Trajectory) -> PyResult<Bound<'py, PyDict>> {
+    let (n, d) = (tr.robots, tr.dim);
+    let rows = tr.samples.len();
+    let d_out = PyDict::new(py);
+    let t: Vec<f64> = tr.times.iter().flat_map(|&t| std::iter::repeat_n(t, n)).collect();
+    d_out.set_item("t", fcol(py, t))?;
+    d_out.set_item("robot", icol(py, (0..rows).map(|k| (k % n.max(1)) as i64 + 1).collect()))?;
+    d_out.set_item("alive", icol(py, tr.samples.iter().map(|s| i64::from(s.alive)).collect()))?;
+    let axes = ["x", "y", "z"];
+    for (j, a) in axes[..d].iter().enumerate() {
+        d_out.set_item(*a, fcol(py, tr.samples.iter().map(|s| s.x[j]).collect()))?;
+    }
+    d_out.set_item("omega", fcol(py, tr.samples.iter().map(|s| s.omega).collect()))?;
+    d_out.set_item("omega_hat", fcol(py, tr.samples.iter().map(|s| s.omega_hat).collect()))?;
+    for (j, a) in axes[..d].iter().enumerate() {
+        d_out.set_item(format!("phi_{a}"), fcol(py, tr.samples.iter().map(|s| s.phi[j]).collect()))?;
+    }
+    d_out.set_item("omega_dot", fcol(py, tr.samples.iter().map(|s| s.omega_dot).collect()))?;
+    if !tr.vessels.is_empty() {
+        type Get = fn(&platoon::sim::VesselSample) -> f64;
+        let cols: [(&str, Get); 8] = [
+            ("heading", |v| v.heading),
+            ("surge", |v| v.surge),
+            ("sway", |v| v.sway),
+            ("yaw_rate", |v| v.yaw_rate),
+            ("tau1", |v| v.tau1),
+            ("tau2", |v| v.tau2),
+            ("thrust_left", |v| v.thrust_left),
+            ("thrust_right", |v| v.thrust_right),
+        ];
+        for (name, get) in cols {
+            d_out.set_item(name, fcol(py, tr.vessels.iter().map(get).collect()))?;
         }
     }
+    if !tr.vehicles.is_empty() {
+        let names = ["roll", "pitch", "yaw", "surge", "sway", "heave", "roll_rate", "pitch_rate", "yaw_rate"];
+        for (j, name) in names.iter().enumerate() {
+            let col = tr
+                .vehicles
+                .iter()
+                .map(|v| if j < 3 { v.attitude[j] } else { v.nu[j - 3] })
+                .collect();
+            d_out.set_item(*name, fcol(py, col))?;
+        }
+        d_out.set_item("thrust_total", fcol(py, tr.vehicles.iter().map(|v| v.thrust_total).collect()))?;
+        d_out.set_item("saturated", icol(py, tr.vehicles.iter().map(|v| i64::from(v.saturated)).collect()))?;
+    }
+    Ok(d_out)
+}
+
+/// Hull contacts as the columns of contacts.csv: `kind` a list of str, `a`, `b` int64,
+/// the others float64 (`end` NaN for a contact still on at the end).
+fn contact_columns<'py>(py: Python<'py>, sf: &platoon::safety::SafetyReport) -> PyResult<Bound<'py, PyDict>> {
+    let c = &sf.contacts;
     let d = PyDict::new(py);
-    for (name, c) in header.iter().zip(cols) {
-        if INT_COLUMNS.contains(name) {
-            let ints: Option<Vec<i64>> = c.iter().map(|v| v.parse::<i64>().ok()).collect();
-            if let Some(v) = ints {
-                d.set_item(*name, PyArray1::from_vec(py, v))?;
-                continue;
-            }
-        }
-        if STR_COLUMNS.contains(name) {
-            d.set_item(*name, PyList::new(py, c)?)?;
-            continue;
-        }
-        // an empty field is "none": NaN, as pandas reads it
-        let v: Vec<f64> = c.iter().map(|v| v.parse::<f64>().unwrap_or(f64::NAN)).collect();
-        d.set_item(*name, PyArray1::from_vec(py, v))?;
+    d.set_item("kind", PyList::new(py, c.iter().map(|c| c.kind))?)?;
+    d.set_item("a", icol(py, c.iter().map(|c| c.a as i64).collect()))?;
+    d.set_item("b", icol(py, c.iter().map(|c| c.b as i64).collect()))?;
+    d.set_item("start", fcol(py, c.iter().map(|c| c.start).collect()))?;
+    d.set_item("end", fcol(py, c.iter().map(|c| c.end.unwrap_or(f64::NAN)).collect()))?;
+    d.set_item("min_clearance_m", fcol(py, c.iter().map(|c| c.min_clearance_m).collect()))?;
+    for (j, a) in ["x", "y", "z"].iter().enumerate() {
+        d.set_item(format!("{a}_a"), fcol(py, c.iter().map(|c| c.position_a[j]).collect()))?;
     }
+    for (j, a) in ["x", "y", "z"].iter().enumerate() {
+        d.set_item(format!("{a}_b"), fcol(py, c.iter().map(|c| c.position_b[j]).collect()))?;
+    }
+    d.set_item("max_penetration_m", fcol(py, c.iter().map(|c| c.max_penetration_m).collect()))?;
+    d.set_item("impact_speed_m_s", fcol(py, c.iter().map(|c| c.impact_speed_m_s).collect()))?;
     Ok(d)
 }
 
@@ -302,15 +516,14 @@ fn columns<'py>(py: Python<'py>, csv: &str) -> PyResult<Bound<'py, PyDict>> {
 impl PyResult_ {
     /// The summary as a dict: the same keys and values as summary.json.
     #[getter]
-    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        py.import("json")?
-            .call_method1("loads", (platoon::output::to_json(&self.summary),))
+    fn summary(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        convert::to_py(py, &self.summary)
     }
     /// The trajectory as a dict of columns (the columns of trajectory.csv: `robot`,
     /// `alive` and, for tank runs, `saturated` int64; the others float64).
     #[getter]
     fn trajectory<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        columns(py, &platoon::output::trajectory_csv(&self.run.trajectory))
+        trajectory_columns(py, &self.run.trajectory)
     }
     /// Hull contacts and near misses as a dict of columns (those of contacts.csv), or
     /// None when the world has no hulls.
@@ -319,7 +532,7 @@ impl PyResult_ {
         self.run
             .safety
             .as_ref()
-            .map(|s| columns(py, &platoon::output::contacts_csv(s)))
+            .map(|s| contact_columns(py, s))
             .transpose()
     }
     /// The trajectory (or `what="contacts"`) as a pandas DataFrame (needs pandas).
@@ -370,7 +583,7 @@ fn run(py: Python<'_>, world: &Bound<'_, PyAny>, seed: Option<u64>) -> PyResult<
     Ok(finished(w, r))
 }
 
-fn world_arg(world: &Bound<'_, PyAny>, seed: Option<u64>) -> PyResult<Arc<platoon::World>> {
+pub(crate) fn world_arg(world: &Bound<'_, PyAny>, seed: Option<u64>) -> PyResult<Arc<platoon::World>> {
     match world.cast::<PyWorld>() {
         Ok(w) => {
             let w = w.get();
@@ -386,219 +599,7 @@ fn world_arg(world: &Bound<'_, PyAny>, seed: Option<u64>) -> PyResult<Arc<platoo
     }
 }
 
-type Sim<'a> = Option<platoon::Simulation<'a>>;
-
-self_cell::self_cell!(
-    struct SimCell {
-        owner: Arc<platoon::World>,
-        #[not_covariant]
-        dependent: Sim,
-    }
-);
-
-/// A [`SimCell`] bound to the thread that made it: a Simulation is not thread-safe
-/// (its plant is not `Send`), and pyo3's `unsendable` would answer another thread
-/// with a `PanicException`; this answers with a SimulationError instead.
-struct OnThread {
-    owner: std::thread::ThreadId,
-    cell: std::mem::ManuallyDrop<SimCell>,
-}
-
-// SAFETY: the cell is reached only through `get`/`get_mut`, which check that the
-// caller is on `owner`, and dropped only there (elsewhere it is leaked, as pyo3 does
-// for an `unsendable` class): it never leaves its thread.
-unsafe impl Send for OnThread {}
-// SAFETY: as above; shared access also happens only on `owner`.
-unsafe impl Sync for OnThread {}
-
-impl OnThread {
-    fn check(&self) -> PyResult<()> {
-        let here = std::thread::current().id();
-        if here == self.owner {
-            Ok(())
-        } else {
-            Err(SimulationError::new_err(format!(
-                "this Simulation was made on thread {:?} and is used from thread {here:?}: a Simulation is stepped from the thread that made it (make one per thread)",
-                self.owner
-            )))
-        }
-    }
-    fn get(&self) -> PyResult<&SimCell> {
-        self.check()?;
-        Ok(&self.cell)
-    }
-    fn get_mut(&mut self) -> PyResult<&mut SimCell> {
-        self.check()?;
-        Ok(&mut self.cell)
-    }
-}
-
-impl Drop for OnThread {
-    fn drop(&mut self) {
-        if std::thread::current().id() == self.owner {
-            // SAFETY: dropped once, here, on its own thread
-            unsafe { std::mem::ManuallyDrop::drop(&mut self.cell) }
-        }
-    }
-}
-
-/// A world being simulated one guidance tick at a time. Robots are numbered from 0
-/// (the rows of `state()`); commands replace chosen robots' guidance for one tick.
-#[pyclass(module = "platoon._platoon", name = "Simulation")]
-struct PySimulation {
-    cell: OnThread,
-    buf: platoon::State,
-}
-
-impl PySimulation {
-    fn with<R>(&mut self, f: impl FnOnce(&mut platoon::Simulation) -> platoon::Result<R>) -> PyResult<R> {
-        self.cell.get_mut()?.with_dependent_mut(|_, s| match s {
-            Some(s) => f(s).map_err(py_err),
-            None => Err(SimulationError::new_err("the simulation is finished")),
-        })
-    }
-}
-
-fn array2<'py>(py: Python<'py>, rows: &[impl AsRef<[f64]>], width: usize) -> PyResult<Bound<'py, PyAny>> {
-    let flat: Vec<f64> = rows.iter().flat_map(|r| r.as_ref().iter().copied()).collect();
-    Ok(PyArray1::from_vec(py, flat).reshape([rows.len(), width])?.into_any())
-}
-
-#[pymethods]
-impl PySimulation {
-    #[new]
-    #[pyo3(signature = (world, seed=None))]
-    fn new(world: &Bound<'_, PyAny>, seed: Option<u64>) -> PyResult<Self> {
-        let w = world_arg(world, seed)?;
-        let cell = SimCell::try_new(w, |w| platoon::Simulation::new(w).map(Some)).map_err(py_err)?;
-        Ok(PySimulation {
-            cell: OnThread {
-                owner: std::thread::current().id(),
-                cell: std::mem::ManuallyDrop::new(cell),
-            },
-            buf: platoon::State::default(),
-        })
-    }
-    /// Current time (s).
-    #[getter]
-    fn time(&mut self) -> PyResult<f64> {
-        self.with(|s| Ok(s.time()))
-    }
-    /// Whether the run has ended (t_end, or stopped at the safety radius).
-    #[getter]
-    fn done(&mut self) -> PyResult<bool> {
-        Ok(self
-            .cell
-            .get()?
-            .with_dependent(|_, s| s.as_ref().is_none_or(|s| s.done())))
-    }
-    /// Seconds between ticks (guidance period for vessels, sampling period for
-    /// single integrators).
-    #[getter]
-    fn tick_period(&mut self) -> PyResult<f64> {
-        self.with(|s| Ok(s.tick_period()))
-    }
-    /// Advance one guidance tick.
-    fn step(&mut self) -> PyResult<()> {
-        self.with(|s| s.step())
-    }
-    /// Advance tick by tick to time t (s), or to the end.
-    fn advance_to(&mut self, t: f64) -> PyResult<()> {
-        if !t.is_finite() {
-            return Err(CommandError::new_err(format!("advance_to: t = {t} must be finite")));
-        }
-        self.with(|s| s.advance_to(t))
-    }
-    /// The robots now, as a dict of numpy arrays (one row per robot): t, positions
-    /// (N×3, m), velocities (N×3, m/s over ground), headings (rad), omega,
-    /// omega_dot, omega_hat, phi (N×3, m), alive (bool); vessels also body_velocity
-    /// (N×3: surge, sway m/s, yaw rate rad/s) and thrusts (N×2, N); tank vehicles
-    /// attitude (N×3: roll, pitch, yaw rad, as in trajectory.csv); worlds with hulls
-    /// clearance (m, smallest to another hull or a wall).
-    fn state<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let mut buf = std::mem::take(&mut self.buf);
-        self.with(|s| {
-            s.state_into(&mut buf);
-            Ok(())
-        })?;
-        let d = PyDict::new(py);
-        let n = buf.omega.len();
-        d.set_item("t", buf.t)?;
-        d.set_item("positions", array2(py, &buf.positions, 3)?)?;
-        d.set_item("velocities", array2(py, &buf.velocities, 3)?)?;
-        d.set_item("phi", array2(py, &buf.phi, 3)?)?;
-        for (k, v) in [
-            ("headings", &buf.headings),
-            ("omega", &buf.omega),
-            ("omega_dot", &buf.omega_dot),
-            ("omega_hat", &buf.omega_hat),
-        ] {
-            d.set_item(k, PyArray1::from_slice(py, v))?;
-        }
-        d.set_item("alive", PyArray1::from_slice(py, &buf.alive))?;
-        if !buf.body_velocity.is_empty() {
-            d.set_item("body_velocity", array2(py, &buf.body_velocity, 3)?)?;
-            d.set_item("thrusts", array2(py, &buf.thrusts, 2)?)?;
-        }
-        if !buf.attitude.is_empty() {
-            d.set_item("attitude", array2(py, &buf.attitude, 3)?)?;
-        }
-        if !buf.clearance.is_empty() {
-            d.set_item("clearance", PyArray1::from_slice(py, &buf.clearance))?;
-        }
-        debug_assert_eq!(buf.positions.len(), n);
-        self.buf = buf;
-        Ok(d)
-    }
-    /// Replace the guidance of `robots` (0-based) for the next tick. `commands` is a
-    /// sequence of rows (a 2D numpy array works): kind "velocity" rows are desired
-    /// velocities (2 or 3 numbers, m/s, world frame); "surge_yaw_rate" rows are
-    /// (surge m/s, yaw rate rad/s) and "wrench" rows (τ₁ N, τ₂ N·m), for vessels.
-    #[pyo3(signature = (robots, commands, kind="velocity"))]
-    fn set_commands(&mut self, robots: Vec<usize>, commands: Vec<Vec<f64>>, kind: &str) -> PyResult<()> {
-        let mut cmds = Vec::with_capacity(commands.len());
-        for (k, row) in commands.iter().enumerate() {
-            let bad = |want: &str| {
-                CommandError::new_err(format!(
-                    "command {k}: kind {kind:?} takes {want} numbers, got {}",
-                    row.len()
-                ))
-            };
-            cmds.push(match kind {
-                "velocity" => match row.len() {
-                    2 => Command::Velocity([row[0], row[1], 0.0]),
-                    3 => Command::Velocity([row[0], row[1], row[2]]),
-                    _ => return Err(bad("2 or 3")),
-                },
-                "surge_yaw_rate" if row.len() == 2 => Command::SurgeYawRate {
-                    surge: row[0],
-                    yaw_rate: row[1],
-                },
-                "wrench" if row.len() == 2 => Command::Wrench {
-                    tau1: row[0],
-                    tau2: row[1],
-                },
-                "surge_yaw_rate" | "wrench" => return Err(bad("2")),
-                _ => {
-                    return Err(CommandError::new_err(format!(
-                        "kind {kind:?}: must be \"velocity\", \"surge_yaw_rate\" or \"wrench\""
-                    )))
-                }
-            });
-        }
-        self.with(|s| s.set_commands(&robots, &cmds))
-    }
-    /// End the run here (or at its end) and return the same Result as `run`.
-    fn finish(&mut self) -> PyResult<PyResult_> {
-        let run = self
-            .cell
-            .get_mut()?
-            .with_dependent_mut(|_, s| s.take().map(|s| s.finish()))
-            .ok_or_else(|| SimulationError::new_err("the simulation is finished"))?
-            .map_err(py_err)?;
-        Ok(finished(self.cell.get()?.borrow_owner().clone(), run))
-    }
-}
+// Simulation: python/src/sim.rs; the environments' core: python/src/env.rs
 
 /// Set the largest input file platoon reads, in MiB (default 1024; the command line's
 /// `--max-input-mb`). Inputs must be regular files; devices and FIFOs are refused.
@@ -607,12 +608,28 @@ fn set_max_input_mb(mb: u64) {
     platoon::config::set_max_input_mb(mb);
 }
 
+/// The seed of episode k after a reset with seed `base` (episode 0: `base`): what an
+/// environment reset without a seed loads its world with.
+#[pyfunction]
+fn episode_seed(base: u64, k: u64) -> u64 {
+    env::episode_seed(base, k)
+}
+
 /// The Rust core of the `platoon` package.
 #[pymodule]
 fn _platoon(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyWorld>()?;
     m.add_class::<PyResult_>()?;
-    m.add_class::<PySimulation>()?;
+    m.add_class::<sim::PySimulation>()?;
+    m.add_class::<env::PyEnv>()?;
+    m.add_class::<env::PyVecEnv>()?;
+    m.add_function(wrap_pyfunction!(_restore_world, m)?)?;
+    m.add_function(wrap_pyfunction!(episode_seed, m)?)?;
+    m.add("OBS_FEATURES", env::OBS_FEATURES)?;
+    let we = m.py().get_type::<WorldError>();
+    for a in ["file", "line", "column", "field", "message"] {
+        we.setattr(a, m.py().None())?;
+    }
     m.add_function(wrap_pyfunction!(load_world, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;

@@ -1,33 +1,9 @@
 """Issue 20 (hostile input, second round): the Python front's findings."""
 
 import os
-import threading
-
 import pytest
 
 import platoon
-
-
-def test_a_simulation_used_from_another_thread_raises_simulation_error():
-    sim = platoon.Simulation("worlds/si-circle.ron")
-    caught = []
-
-    def other():
-        try:
-            sim.step()
-        except BaseException as e:  # noqa: BLE001 - the kind of exception is the test
-            caught.append(e)
-
-    t = threading.Thread(target=other)
-    t.start()
-    t.join()
-    assert len(caught) == 1
-    e = caught[0]
-    assert isinstance(e, platoon.SimulationError), type(e)
-    assert "stepped from the thread that made it" in str(e)
-    # still usable on its own thread
-    sim.step()
-    assert sim.time > 0
 
 
 @pytest.mark.parametrize(

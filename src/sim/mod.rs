@@ -96,6 +96,19 @@ pub enum Command {
         /// Yaw moment τ₂ (N·m).
         tau2: f64,
     },
+    /// Tank vehicles: body-frame velocity through the water (FLU: surge forward, sway
+    /// to port, heave up, m/s) and yaw rate (rad/s, counter-clockwise), held by the
+    /// vehicle's tracker; roll and pitch are levelled as always.
+    BodyVelocity {
+        /// Surge u (m/s).
+        surge: f64,
+        /// Sway v (m/s, to port).
+        sway: f64,
+        /// Heave w (m/s, up).
+        heave: f64,
+        /// Yaw rate r (rad/s).
+        yaw_rate: f64,
+    },
 }
 
 /// What a [`Simulation`] shows of its robots at the current time (one entry per robot,
@@ -247,6 +260,12 @@ pub(crate) fn finite_command(robot: usize, cmd: Command) -> Result<Command> {
         Command::Velocity(v) => v.iter().all(|x| x.is_finite()),
         Command::SurgeYawRate { surge, yaw_rate } => surge.is_finite() && yaw_rate.is_finite(),
         Command::Wrench { tau1, tau2 } => tau1.is_finite() && tau2.is_finite(),
+        Command::BodyVelocity {
+            surge,
+            sway,
+            heave,
+            yaw_rate,
+        } => [surge, sway, heave, yaw_rate].iter().all(|x| x.is_finite()),
     };
     if finite {
         Ok(cmd)
@@ -269,7 +288,7 @@ pub(crate) fn saturated_fraction(sat: &[u64], alive_steps: &[u64]) -> Vec<f64> {
 pub struct Simulation<'w> {
     world: &'w World,
     rec: Recorder<'w>,
-    plant: Box<dyn Plant + 'w>,
+    plant: Box<dyn Plant + Send + 'w>,
 }
 
 impl<'w> Simulation<'w> {
@@ -281,7 +300,7 @@ impl<'w> Simulation<'w> {
         traj.times.reserve(times.len());
         traj.samples.reserve(times.len() * world.len());
         let mut rec = Recorder::new(world, layout, has_est, times, traj);
-        let plant: Box<dyn Plant + 'w> = match &world.plant {
+        let plant: Box<dyn Plant + Send + 'w> = match &world.plant {
             crate::world::Plant::SingleIntegrator => Box::new(single::SingleIntegrators::new(world, &mut rec)?),
             crate::world::Plant::Pool(p) => Box::new(pool::PoolVessels::new(world, p, &mut rec)?),
             crate::world::Plant::Tank(t) => Box::new(tank::TankVehicles::new(world, t, &mut rec)?),
@@ -367,6 +386,18 @@ impl<'w> Simulation<'w> {
                 )));
             }
             command_in_range(i, &commands[k])?;
+            if matches!(commands[k], Command::BodyVelocity { .. })
+                && !matches!(self.world.plant, crate::world::Plant::Tank(_))
+            {
+                return Err(Error::Command(format!(
+                    "robot {i}: BodyVelocity is for tank vehicles; this world's robots take Velocity{}",
+                    if matches!(self.world.plant, crate::world::Plant::Pool(_)) {
+                        ", SurgeYawRate or Wrench"
+                    } else {
+                        ""
+                    }
+                )));
+            }
         }
         for (&i, &c) in robots.iter().zip(commands) {
             self.plant.command(i, c)?;
@@ -421,6 +452,17 @@ fn command_in_range(i: usize, c: &Command) -> Result<()> {
             ("tau1", tau1, MAX_COMMAND_FORCE, "N"),
             ("tau2", tau2, MAX_COMMAND_FORCE, "N·m"),
         ],
+        Command::BodyVelocity {
+            surge,
+            sway,
+            heave,
+            yaw_rate,
+        } => vec![
+            ("surge", surge, MAX_COMMAND_SPEED, "m/s"),
+            ("sway", sway, MAX_COMMAND_SPEED, "m/s"),
+            ("heave", heave, MAX_COMMAND_SPEED, "m/s"),
+            ("yaw_rate", yaw_rate, MAX_COMMAND_YAW_RATE, "rad/s"),
+        ],
     };
     for (name, x, most, unit) in fields {
         if !x.is_finite() {
@@ -448,3 +490,9 @@ pub fn sample_times(t_end: f64, rate: f64) -> Vec<f64> {
     }
     v
 }
+
+// A Simulation moves between threads (the Python front steps many on a thread pool).
+const _: fn() = || {
+    fn is_send<T: Send>() {}
+    is_send::<Simulation<'static>>();
+};

@@ -228,7 +228,7 @@ impl<'w> TankVehicles<'w> {
             sh.controlled[i] = self.ob.guide.alive[i]
                 && !matches!(
                     self.held[i],
-                    Some(Command::SurgeYawRate { .. } | Command::Wrench { .. })
+                    Some(Command::SurgeYawRate { .. } | Command::Wrench { .. } | Command::BodyVelocity { .. })
                 );
             sh.u[i] = self.nominal[i].0;
         }
@@ -400,6 +400,12 @@ impl<'w> TankVehicles<'w> {
         let (ud, rd) = match self.held[i] {
             Some(Command::Wrench { tau1, tau2 }) => return [tau1, 0.0, 0.0, 0.0, 0.0, tau2],
             Some(Command::SurgeYawRate { surge, yaw_rate }) => ([surge, 0.0, 0.0], yaw_rate),
+            Some(Command::BodyVelocity {
+                surge,
+                sway,
+                heave,
+                yaw_rate,
+            }) => ([surge, sway, heave], yaw_rate),
             _ => {
                 let (mut w, r_ff) = self.now_ref[i];
                 let speed = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
