@@ -78,7 +78,7 @@ def test_check_assessment_equals_the_cli_json(cli):
     out = subprocess.run([str(cli), "check", "worlds/pool-circle.ron", "--json"], capture_output=True, text=True)
     want = json.loads(out.stdout)
     got = platoon.check("worlds/pool-circle.ron")["assessment"]
-    assert got == want or got == want.get("assessment", want)
+    assert got == want and json.dumps(got) == json.dumps(want)
 
 
 def _stepped(world, ticks):
@@ -115,29 +115,38 @@ def test_a_simulation_stepped_on_a_worker_thread_equals_one_on_the_main_thread(w
 
 
 def test_a_simulation_used_by_two_threads_at_once_raises_simulation_error():
+    """Two threads step one simulation (steps release the GIL); whoever meets the other's
+    lock gets a SimulationError, never a PanicException or a deadlock."""
     sim = platoon.Simulation("worlds/basin-100.ron")
-    caught = []
-    started = threading.Event()
+    caught = {"main": [], "worker": []}
+    stop = threading.Event()
 
-    def long_run():
-        started.set()
-        sim.advance_to(30.0)
+    def hammer(who):
+        while not stop.is_set():
+            try:
+                if sim.done:
+                    break
+                sim.step()
+            except platoon.SimulationError as e:
+                caught[who].append(e)
+                stop.set()
+            except BaseException as e:  # noqa: BLE001 - the kind of exception is the test
+                caught[who].append(e)
+                stop.set()
 
-    t = threading.Thread(target=long_run)
+    t = threading.Thread(target=hammer, args=("worker",))
     t.start()
-    started.wait()
-    while t.is_alive():
-        try:
-            sim.step()
-        except platoon.SimulationError as e:
-            caught.append(e)
-            break
+    hammer("main")
     t.join()
-    assert caught, "the main thread never met the worker's lock"
-    assert "in use by another thread" in str(caught[0])
+    errors = caught["main"] + caught["worker"]
+    assert errors, "the two threads never met"
+    for e in errors:
+        assert type(e) is platoon.SimulationError, type(e)
+        assert "in use by another thread" in str(e)
     # afterwards it is usable from here
+    t0 = sim.time
     sim.step()
-    assert sim.time >= 30.0
+    assert sim.time > t0
 
 
 @pytest.mark.parametrize(
