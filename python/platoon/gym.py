@@ -72,8 +72,8 @@ try:
     from gymnasium import spaces
     from gymnasium.vector import AutoresetMode
     from gymnasium.vector.utils import batch_space
-except ImportError as e:  # pragma: no cover - optional dependency
-    raise ImportError("platoon.gym needs gymnasium: pip install './python[gym]'") from e
+except ImportError:  # pragma: no cover - optional dependency
+    raise ImportError("platoon.gym needs gymnasium: pip install './python[gym]'") from None
 
 import platoon
 from platoon._platoon import OBS_FEATURES, _Env, _VecEnv
@@ -173,7 +173,7 @@ class PlatoonEnv(gym.Env):
         super().reset(seed=seed)
         obs = self._core.reset(None if seed is None else int(seed))
         self._started = True
-        self.world = self._core.world
+        self.world = self._core.world or self._base
         return obs, self._core.info()
 
     def step(self, action):
@@ -236,7 +236,9 @@ class PlatoonVectorEnv(gym.vector.VectorEnv):
         self.observation_space = batch_space(proto.observation_space, self.num_envs)
         self.action_space = batch_space(proto.action_space, self.num_envs)
         self.copy = copy
-        lo, hi = proto.action_space.low, proto.action_space.high
+        box = proto.action_space
+        assert isinstance(box, spaces.Box)
+        lo, hi = box.low, box.high
         self._core = _VecEnv(proto._base, self.num_envs, proto.controlled.tolist(), proto.action,
                              lo.ravel().tolist(), hi.ravel().tolist(), proto.max_steps, threads)
         n = proto.world.robots
