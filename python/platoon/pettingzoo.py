@@ -54,7 +54,7 @@ import numpy as np
 
 try:
     from gymnasium import spaces
-    from pettingzoo import ParallelEnv
+    from pettingzoo import ParallelEnv  # type: ignore[import-untyped]
 except ImportError:  # pragma: no cover - optional dependency
     raise ImportError("platoon.pettingzoo needs pettingzoo: pip install './python[pettingzoo]'") from None
 

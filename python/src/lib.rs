@@ -340,6 +340,16 @@ impl PyWorld {
             origin: self.origin.clone(),
         })
     }
+    /// Vehicle physics steps per guidance tick (pool and tank worlds), or None for
+    /// single integrators (their ODE takes the steps it needs).
+    #[getter]
+    fn physics_steps_per_tick(&self) -> Option<usize> {
+        match &self.inner.plant {
+            platoon::world::Plant::SingleIntegrator => None,
+            platoon::world::Plant::Pool(p) => Some(p.guidance_every),
+            platoon::world::Plant::Tank(t) => Some(t.guidance_every),
+        }
+    }
     /// Whether the world has a barrier safety filter.
     #[getter]
     fn safety_filter(&self) -> bool {
