@@ -54,3 +54,32 @@ state = (time.perf_counter() - t) / 10_000
 print(f"{world.name}: {world.robots} robots, {n} ticks")
 print(f"native run: {tw / n * 1e6:.2f} µs per tick; stepped from Python: {ts / n * 1e6:.2f} µs per tick")
 print(f"overhead per tick: {(ts - tw) / n * 1e6:.2f} µs; step() with no work: {noop * 1e6:.2f} µs; state(): {state * 1e6:.2f} µs")
+
+# The Gymnasium wrapper (observation, default reward and termination in Rust): one
+# PlatoonEnv.step against one sim.step on the same world, per tick.
+try:
+    import numpy as np
+
+    from platoon.gym import PlatoonEnv
+except ImportError:  # gymnasium not installed
+    pass
+else:
+    env = PlatoonEnv(world, controlled=[0])
+
+    def env_steps():
+        env.reset()
+        a = np.zeros(env.action_space.shape)
+        k = 0
+        t = time.perf_counter()
+        done = False
+        while not done:
+            _, _, term, trunc, _ = env.step(a)
+            done = term or trunc
+            k += 1
+        env_steps.ticks = k
+        return time.perf_counter() - t
+
+    te = best(env_steps, 5)
+    k = env_steps.ticks
+    print(f"PlatoonEnv.step: {te / k * 1e6:.2f} µs per tick (sim.step alone {ts / n * 1e6:.2f} µs): "
+          f"wrapper {(te / k - ts / n) * 1e6:.2f} µs per tick")

@@ -227,3 +227,40 @@ fn bad_commands_are_refused_with_a_reason() {
         .unwrap_err();
     assert!(e.to_string().contains("Velocity"), "{e}");
 }
+
+/// A tank vehicle held at a body-frame heave of 0.2 m/s rises by about that rate (the
+/// tracker's first-order approach, ~1/velocity_rate s, costs a little at the start);
+/// its surge and sway stay near zero. Pool vessels and single integrators refuse the
+/// command, naming the plant that takes it.
+#[test]
+fn commanded_body_velocity_heaves_a_tank_vehicle() {
+    let w = world("worlds/tank-lissajous3d.ron", |s| {
+        s.replace("t_end: 60.0", "t_end: 6.0")
+    });
+    let mut sim = Simulation::new(&w).unwrap();
+    let z0 = sim.state().positions[2][2];
+    let up = Command::BodyVelocity {
+        surge: 0.0,
+        sway: 0.0,
+        heave: 0.2,
+        yaw_rate: 0.0,
+    };
+    while sim.time() < 4.0 - 1e-9 {
+        sim.set_commands(&[2], &[up]).unwrap();
+        sim.step().unwrap();
+    }
+    let s = sim.state();
+    let rise = s.positions[2][2] - z0;
+    // 4 s at 0.2 m/s is 0.8 m; the approach at rate 2/s loses about 0.2 · 0.5 s
+    assert!(rise > 0.55 && rise < 0.85, "rose {rise} m");
+    let v = s.body_velocity[2];
+    assert!(v[0].abs() < 0.05 && v[1].abs() < 0.05, "surge, sway {v:?}");
+    for f in ["worlds/pool-circle.ron", "worlds/si-circle.ron"] {
+        let w = world(f, |s| s);
+        let mut sim = Simulation::new(&w).unwrap();
+        match sim.set_commands(&[0], &[up]) {
+            Err(Error::Command(m)) => assert!(m.contains("for tank vehicles"), "{m}"),
+            other => panic!("{f}: {other:?}"),
+        }
+    }
+}

@@ -19,14 +19,22 @@ Stepping, with your own controller for chosen robots (0-based)::
         sim.step()
     result = sim.finish()                # the same Result as platoon.run
 
+A Simulation can be used from any thread, one thread at a time (``step`` and
+``advance_to`` release the GIL; a second thread meanwhile gets a SimulationError).
+
 Errors are exceptions: WorldError (a world that cannot be loaded; the message names
-the file, the line or field and what is allowed), SimulationError (also for a
-Simulation used from another thread than the one that made it), CommandError (a
-command out of range, names the robot and field), OutputError (an OSError:
-Result.write could not write, names the path). Inputs must be regular files of at
-most 1024 MiB (``set_max_input_mb`` raises it).
-The Gymnasium environment is ``platoon.gym.PlatoonEnv`` (needs gymnasium).
+the file, the line or field and what is allowed, and the attributes ``file``,
+``line``, ``column``, ``field`` and ``message`` hold those parts), SimulationError,
+CommandError (a command out of range, names the robot and field), OutputError (an
+OSError: Result.write could not write, names the path). Inputs must be regular files
+of at most 1024 MiB (``set_max_input_mb`` raises it).
+
+Optional modules: ``platoon.gym`` (PlatoonEnv, make_vec; ``pip install
+'./python[gym]'``), ``platoon.pettingzoo`` (PlatoonParallelEnv; ``[pettingzoo]``),
+``Result.to_pandas`` (``[pandas]``).
 """
+
+from typing import Any
 
 from ._platoon import (  # noqa: F401
     CommandError,
@@ -58,6 +66,6 @@ __all__ = [
 ]
 
 
-def to_pandas(result, what="trajectory"):
+def to_pandas(result: Result, what: str = "trajectory") -> Any:
     """A Result's trajectory (or ``what="contacts"``) as a pandas DataFrame."""
     return result.to_pandas(what)

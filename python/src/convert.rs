@@ -5,8 +5,8 @@
 
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::IntoPyObjectExt;
 use pyo3::types::{PyDict, PyList};
+use pyo3::IntoPyObjectExt;
 use serde::ser::{self, Serialize};
 
 /// `value` as Python objects (dicts, lists, str, int, float, bool, None).
@@ -156,7 +156,10 @@ impl ser::SerializeMap for Map<'_> {
         Ok(())
     }
     fn serialize_value<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Error> {
-        let k = self.key.take().ok_or_else(|| <Error as ser::Error>::custom("a map value without its key"))?;
+        let k = self
+            .key
+            .take()
+            .ok_or_else(|| <Error as ser::Error>::custom("a map value without its key"))?;
         self.dict.set_item(k, v.serialize(self.ser)?)?;
         Ok(())
     }
@@ -274,7 +277,13 @@ impl<'py> ser::Serializer for Ser<'py> {
     fn serialize_newtype_struct<T: Serialize + ?Sized>(self, _: &'static str, v: &T) -> R {
         v.serialize(self)
     }
-    fn serialize_newtype_variant<T: Serialize + ?Sized>(self, _: &'static str, _: u32, variant: &'static str, v: &T) -> R {
+    fn serialize_newtype_variant<T: Serialize + ?Sized>(
+        self,
+        _: &'static str,
+        _: u32,
+        variant: &'static str,
+        v: &T,
+    ) -> R {
         let inner = v.serialize(self)?;
         self.tagged(variant, inner)
     }
@@ -291,7 +300,13 @@ impl<'py> ser::Serializer for Ser<'py> {
     fn serialize_tuple_struct(self, _: &'static str, len: usize) -> Result<Seq<'py>, Error> {
         self.serialize_seq(Some(len))
     }
-    fn serialize_tuple_variant(self, _: &'static str, _: u32, variant: &'static str, len: usize) -> Result<Seq<'py>, Error> {
+    fn serialize_tuple_variant(
+        self,
+        _: &'static str,
+        _: u32,
+        variant: &'static str,
+        len: usize,
+    ) -> Result<Seq<'py>, Error> {
         let mut s = self.serialize_seq(Some(len))?;
         s.variant = Some(variant);
         Ok(s)
@@ -307,7 +322,13 @@ impl<'py> ser::Serializer for Ser<'py> {
     fn serialize_struct(self, _: &'static str, len: usize) -> Result<Map<'py>, Error> {
         self.serialize_map(Some(len))
     }
-    fn serialize_struct_variant(self, _: &'static str, _: u32, variant: &'static str, len: usize) -> Result<Map<'py>, Error> {
+    fn serialize_struct_variant(
+        self,
+        _: &'static str,
+        _: u32,
+        variant: &'static str,
+        len: usize,
+    ) -> Result<Map<'py>, Error> {
         let mut m = self.serialize_map(Some(len))?;
         m.variant = Some(variant);
         Ok(m)

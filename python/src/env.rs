@@ -399,10 +399,19 @@ impl PyVecEnv {
     }
 }
 
-fn slice_mut<'a, T: numpy::Element>(a: &'a mut PyReadwriteArrayDyn<'_, T>, len: usize, what: &str) -> PyResult<&'a mut [T]> {
-    let s = a.as_slice_mut().map_err(|_| PyValueError::new_err(format!("{what}: a C-contiguous array")))?;
+fn slice_mut<'a, T: numpy::Element>(
+    a: &'a mut PyReadwriteArrayDyn<'_, T>,
+    len: usize,
+    what: &str,
+) -> PyResult<&'a mut [T]> {
+    let s = a
+        .as_slice_mut()
+        .map_err(|_| PyValueError::new_err(format!("{what}: a C-contiguous array")))?;
     if s.len() != len {
-        return Err(PyValueError::new_err(format!("{what}: {len} elements, got {}", s.len())));
+        return Err(PyValueError::new_err(format!(
+            "{what}: {len} elements, got {}",
+            s.len()
+        )));
     }
     Ok(s)
 }
@@ -462,7 +471,10 @@ impl PyVecEnv {
         let mut pending = lock(&self.pending, "vector environment")?;
         let e = envs.len();
         if seeds.len() != e {
-            return Err(PyValueError::new_err(format!("{} seeds for {e} environments", seeds.len())));
+            return Err(PyValueError::new_err(format!(
+                "{} seeds for {e} environments",
+                seeds.len()
+            )));
         }
         let per = envs[0].robots() * OBS_FEATURES;
         let obs = slice_mut(&mut obs, e * per, "obs")?;

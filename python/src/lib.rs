@@ -141,7 +141,12 @@ pub(crate) struct PyWorld {
 
 /// `origin` loaded with `seed` (None: the file's), checked against the paper's
 /// conditions when `checked`, and with the barrier filter when `filter`.
-pub(crate) fn load_core(origin: &Origin, seed: Option<u64>, checked: bool, filter: bool) -> platoon::Result<platoon::World> {
+pub(crate) fn load_core(
+    origin: &Origin,
+    seed: Option<u64>,
+    checked: bool,
+    filter: bool,
+) -> platoon::Result<platoon::World> {
     let mut w = match origin {
         Origin::File(p) => platoon::load_unchecked(p, seed),
         Origin::Text(t, p) => platoon::parse_unchecked(t, p, seed),
@@ -181,15 +186,18 @@ pub(crate) fn action_bounds(w: &platoon::World, kind: &str) -> PyResult<Option<(
             match &w.plant {
                 Plant::SingleIntegrator => "single integrators take \"velocity\"",
                 Plant::Pool(_) => "pool vessels take \"velocity\", \"surge_yaw_rate\" or \"wrench\"",
-                Plant::Tank(_) => "tank vehicles take \"velocity\", \"surge_yaw_rate\", \"wrench\" or \"body_velocity\"",
+                Plant::Tank(_) =>
+                    "tank vehicles take \"velocity\", \"surge_yaw_rate\", \"wrench\" or \"body_velocity\"",
             }
         )))
     };
     let sym = |v: &[f64]| (v.iter().map(|x| -x).collect::<Vec<_>>(), v.to_vec());
     match (&w.plant, kind) {
-        (_, k) if !["velocity", "surge_yaw_rate", "wrench", "body_velocity"].contains(&k) => Err(PyValueError::new_err(
-            format!("action {kind:?}: one of \"velocity\", \"surge_yaw_rate\", \"wrench\", \"body_velocity\""),
-        )),
+        (_, k) if !["velocity", "surge_yaw_rate", "wrench", "body_velocity"].contains(&k) => {
+            Err(PyValueError::new_err(format!(
+                "action {kind:?}: one of \"velocity\", \"surge_yaw_rate\", \"wrench\", \"body_velocity\""
+            )))
+        }
         (Plant::SingleIntegrator, "velocity") => Ok(None),
         (Plant::SingleIntegrator, _) => refuse("single integrators"),
         (Plant::Pool(p), k) => {
@@ -392,7 +400,9 @@ fn origin_of(source: &str) -> PyResult<Origin> {
     if body.starts_with("World(") || body.starts_with("#![") {
         Ok(Origin::Text(source.to_string(), PathBuf::from("<string>")))
     } else if source.contains('\n') || source.len() > 4096 {
-        Err(not_a_world("not a world: RON text must start with `World(` (after comments)"))
+        Err(not_a_world(
+            "not a world: RON text must start with `World(` (after comments)",
+        ))
     } else {
         Ok(Origin::File(PathBuf::from(source)))
     }
@@ -456,8 +466,14 @@ fn trajectory_columns<'py>(py: Python<'py>, tr: &platoon::Trajectory) -> PyResul
     let d_out = PyDict::new(py);
     let t: Vec<f64> = tr.times.iter().flat_map(|&t| std::iter::repeat_n(t, n)).collect();
     d_out.set_item("t", fcol(py, t))?;
-    d_out.set_item("robot", icol(py, (0..rows).map(|k| (k % n.max(1)) as i64 + 1).collect()))?;
-    d_out.set_item("alive", icol(py, tr.samples.iter().map(|s| i64::from(s.alive)).collect()))?;
+    d_out.set_item(
+        "robot",
+        icol(py, (0..rows).map(|k| (k % n.max(1)) as i64 + 1).collect()),
+    )?;
+    d_out.set_item(
+        "alive",
+        icol(py, tr.samples.iter().map(|s| i64::from(s.alive)).collect()),
+    )?;
     let axes = ["x", "y", "z"];
     for (j, a) in axes[..d].iter().enumerate() {
         d_out.set_item(*a, fcol(py, tr.samples.iter().map(|s| s.x[j]).collect()))?;
@@ -465,7 +481,10 @@ fn trajectory_columns<'py>(py: Python<'py>, tr: &platoon::Trajectory) -> PyResul
     d_out.set_item("omega", fcol(py, tr.samples.iter().map(|s| s.omega).collect()))?;
     d_out.set_item("omega_hat", fcol(py, tr.samples.iter().map(|s| s.omega_hat).collect()))?;
     for (j, a) in axes[..d].iter().enumerate() {
-        d_out.set_item(format!("phi_{a}"), fcol(py, tr.samples.iter().map(|s| s.phi[j]).collect()))?;
+        d_out.set_item(
+            format!("phi_{a}"),
+            fcol(py, tr.samples.iter().map(|s| s.phi[j]).collect()),
+        )?;
     }
     d_out.set_item("omega_dot", fcol(py, tr.samples.iter().map(|s| s.omega_dot).collect()))?;
     if !tr.vessels.is_empty() {
@@ -485,7 +504,17 @@ fn trajectory_columns<'py>(py: Python<'py>, tr: &platoon::Trajectory) -> PyResul
         }
     }
     if !tr.vehicles.is_empty() {
-        let names = ["roll", "pitch", "yaw", "surge", "sway", "heave", "roll_rate", "pitch_rate", "yaw_rate"];
+        let names = [
+            "roll",
+            "pitch",
+            "yaw",
+            "surge",
+            "sway",
+            "heave",
+            "roll_rate",
+            "pitch_rate",
+            "yaw_rate",
+        ];
         for (j, name) in names.iter().enumerate() {
             let col = tr
                 .vehicles
@@ -494,8 +523,14 @@ fn trajectory_columns<'py>(py: Python<'py>, tr: &platoon::Trajectory) -> PyResul
                 .collect();
             d_out.set_item(*name, fcol(py, col))?;
         }
-        d_out.set_item("thrust_total", fcol(py, tr.vehicles.iter().map(|v| v.thrust_total).collect()))?;
-        d_out.set_item("saturated", icol(py, tr.vehicles.iter().map(|v| i64::from(v.saturated)).collect()))?;
+        d_out.set_item(
+            "thrust_total",
+            fcol(py, tr.vehicles.iter().map(|v| v.thrust_total).collect()),
+        )?;
+        d_out.set_item(
+            "saturated",
+            icol(py, tr.vehicles.iter().map(|v| i64::from(v.saturated)).collect()),
+        )?;
     }
     Ok(d_out)
 }
@@ -510,15 +545,24 @@ fn contact_columns<'py>(py: Python<'py>, sf: &platoon::safety::SafetyReport) -> 
     d.set_item("b", icol(py, c.iter().map(|c| c.b as i64).collect()))?;
     d.set_item("start", fcol(py, c.iter().map(|c| c.start).collect()))?;
     d.set_item("end", fcol(py, c.iter().map(|c| c.end.unwrap_or(f64::NAN)).collect()))?;
-    d.set_item("min_clearance_m", fcol(py, c.iter().map(|c| c.min_clearance_m).collect()))?;
+    d.set_item(
+        "min_clearance_m",
+        fcol(py, c.iter().map(|c| c.min_clearance_m).collect()),
+    )?;
     for (j, a) in ["x", "y", "z"].iter().enumerate() {
         d.set_item(format!("{a}_a"), fcol(py, c.iter().map(|c| c.position_a[j]).collect()))?;
     }
     for (j, a) in ["x", "y", "z"].iter().enumerate() {
         d.set_item(format!("{a}_b"), fcol(py, c.iter().map(|c| c.position_b[j]).collect()))?;
     }
-    d.set_item("max_penetration_m", fcol(py, c.iter().map(|c| c.max_penetration_m).collect()))?;
-    d.set_item("impact_speed_m_s", fcol(py, c.iter().map(|c| c.impact_speed_m_s).collect()))?;
+    d.set_item(
+        "max_penetration_m",
+        fcol(py, c.iter().map(|c| c.max_penetration_m).collect()),
+    )?;
+    d.set_item(
+        "impact_speed_m_s",
+        fcol(py, c.iter().map(|c| c.impact_speed_m_s).collect()),
+    )?;
     Ok(d)
 }
 
@@ -539,11 +583,7 @@ impl PyResult_ {
     /// None when the world has no hulls.
     #[getter]
     fn contacts<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        self.run
-            .safety
-            .as_ref()
-            .map(|s| contact_columns(py, s))
-            .transpose()
+        self.run.safety.as_ref().map(|s| contact_columns(py, s)).transpose()
     }
     /// The trajectory (or `what="contacts"`) as a pandas DataFrame (needs pandas).
     #[pyo3(signature = (what="trajectory"))]

@@ -33,7 +33,10 @@ pub(crate) fn finished_err() -> PyErr {
 }
 
 impl Inner {
-    pub(crate) fn with<R>(&mut self, f: impl FnOnce(&mut platoon::Simulation<'_>) -> platoon::Result<R>) -> PyResult<R> {
+    pub(crate) fn with<R>(
+        &mut self,
+        f: impl FnOnce(&mut platoon::Simulation<'_>) -> platoon::Result<R>,
+    ) -> PyResult<R> {
         match self.sim.with_mut(f) {
             Some(r) => r.map_err(py_err),
             None => Err(finished_err()),
@@ -91,9 +94,9 @@ pub(crate) fn commands(kind: &str, rows: &[Vec<f64>]) -> PyResult<Vec<Command>> 
         cmds.push(command(kind, row).map_err(|want| {
             CommandError::new_err(match want {
                 Some(want) => format!("command {k}: kind {kind:?} takes {want} numbers, got {}", row.len()),
-                None => format!(
-                    "kind {kind:?}: must be \"velocity\", \"surge_yaw_rate\", \"wrench\" or \"body_velocity\""
-                ),
+                None => {
+                    format!("kind {kind:?}: must be \"velocity\", \"surge_yaw_rate\", \"wrench\" or \"body_velocity\"")
+                }
             })
         })?);
     }

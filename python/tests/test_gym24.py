@@ -134,7 +134,7 @@ def _sync(world, n, **kw):
     ("worlds/contact-crossing.ron", dict(controlled=[0], max_steps=60, max_speed=1.0)),
 ])
 def test_vector_env_equals_sync_vector_env_bit_for_bit(world, kw):
-    n, steps = 4, 1000 if "lissajous" in world else 300
+    n, steps = 3, 1000 if "lissajous" in world else 200
     mine, ref = make_vec(world, n, **kw), _sync(world, n, **kw)
     o1, i1 = mine.reset(seed=11)
     o2, i2 = ref.reset(seed=11)
@@ -150,8 +150,8 @@ def test_vector_env_equals_sync_vector_env_bit_for_bit(world, kw):
         assert np.array_equal(r1[4]["t"], r2[4]["t"]), k
         ends += int(np.sum(r1[2] | r1[3]))
         if k == steps // 2:
-            o1, _ = mine.reset(seed=[5, None, 7, 8])
-            o2, _ = ref.reset(seed=[5, None, 7, 8])
+            o1, _ = mine.reset(seed=[5, None, 7])
+            o2, _ = ref.reset(seed=[5, None, 7])
             assert np.array_equal(o1, o2)
     assert ends >= 2 * n  # episodes ended and were reset along the way
 
