@@ -164,6 +164,9 @@ fn load(origin: &Origin, seed: Option<u64>, checked: bool) -> PyResult<platoon::
     load_core(origin, seed, checked, false).map_err(py_err)
 }
 
+/// What `World.__reduce__` hands `_restore_world`: RON text, its path, seed, filter.
+type RestoreArgs = (String, PathBuf, u64, bool);
+
 /// A World again from what `World.__reduce__` gave (pickle, copy).
 #[pyfunction]
 fn _restore_world(text: String, path: PathBuf, seed: u64, safety_filter: bool) -> PyResult<PyWorld> {
@@ -298,7 +301,7 @@ impl PyWorld {
     /// Pickling (and copy.deepcopy) rebuilds the world from its RON text: the text
     /// it was read from (for a file, the file's text with its path, so relative files
     /// still resolve), its seed and its safety filter.
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String, PathBuf, u64, bool))> {
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, RestoreArgs)> {
         let (text, path) = match &self.origin {
             Origin::Text(t, p) => (t.clone(), p.clone()),
             Origin::File(p) => (
