@@ -90,6 +90,47 @@ pub fn episode_seed(base: u64, k: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The world of an episode: `origin` loaded with `seed` and validated as a file is,
+/// its start checked against C1 (ω gaps above r, distinct positions). The paper's
+/// other conditions do not depend on the start and were checked on the world given;
+/// `assess` costs tens of ms (the feasibility of the path), more than a short episode.
+fn episode_world(origin: &Origin, seed: u64, filter: bool) -> platoon::Result<World> {
+    let w = load_core(origin, Some(seed), false, filter)?;
+    let n = w.len();
+    let mut idx: Vec<usize> = (0..n).collect();
+    idx.sort_by(|&a, &b| w.omegas[a].total_cmp(&w.omegas[b]));
+    let bad = |field: &str, msg: String| Err(platoon::Error::invalid(&w.source, field, msg));
+    for p in idx.windows(2) {
+        let g = w.omegas[p[1]] - w.omegas[p[0]];
+        if g <= w.safety_radius {
+            return bad(
+                "robots.omega",
+                format!(
+                    "with seed {seed}: robots {} and {} start with |ω₁ − ω₂| = {g} ≤ r = {} (C1)",
+                    p[0] + 1,
+                    p[1] + 1,
+                    w.safety_radius
+                ),
+            );
+        }
+    }
+    for a in 0..n {
+        for b in a + 1..n {
+            if w.positions[a] == w.positions[b] {
+                return bad(
+                    "robots.position",
+                    format!(
+                        "with seed {seed}: robots {} and {} start at the same position (C1)",
+                        a + 1,
+                        b + 1
+                    ),
+                );
+            }
+        }
+    }
+    Ok(w)
+}
+
 /// One environment.
 pub(crate) struct EnvCore {
     spec: Arc<Spec>,
@@ -139,14 +180,14 @@ impl EnvCore {
                 if s == sp.base.seed {
                     sp.base.clone()
                 } else {
-                    Arc::new(load_core(&sp.origin, Some(s), true, sp.filter)?)
+                    Arc::new(episode_world(&sp.origin, s, sp.filter)?)
                 }
             }
             None if self.resets == 0 => sp.base.clone(),
             None => {
                 self.episode += 1;
                 let s = episode_seed(self.seed_base, self.episode);
-                Arc::new(load_core(&sp.origin, Some(s), true, sp.filter)?)
+                Arc::new(episode_world(&sp.origin, s, sp.filter)?)
             }
         };
         self.resets += 1;
