@@ -8,8 +8,13 @@ pool and a tank world. A benchmark, not a test:
 
 Each figure is the best of three timed runs of at least ``--seconds`` each, after a
 warm-up, with random actions within the action space and episodes of 200 ticks (so
-resets are included). Vehicle physics steps per second = env steps/s × vehicles ×
-physics steps per tick; for single integrators robot-ticks per second.
+resets are included); "make_vec, 1 thread" steps the same environments on the
+calling thread (``threads=1``), which separates the thread pool's gain from the
+wrapper's. Vehicle physics steps per second = env steps/s × vehicles ×
+physics steps per tick; for single integrators robot-ticks per second. The CPU time
+per env step (this process, all threads) shows what the thread pool costs: on a
+machine shared with other jobs the wall-clock gain of a second thread depends on the
+load, the CPU time per step does not.
 """
 
 import argparse
@@ -36,9 +41,9 @@ def rate(envs, seconds):
     envs.reset(seed=0)
     for k in range(5):
         envs.step(acts[k % 64])
-    best = 0.0
+    best, cpu = 0.0, float("inf")
     for _ in range(3):
-        n, t0 = 0, time.perf_counter()
+        n, t0, c0 = 0, time.perf_counter(), time.process_time()
         while True:
             envs.step(acts[n % 64])
             n += 1
@@ -46,8 +51,9 @@ def rate(envs, seconds):
             if dt >= seconds:
                 break
         best = max(best, n * envs.num_envs / dt)
+        cpu = min(cpu, (time.process_time() - c0) / (n * envs.num_envs))
     envs.close()
-    return best
+    return best, cpu * 1e6
 
 
 def main():
@@ -59,20 +65,23 @@ def main():
     sizes = [8] if a.quick else [1, 8, 64]
     secs = 0.5 if a.quick else a.seconds
     print(f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at start")
-    print("| world | num_envs | make_vec env steps/s | SyncVectorEnv | AsyncVectorEnv | make_vec / Sync | vehicle physics steps/s (make_vec) |")
-    print("| --- | --- | --- | --- | --- | --- | --- |")
+    print("| world | num_envs | make_vec env steps/s | make_vec, 1 thread | SyncVectorEnv | AsyncVectorEnv "
+          "| make_vec / Sync | vehicle physics steps/s (make_vec) | CPU µs per env step: make_vec, Sync |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for name, path in WORLDS.items():
         w = platoon.load_world(path)
         per = w.robots * (w.physics_steps_per_tick or 1)
         for n in sizes:
-            mine = rate(make_vec(path, n, **KW), secs)
-            sync = rate(gym.vector.SyncVectorEnv([lambda: PlatoonEnv(path, **KW)] * n), secs)
+            mine, cpu_mine = rate(make_vec(path, n, **KW), secs)
+            one, _ = rate(make_vec(path, n, threads=1, **KW), secs)
+            sync, cpu_sync = rate(gym.vector.SyncVectorEnv([lambda: PlatoonEnv(path, **KW)] * n), secs)
             if n <= a.async_max:
-                asy = rate(gym.vector.AsyncVectorEnv([lambda: PlatoonEnv(path, **KW)] * n), secs)
+                asy, _ = rate(gym.vector.AsyncVectorEnv([lambda: PlatoonEnv(path, **KW)] * n), secs)
                 asy_s = f"{asy:,.0f}"
             else:
                 asy_s = "not run (one process per env)"
-            print(f"| {name} | {n} | {mine:,.0f} | {sync:,.0f} | {asy_s} | {mine / sync:.2f}× | {mine * per:,.0f} |",
+            print(f"| {name} | {n} | {mine:,.0f} | {one:,.0f} | {sync:,.0f} | {asy_s} | {mine / sync:.2f}× "
+                  f"| {mine * per:,.0f} | {cpu_mine:.0f}, {cpu_sync:.0f} |",
                   flush=True)
     print(f"load average {os.getloadavg()[0]:.1f} at the end")
 

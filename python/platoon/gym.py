@@ -55,7 +55,10 @@ Seeding
     for an explicit start only what the world draws from its seed changes: motion
     capture noise, dropouts and latency jitter, turbulent currents, pushes and motor
     faults. A noiseless single-integrator world with an explicit start gives the same
-    episode for every seed.
+    episode for every seed. An episode's world is validated as a file is and its start
+    checked against C1 (ω gaps above r, distinct positions); the paper's other
+    conditions were checked once on the world given (``platoon.check(world.with_seed(s))``
+    assesses one seed's world in full).
 Copying
     ``copy.deepcopy(env)`` and pickling work (the world travels as its RON text);
     the copy starts without an episode: call ``reset`` on it.
