@@ -63,6 +63,12 @@ impl Spec {
                 high.len()
             )));
         }
+        if let Some(j) = (0..k).find(|&j| low[j].is_nan() || high[j].is_nan() || low[j] > high[j]) {
+            return Err(PyValueError::new_err(format!(
+                "action bounds {j}: low {} must not exceed high {} (and neither be NaN)",
+                low[j], high[j]
+            )));
+        }
         Ok(Spec {
             origin: w.origin.clone(),
             filter: w.inner.barrier.is_some(),
@@ -226,7 +232,12 @@ impl EnvCore {
             self.row.clear();
             let at = r * sp.width;
             for (j, &a) in chunk.iter().enumerate() {
-                // np.clip: NaN stays NaN (and is refused as a command)
+                if a.is_nan() {
+                    return Err(platoon::Error::Command(format!(
+                        "robot {}: action[{j}] is NaN (±inf is clipped to the bounds, NaN is refused)",
+                        sp.controlled[r]
+                    )));
+                }
                 self.row.push(a.max(sp.low[at + j]).min(sp.high[at + j]));
             }
             let c = command(&sp.kind, &self.row)

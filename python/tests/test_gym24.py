@@ -159,3 +159,26 @@ def test_vector_env_equals_sync_vector_env_bit_for_bit(world, kw):
 def test_vector_env_refuses_a_python_reward():
     with pytest.raises(ValueError, match="reward"):
         make_vec("worlds/si-circle.ron", 2, reward=lambda s, e: 0.0)
+
+
+def test_vector_env_thread_count_changes_nothing_and_errors_raise():
+    w, kw = "worlds/pool-circle.ron", dict(controlled=[0, 1], max_steps=30)
+    one, two = make_vec(w, 5, threads=1, **kw), make_vec(w, 5, threads=2, **kw)
+    o1, _ = one.reset(seed=2)
+    o2, _ = two.reset(seed=2)
+    assert np.array_equal(o1, o2)
+    rng = np.random.default_rng(3)
+    for _ in range(70):
+        a = rng.uniform(-1, 1, size=one.action_space.shape)
+        for x, y in zip(one.step(a)[:4], two.step(a)[:4]):
+            assert np.array_equal(x, y)
+    bad = np.zeros(one.action_space.shape)
+    bad[3, 0, 0] = np.nan
+    with pytest.raises(platoon.CommandError, match="robot 0: action.0. is NaN"):
+        one.step(bad)
+    env = PlatoonEnv(w, **kw)
+    env.reset()
+    with pytest.raises(platoon.CommandError, match="is NaN"):
+        env.step(bad[3])
+    # infinities are clipped to the bounds, as np.clip does
+    env.step(np.full(env.action_space.shape, np.inf))
