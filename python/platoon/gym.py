@@ -20,7 +20,8 @@ Observation
     2D worlds have z = 0 and a zero z velocity. Computed in Rust.
 Action
     One row per controlled robot, of the kind ``action=`` names (the commands of
-    ``Simulation.set_commands``), clipped to the action space:
+    ``Simulation.set_commands``), clipped to the action space (±inf to its bounds; a
+    NaN raises ``platoon.CommandError``):
     ``"velocity"`` (default): desired velocity (m/s, world frame, ``dim`` numbers);
     vessels and tank vehicles take it in place of the DGVF velocity, through their
     guidance law and tracker (tank vehicles: z is the heave command).
