@@ -1,6 +1,6 @@
 //! Run directories written whole: a directory holding someone else's files is refused,
 //! readers check the manifest, leftovers of a killed process are cleaned. (Stale files
-//! and signals: tests/regression_stale_outputs.rs, tests/regression_sigterm_temporaries.rs.)
+//! and signals: tests/regression/stale_outputs.rs, tests/regression/sigterm_temporaries.rs.)
 
 mod common;
 mod outdir_util;

@@ -26,7 +26,7 @@
 //!
 //! parry's `query::distance` is deliberately not used: for two `Cuboid`s it dispatches
 //! to a box–box routine that overstates the distance by up to 0.145 m in some rotated
-//! poses (tests/regression_cuboid_distance.rs keeps the poses). Walls are half-spaces;
+//! poses (tests/regression/cuboid_distance.rs keeps the poses). Walls are half-spaces;
 //! a hull's wall clearance is n·s − d with s its support point along −n, exact.
 //!
 //! What is recorded, all in metres and seconds:

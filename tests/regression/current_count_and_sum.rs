@@ -3,8 +3,7 @@
 //! failed at its first step with the vehicle at 400 m/s, and any number of 10⁶-point
 //! grids could be loaded. Now at most 16 currents, and their speeds' sum ≤ 100 m/s.
 
-mod common;
-use common::refused_by_check_and_run;
+use crate::common::refused_by_check_and_run;
 
 /// `text` with its currents replaced by `with` (and a tank's vehicle path made absolute).
 fn currents(text: String, with: &str) -> String {

@@ -3,7 +3,7 @@
 
 #[test]
 fn a_non_ascii_character_is_named_at_its_character_column() {
-    let text = include_str!("../worlds/si-circle.ron").replace(
+    let text = include_str!("../../worlds/si-circle.ron").replace(
         "path: Circle(radius: 0.8),",
         "path: Expression(x: \"cos(ω)\", y: \"sin(w)\", period: 6.283185307179586),",
     );

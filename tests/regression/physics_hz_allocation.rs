@@ -1,7 +1,7 @@
 //! Regression: physics_hz 1e9 aborted on an allocation after 27 s, 1e12 tried to allocate 2.9 TB, 1e20 overflowed a vector's capacity; check called each valid.
 //! Now refused at load by the physics rate's bound, by `check` and `run` alike.
 
-mod common;
+use crate::common;
 
 #[test]
 fn refused_at_load_not_a_panic() {

@@ -1,7 +1,7 @@
 //! Regression: physics_hz 1e300 panicked with an out-of-bounds index in the motion-capture history (keep = lag + guidance_every + 1 wrapped).
 //! Now refused at load by the physics rate's bound, by `check` and `run` alike.
 
-mod common;
+use crate::common;
 
 #[test]
 fn refused_at_load_not_a_panic() {

@@ -3,7 +3,7 @@
 //! are checked finite over the whole period first, naming the operation and its column.
 
 fn error(x: &str) -> String {
-    let text = include_str!("../worlds/si-circle.ron").replace(
+    let text = include_str!("../../worlds/si-circle.ron").replace(
         "path: Circle(radius: 0.8),",
         &format!("path: Expression(x: \"{x}\", y: \"sin(w)\", period: 6.283185307179586),"),
     );

@@ -52,7 +52,7 @@ fn twenty_thousand_waypoints_are_refused_at_once() {
         .iter()
         .map(|p| format!("[{:?}, {:?}]", p[0], p[1]))
         .collect();
-    let text = include_str!("../worlds/si-circle.ron").replace(
+    let text = include_str!("../../worlds/si-circle.ron").replace(
         "path: Circle(radius: 0.8),",
         &format!("path: Waypoints(points: [{}]),", pts.join(", ")),
     );

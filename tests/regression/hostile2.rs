@@ -2,8 +2,7 @@
 //! runs the command line (or the library) as a user would and checks that the error
 //! names the file, field or row, and that nothing outside platoon's outputs changed.
 
-mod common;
-use common::platoon;
+use crate::common::platoon;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 

@@ -3,8 +3,7 @@
 //! across the hole: 80 TB, an allocation failure with a backtrace (a 10⁷ s hole ran for
 //! minutes at 8 GB). A gap wider than the equation kernel is now refused, naming the line.
 
-mod common;
-use common::platoon;
+use crate::common::platoon;
 use std::fmt::Write;
 
 /// A plain log of `rows` rows at 200 Hz whose times after 30 s are shifted by `gap`.

@@ -2,8 +2,7 @@
 //! repeated) gave l₃ and l₅ estimates of exactly 0 ± 0, and the refusal said "its
 //! standard error is NaN % of its value". It now says the estimate is 0 and why.
 
-mod common;
-use common::platoon;
+use crate::common::platoon;
 use std::fmt::Write;
 
 #[test]

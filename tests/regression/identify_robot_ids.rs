@@ -3,8 +3,7 @@
 //! id up in a list: a file of 100,000 vessels with 10 rows each took about 10 s (quadratic). Ids are now
 //! whole numbers 0 ≤ id ≤ MAX_ROBOTS, named with the line, and looked up in a set.
 
-mod common;
-use common::platoon;
+use crate::common::platoon;
 use std::fmt::Write;
 
 #[test]

@@ -2,7 +2,7 @@
 //! along a line and back, with f' = 0 at the turns. Now refused, scale-relatively.
 
 fn error(points: &str) -> String {
-    let text = include_str!("../worlds/si-circle.ron").replace(
+    let text = include_str!("../../worlds/si-circle.ron").replace(
         "path: Circle(radius: 0.8),",
         &format!("path: Waypoints(points: {points}),"),
     );
@@ -32,7 +32,7 @@ fn points_on_a_line_are_refused_at_any_scale() {
 
 #[test]
 fn a_thin_but_genuine_triangle_is_accepted() {
-    let text = include_str!("../worlds/si-circle.ron").replace(
+    let text = include_str!("../../worlds/si-circle.ron").replace(
         "path: Circle(radius: 0.8),",
         "path: Waypoints(points: [[0.0, 0.0], [2.0, 0.0], [1.0, 0.05]]),",
     );

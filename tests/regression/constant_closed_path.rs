@@ -3,7 +3,7 @@
 
 #[test]
 fn a_point_is_not_a_path() {
-    let text = include_str!("../worlds/si-circle.ron").replace(
+    let text = include_str!("../../worlds/si-circle.ron").replace(
         "path: Circle(radius: 0.8),",
         "path: Expression(x: \"1\", y: \"1\", period: 6.283185307179586),",
     );

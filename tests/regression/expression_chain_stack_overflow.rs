@@ -2,11 +2,10 @@
 //! the process with a stack overflow (the tree was built, folded, evaluated and dropped
 //! recursively). Now the engine is iterative and the size limit gives a clear error.
 
-mod common;
-use common::platoon;
+use crate::common::platoon;
 
 fn world(x: &str) -> String {
-    include_str!("../worlds/si-circle.ron").replace(
+    include_str!("../../worlds/si-circle.ron").replace(
         "path: Circle(radius: 0.8),",
         &format!("path: Expression(x: \"{x}\", y: \"sin(w)\", period: 6.283185307179586),"),
     )

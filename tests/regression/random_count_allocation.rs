@@ -2,7 +2,7 @@
 //! 240000000 bytes failed" after `check` had accepted the world in 15 s. Now the count
 //! is bounded (≤ 100,000) and refused at load, by `check` and `run` alike, at once.
 
-mod common;
+use crate::common;
 
 #[test]
 fn refused_at_load_not_an_abort() {

@@ -3,7 +3,7 @@
 //! refuses a jump in f, f' or f'', naming the derivative and where.
 
 fn error(y: &str) -> String {
-    let text = include_str!("../worlds/si-circle.ron").replace(
+    let text = include_str!("../../worlds/si-circle.ron").replace(
         "path: Circle(radius: 0.8),",
         &format!("path: Expression(x: \"cos(w)\", y: \"{y}\", period: 6.283185307179586),"),
     );
@@ -60,7 +60,7 @@ fn smooth_paths_with_sharp_features_pass() {
         "sin(w) + 0.01*sin(40*w)",
         "sqrt(cos(w)^2 + 0.01)*sin(w)",
     ] {
-        let text = include_str!("../worlds/si-circle.ron").replace(
+        let text = include_str!("../../worlds/si-circle.ron").replace(
             "path: Circle(radius: 0.8),",
             &format!("path: Expression(x: \"cos(w)\", y: \"{y}\", period: 6.283185307179586),"),
         );

@@ -1,7 +1,6 @@
 //! `sweep --threads 1000000` aborted starting threads; it is refused with the limit.
 
-mod common;
-use common::platoon;
+use crate::common::platoon;
 
 #[test]
 fn a_million_threads_is_refused_with_the_limit() {

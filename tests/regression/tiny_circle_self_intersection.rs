@@ -22,8 +22,8 @@ fn no_circle_crosses_itself() {
 
 #[test]
 fn a_small_circle_world_has_no_crossing_warning() {
-    let text =
-        include_str!("../worlds/si-circle.ron").replace("path: Circle(radius: 0.8),", "path: Circle(radius: 0.001),");
+    let text = include_str!("../../worlds/si-circle.ron")
+        .replace("path: Circle(radius: 0.8),", "path: Circle(radius: 0.001),");
     let w = platoon::parse_unchecked(&text, std::path::Path::new("tiny.ron"), None).expect("valid path");
     let a = platoon::assess(&w);
     assert!(a.facts.crossings.is_empty(), "{:?}", a.facts.crossings);

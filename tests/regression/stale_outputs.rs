@@ -1,10 +1,8 @@
 //! Re-running into a used `--out` left the previous run's `contacts.csv` and
 //! `clearance.png` beside the new files; now the directory is replaced whole.
 
-mod common;
-mod outdir_util;
-use common::platoon;
-use outdir_util::{complete, entries, hidden, listed};
+use crate::common::platoon;
+use crate::outdir_util::{complete, entries, hidden, listed};
 
 use std::path::Path;
 

@@ -1,8 +1,7 @@
 //! A bisection `tolerance: 1e-300` never ended: the bracket stops shrinking at float
 //! precision. Such a tolerance is refused; the finest allowed one ends within 42 runs.
 
-mod common;
-use common::platoon;
+use crate::common::platoon;
 
 fn sweep(dir: &std::path::Path, tol: &str) -> std::path::PathBuf {
     let base = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/si-circle.ron");

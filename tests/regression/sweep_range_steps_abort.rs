@@ -1,8 +1,7 @@
 //! A sweep `Range` over `current_direction_deg` with 2³¹ steps aborted allocating 17 GB;
 //! 10⁶ steps ran for minutes. Both are refused at load, naming the field.
 
-mod common;
-use common::platoon;
+use crate::common::platoon;
 
 #[test]
 fn a_range_of_two_to_the_31_steps_is_refused_at_once() {

@@ -1,8 +1,7 @@
 //! `replay.html` embedded bare `inf` (invalid JavaScript) for a trajectory holding
 //! ±1e308: rounding to 4 decimals multiplied by 1e4 and overflowed.
 
-mod common;
-use common::platoon;
+use crate::common::platoon;
 
 fn fnv1a64(bytes: &[u8]) -> String {
     let mut h: u64 = 14695981039346656037;

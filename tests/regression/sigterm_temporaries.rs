@@ -3,10 +3,8 @@
 //! mid-write removes the temporaries and leaves the previous outputs (or, if it came
 //! after the swap, complete new ones).
 
-mod common;
-mod outdir_util;
-use common::platoon;
-use outdir_util::{complete, entries, hidden};
+use crate::common::platoon;
+use crate::outdir_util::{complete, entries, hidden};
 
 use std::path::Path;
 use std::time::{Duration, Instant};

@@ -2,8 +2,7 @@
 //! vessel (exit 0), and a `--vessel` that is not a vessel file was silently ignored
 //! without `--out`. Both are refused now, and the log is left as it was.
 
-mod common;
-use common::platoon;
+use crate::common::platoon;
 
 fn trial_log(dir: &std::path::Path) -> std::path::PathBuf {
     let out = dir.join("ex");

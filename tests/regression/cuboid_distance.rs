@@ -3,8 +3,7 @@
 //! t = 1.80 s; 0.1506 m for 0.0149 m in contact-drifting-wreck at t = 3.3 s).
 //! The exact distance of these poses is computed here from the rectangles' corners.
 
-#[path = "common/rect.rs"]
-mod rect;
+use crate::rect;
 
 use platoon::safety::{hull_clearance, HullPose, HullShape};
 use platoon::vessel::Hull;
