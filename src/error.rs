@@ -85,15 +85,11 @@ impl Error {
     }
 }
 
-/// A number as messages print it: plain for everyday magnitudes, scientific notation
-/// for very large or very small ones (never a 309-digit `1e308`).
+/// A number as error messages print it: [`crate::number::text`] in
+/// [`Style::MESSAGE`](crate::number::Style::MESSAGE) (plain for everyday magnitudes,
+/// scientific notation for very large or very small ones).
 pub fn num(x: f64) -> String {
-    let a = x.abs();
-    if x == 0.0 || !x.is_finite() || (1e-4..1e6).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
+    crate::number::text(x, crate::number::Style::MESSAGE)
 }
 
 /// A measured value with four decimals, or four significant digits in scientific

@@ -15,6 +15,7 @@
 //! Writing into a `String` (`write!`) cannot fail, so its result is ignored here.
 
 use crate::error::Result;
+use crate::number::{self, Style};
 use crate::output::rundir::RunData;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -25,23 +26,9 @@ fn arr(o: &mut String, v: impl Iterator<Item = f64>) {
         if k > 0 {
             o.push(',');
         }
-        num(o, x);
+        number::write(o, x, Style::Json4);
     }
     o.push(']');
-}
-
-/// A JSON number: 4 decimals where that stays finite, else the shortest form (ryu, e.g.
-/// `1e308`); `null` for a non-finite value (never bare `inf` or `NaN`, invalid JSON).
-fn num(o: &mut String, x: f64) {
-    let r = (x * 1e4).round() / 1e4;
-    if r.is_finite() {
-        // writing into a String cannot fail
-        let _ = write!(o, "{r}");
-    } else if x.is_finite() {
-        o.push_str(ryu::Buffer::new().format_finite(x));
-    } else {
-        o.push_str("null");
-    }
 }
 
 /// 3D replays embed at most this many robot-samples (frames × robots): later frames
@@ -75,9 +62,9 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
     let title = serde_json::to_string(&d.title()).unwrap_or_else(|_| "\"\"".into());
     // writing into a String cannot fail
     let _ = write!(j, "{{\"title\":{title},\"n\":{n},\"dim\":{},\"r\":", d.dim);
-    num(&mut j, w.safety_radius);
+    number::write(&mut j, w.safety_radius, Style::Json4);
     j.push_str(",\"R\":");
-    num(&mut j, w.sensing_radius);
+    number::write(&mut j, w.sensing_radius, Style::Json4);
     j.push(',');
     j.push_str("\"t\":");
     arr(&mut j, ks.iter().map(|&k| d.times[k]));
@@ -188,7 +175,7 @@ fn plant_json(j: &mut String, w: &crate::World) {
 fn scene_json(j: &mut String, d: &RunData, ks: &[usize]) {
     // writing into a String cannot fail
     let _ = write!(j, ",\"samples\":{},\"stride\":", d.times.len());
-    num(j, if ks.len() > 1 { ks[1] as f64 } else { 1.0 });
+    number::write(j, if ks.len() > 1 { ks[1] as f64 } else { 1.0 }, Style::Json4);
     let (basin, hull, arrows) = match &d.world.plant {
         crate::world::Plant::Tank(t) => {
             let lo = [0, 1, 2].map(|k| t.center[k] - 0.5 * t.size[k]);

@@ -7,6 +7,7 @@
 
 use crate::analysis::metrics::Metrics;
 use crate::error::Result;
+use crate::number::{self, Style};
 use crate::plant::integrator::Stats;
 use crate::sim::trajectory::Trajectory;
 use crate::world::conditions::Assessment;
@@ -563,23 +564,10 @@ fn write_check_text(o: &mut String, world: &World, a: &Assessment) -> std::fmt::
     writeln!(o, "valid: {}", if a.ok() { "yes" } else { "no" })
 }
 
-/// Shortest round-trip text of a number (exponent form for tiny and huge values).
-fn num(o: &mut String, x: f64) {
-    if x.is_finite() {
-        let mut b = ryu::Buffer::new();
-        o.push_str(b.format_finite(x));
-    } else {
-        o.push_str(&x.to_string());
-    }
-}
-
-/// A float as every output file writes it: the shortest text that reads back to the
-/// same f64, always with a decimal point or an exponent (`0.0`, `-0.0`, `1e-7`), so a
-/// float column never looks like an integer one (docs/outputs.md).
+/// A float as every output file writes it: [`crate::number::text`] in
+/// [`Style::RoundTrip`] (docs/outputs.md).
 pub fn float_text(x: f64) -> String {
-    let mut o = String::new();
-    num(&mut o, x);
-    o
+    number::text(x, Style::RoundTrip)
 }
 
 /// The columns tank runs add to trajectory.csv (docs/outputs.md), after `omega_dot`.
@@ -618,11 +606,11 @@ fn write_trajectory_csv(o: &mut String, traj: &Trajectory) -> std::fmt::Result {
     for k in 0..traj.len() {
         let t = traj.times[k];
         for (i, s) in traj.at(k).iter().enumerate() {
-            num(o, t);
+            number::write(o, t, Style::RoundTrip);
             write!(o, ",{},{}", i + 1, u8::from(s.alive))?;
             let put = |o: &mut String, x: f64| {
                 o.push(',');
-                num(o, x);
+                number::write(o, x, Style::RoundTrip);
             };
             for j in 0..d {
                 put(o, s.x[j]);
@@ -668,10 +656,10 @@ pub fn contacts_csv(sf: &crate::safety::SafetyReport) -> String {
         String::from("kind,a,b,start,end,min_clearance_m,x_a,y_a,z_a,x_b,y_b,z_b,max_penetration_m,impact_speed_m_s\n");
     for c in &sf.contacts {
         o.push_str(&format!("{},{},{},", c.kind, c.a, c.b));
-        num(&mut o, c.start);
+        number::write(&mut o, c.start, Style::RoundTrip);
         o.push(',');
         if let Some(e) = c.end {
-            num(&mut o, e);
+            number::write(&mut o, e, Style::RoundTrip);
         }
         for x in std::iter::once(c.min_clearance_m)
             .chain(c.position_a)
@@ -679,7 +667,7 @@ pub fn contacts_csv(sf: &crate::safety::SafetyReport) -> String {
             .chain([c.max_penetration_m, c.impact_speed_m_s])
         {
             o.push(',');
-            num(&mut o, x);
+            number::write(&mut o, x, Style::RoundTrip);
         }
         o.push('\n');
     }
@@ -691,12 +679,12 @@ pub fn contacts_csv(sf: &crate::safety::SafetyReport) -> String {
 pub fn barrier_csv(b: &crate::safety::BarrierReport) -> String {
     let mut o = String::from("t,active,max_correction_m_s,min_barrier_m\n");
     for e in &b.series {
-        num(&mut o, e.t);
+        number::write(&mut o, e.t, Style::RoundTrip);
         o.push_str(&format!(",{},", e.active));
-        num(&mut o, e.max_correction);
+        number::write(&mut o, e.max_correction, Style::RoundTrip);
         o.push(',');
         if e.min_barrier.is_finite() {
-            num(&mut o, e.min_barrier);
+            number::write(&mut o, e.min_barrier, Style::RoundTrip);
         }
         o.push('\n');
     }

@@ -6,10 +6,11 @@
 //! jobs ([`super::run`]).
 
 use super::{
-    show, Case, CaseVariant, CurrentKind, Sweep, SweepFile, Values, Variant, DEFAULT_SUCCESS, MAX_BISECTION_STEPS,
+    Case, CaseVariant, CurrentKind, Sweep, SweepFile, Values, Variant, DEFAULT_SUCCESS, MAX_BISECTION_STEPS,
     MAX_DIRECTION_DEG, MAX_ENTRIES, MAX_JITTER_M, MAX_JITTER_OMEGA, MAX_JOBS, MAX_PERCENT, MAX_SPEED, MAX_VALUES,
 };
 use crate::error::{Error, Result};
+use crate::number::{text, Style};
 use crate::world::PlantSpec;
 use std::path::Path;
 
@@ -133,9 +134,9 @@ impl Checker<'_> {
                 f,
                 format!(
                     "{} is outside the allowed {l}{}, {}]{unit}",
-                    show(v),
-                    show(lo),
-                    show(hi)
+                    text(v, Style::SWEEP_MESSAGE),
+                    text(lo, Style::SWEEP_MESSAGE),
+                    text(hi, Style::SWEEP_MESSAGE)
                 ),
             ))
         }
@@ -354,7 +355,7 @@ impl Checker<'_> {
                     "thresholds.tolerance",
                     format!(
                         "{} m/s is {}: the bisection's tolerance is a positive width, at least {} m/s",
-                        show(t.tolerance),
+                        text(t.tolerance, Style::SWEEP_MESSAGE),
                         if t.tolerance.is_finite() {
                             if t.tolerance < 0.0 {
                                 "negative"
@@ -364,7 +365,7 @@ impl Checker<'_> {
                         } else {
                             "not a finite number"
                         },
-                        show(least)
+                        text(least, Style::SWEEP_MESSAGE)
                     ),
                 ));
             }
@@ -373,9 +374,9 @@ impl Checker<'_> {
                     "thresholds.tolerance",
                     format!(
                         "{} m/s is finer than {MAX_BISECTION_STEPS} halvings of the bracket [0, {}] can reach; at least {} m/s is allowed",
-                        show(t.tolerance),
-                        show(t.max_speed),
-                        show(least)
+                        text(t.tolerance, Style::SWEEP_MESSAGE),
+                        text(t.max_speed, Style::SWEEP_MESSAGE),
+                        text(least, Style::SWEEP_MESSAGE)
                     ),
                 ));
             }

@@ -65,15 +65,6 @@ pub const MAX_PERCENT: f64 = 90.0;
 /// Upper bound of `--threads`.
 pub const MAX_THREADS: usize = 256;
 
-/// A number for messages: 1e308 as `1e308`, not 309 digits.
-pub fn show(x: f64) -> String {
-    if x != 0.0 && x.is_finite() && !(1e-4..1e7).contains(&x.abs()) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
-}
-
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, rename = "Sweep")]
 /// A sweep file as written (RON); [`load`] checks it.

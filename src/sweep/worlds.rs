@@ -6,8 +6,9 @@
 //!
 //! Not covered here: checking the sweep file ([`super::load`]) and running jobs.
 
-use super::{show, Case, CurrentKind, Sweep, Values, Variant};
+use super::{Case, CurrentKind, Sweep, Values, Variant};
 use crate::error::{Error, Result};
+use crate::number::{text, Style};
 use crate::world::{ControllerSpec, ObserverSpec, PlantSpec, PoolSpec, WorldFile};
 use rand::{Rng, SeedableRng};
 use std::path::Path;
@@ -104,7 +105,7 @@ impl Sweep {
             format!(
                 "the world built for {} (speed {} m/s, seed {seed}) is refused by the world validator: {base}: {field}: {msg}",
                 self.file.controllers[controller].label(),
-                show(speed)
+                text(speed, Style::SWEEP_MESSAGE)
             ),
         )
     }
@@ -210,7 +211,7 @@ impl Sweep {
             );
             match crate::world::from_file(g, &self.base_path, None) {
                 Ok(w) if closest_omega_pair(&w.omegas) >= min_gap => return Ok(w),
-                Ok(_) => last = format!("two ω closer than {}", show(min_gap)),
+                Ok(_) => last = format!("two ω closer than {}", text(min_gap, Style::SWEEP_MESSAGE)),
                 Err(e) => last = e.to_string(),
             }
         }
@@ -220,7 +221,7 @@ impl Sweep {
             format!(
                 "no start for seed {seed} within {} draws keeps every ω pair at least {} apart and the hulls clear (last: {last}); use a smaller jitter",
                 super::MAX_JITTER_TRIES,
-                show(min_gap)
+                text(min_gap, Style::SWEEP_MESSAGE)
             ),
         ))
     }
