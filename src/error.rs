@@ -65,6 +65,11 @@ pub enum Error {
         /// Why each is not identified, and what log would be.
         msg: String,
     },
+    /// A model built in code (not from a file, whose errors are [`Error::Invalid`])
+    /// was refused: a hull shape or a waypoint spline; the typed errors of those
+    /// constructors convert into it.
+    #[error("{0}")]
+    Model(String),
     /// A command given to a [`crate::Simulation`] from outside was refused (unknown
     /// robot, a kind the plant does not take, a non-finite value).
     #[error("command refused: {0}")]

@@ -299,7 +299,11 @@ fn bad_vehicle_files_are_refused_naming_the_field() {
     )
     .err()
     .unwrap();
-    assert!(e.contains("does not fit"), "{e}");
+    assert!(
+        matches!(e, platoon::plant::PhysicsError::DoesNotFit { vehicle: 1, .. }),
+        "{e}"
+    );
+    assert!(e.to_string().contains("does not fit"), "{e}");
 }
 
 /// With `tracker.level_rate` λ the tracker holds roll level: released at 20° of heel

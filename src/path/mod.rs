@@ -252,37 +252,77 @@ pub struct PeriodicSpline {
     m2: Vec<[f64; 3]>,
 }
 
+/// Why waypoints give no [`PeriodicSpline`].
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SplineError {
+    /// Fewer than 3 waypoints.
+    #[error("a closed waypoint path needs at least 3 points, got {got}")]
+    TooFewPoints {
+        /// How many were given.
+        got: usize,
+    },
+    /// Every waypoint at one place (or not finite).
+    #[error("the waypoints all coincide")]
+    AllCoincide,
+    /// Two consecutive waypoints at one place (1-based numbers).
+    #[error(
+        "waypoints {first} and {second} coincide (within 1e-9 of the path's size); consecutive waypoints must differ"
+    )]
+    Coincident {
+        /// The first waypoint, from 1.
+        first: usize,
+        /// The next one, from 1.
+        second: usize,
+    },
+    /// The waypoints on one line.
+    #[error("the waypoints all lie on one line (the farthest is {offset:.3e} m off it): a closed spline through them doubles back on itself, with f' = 0 where it turns; add a waypoint off the line")]
+    Collinear {
+        /// Distance of the farthest waypoint from the line (m).
+        offset: f64,
+    },
+    /// Chord lengths so uneven that a knot interval rounds to zero.
+    #[error("the waypoints' spacing is too uneven to place the knots in the period")]
+    UnevenSpacing,
+    /// The cyclic system has no finite solution.
+    #[error("the spline system is singular")]
+    Singular,
+}
+
+impl From<SplineError> for crate::error::Error {
+    fn from(e: SplineError) -> Self {
+        crate::error::Error::Model(e.to_string())
+    }
+}
+
 impl PeriodicSpline {
     /// `points` are the waypoints (2 or 3 coordinates each, at least 3 points, consecutive
     /// points distinct, not all on one line); ω runs over [0, period) once around.
     /// Work and memory are O(m): the cyclic tridiagonal system is solved by the Thomas
     /// algorithm with a Sherman–Morrison correction for the two corner entries.
-    pub fn new(points: &[[f64; 3]], dim: usize, period: f64) -> Result<Self, String> {
+    pub fn new(points: &[[f64; 3]], dim: usize, period: f64) -> Result<Self, SplineError> {
         let m = points.len();
         if m < 3 {
-            return Err(format!("a closed waypoint path needs at least 3 points, got {m}"));
+            return Err(SplineError::TooFewPoints { got: m });
         }
         let extent = bbox_diagonal(points.iter());
         if !(extent.is_finite() && extent > 0.0) {
-            return Err("the waypoints all coincide".into());
+            return Err(SplineError::AllCoincide);
         }
         let mut chord = Vec::with_capacity(m);
         for i in 0..m {
             let d = dist(&points[i], &points[(i + 1) % m]);
             // relative to the path's size, so tiny and huge waterways are treated alike
             if d <= 1e-9 * extent {
-                return Err(format!(
-                    "waypoints {} and {} coincide (within 1e-9 of the path's size); consecutive waypoints must differ",
-                    i + 1,
-                    (i + 1) % m + 1
-                ));
+                return Err(SplineError::Coincident {
+                    first: i + 1,
+                    second: (i + 1) % m + 1,
+                });
             }
             chord.push(d);
         }
         if let Some(off) = collinear(points, extent) {
-            return Err(format!(
-                "the waypoints all lie on one line (the farthest is {off:.3e} m off it): a closed spline through them doubles back on itself, with f' = 0 where it turns; add a waypoint off the line"
-            ));
+            return Err(SplineError::Collinear { offset: off });
         }
         let total: f64 = chord.iter().sum();
         let mut knots = Vec::with_capacity(m + 1);
@@ -295,7 +335,7 @@ impl PeriodicSpline {
         knots[m] = period;
         let h: Vec<f64> = (0..m).map(|i| knots[i + 1] - knots[i]).collect();
         if h.iter().any(|&x| !(x > 0.0)) {
-            return Err("the waypoints' spacing is too uneven to place the knots in the period".into());
+            return Err(SplineError::UnevenSpacing);
         }
         let solver = CyclicTridiagonal::new(&h);
         let mut m2 = vec![[0.0; 3]; m];
@@ -309,7 +349,7 @@ impl PeriodicSpline {
             }
             let sol = solver.solve(&rhs);
             if sol.iter().any(|x| !x.is_finite()) {
-                return Err("the spline system is singular".into());
+                return Err(SplineError::Singular);
             }
             for i in 0..m {
                 m2[i][j] = sol[i];
@@ -1116,13 +1156,14 @@ mod tests {
     #[test]
     fn collinear_and_coincident_waypoints_are_refused() {
         let line = [[0.0, 0.0, 0.0], [1.0, 1.0, 0.0], [3.0, 3.0, 0.0], [2.0, 2.0, 0.0]];
-        assert!(PeriodicSpline::new(&line, 2, 2.0 * PI)
-            .unwrap_err()
-            .contains("one line"));
+        let e = PeriodicSpline::new(&line, 2, 2.0 * PI).unwrap_err();
+        assert!(matches!(e, SplineError::Collinear { .. }) && e.to_string().contains("one line"));
         let tiny = [[0.0, 0.0, 0.0], [1e-3, 0.0, 0.0], [1e-3, 1e-3, 0.0]];
         assert!(PeriodicSpline::new(&tiny, 2, 2.0 * PI).is_ok());
         let dup = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
-        assert!(PeriodicSpline::new(&dup, 2, 2.0 * PI).unwrap_err().contains("coincide"));
+        let e = PeriodicSpline::new(&dup, 2, 2.0 * PI).unwrap_err();
+        assert_eq!(e, SplineError::Coincident { first: 2, second: 3 });
+        assert!(e.to_string().contains("coincide"));
     }
 
     fn expr_path(x: &str, y: &str, period: Option<f64>) -> Path {

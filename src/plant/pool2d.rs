@@ -19,6 +19,7 @@
 //! 10⁻⁴ (tests/identify.rs). `open_water` builds the same plant without walls.
 //! Knows nothing of DGVF.
 
+use super::PhysicsError;
 use crate::vessel::current::Current;
 use crate::vessel::model::Vessel;
 use rapier2d::prelude::*;
@@ -106,13 +107,13 @@ impl PoolPhysics {
         dt: f64,
         currents: Vec<Current>,
         vessels: Vec<(Vessel, [f64; 3])>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, PhysicsError> {
         Self::build(Some((size, center)), dt, currents, vessels)
     }
 
     /// Vessels in open water: the same bodies and forces as [`PoolPhysics::try_new`],
     /// without walls (manoeuvring trials, `crate::trial`).
-    pub fn open_water(dt: f64, currents: Vec<Current>, vessels: Vec<(Vessel, [f64; 3])>) -> Result<Self, String> {
+    pub fn open_water(dt: f64, currents: Vec<Current>, vessels: Vec<(Vessel, [f64; 3])>) -> Result<Self, PhysicsError> {
         Self::build(None, dt, currents, vessels)
     }
 
@@ -121,7 +122,7 @@ impl PoolPhysics {
         dt: f64,
         currents: Vec<Current>,
         vessels: Vec<(Vessel, [f64; 3])>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, PhysicsError> {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::ZERO;
         world.integration_parameters = IntegrationParameters {
@@ -166,13 +167,10 @@ impl PoolPhysics {
                 .iter()
                 .map(|p| Vector::new(p[0] as f32, p[1] as f32))
                 .collect();
-            let builder = ColliderBuilder::convex_hull(&pts).ok_or_else(|| {
-                format!(
-                    "vessel {} ({}): its hull outline {:?} spans no convex polygon in f32",
-                    k + 1,
-                    v.file.name,
-                    v.outline
-                )
+            let builder = ColliderBuilder::convex_hull(&pts).ok_or_else(|| PhysicsError::Outline {
+                vessel: k + 1,
+                name: v.file.name.clone(),
+                outline: v.outline.clone(),
             })?;
             let c = builder
                 .density(0.0)

@@ -17,6 +17,7 @@
 //!
 //! Physics in f32 (Rapier), the model in f64.
 
+use super::PhysicsError;
 use crate::vessel::current::Current;
 use crate::vessel::rov::Vehicle;
 use rapier3d::prelude::*;
@@ -144,7 +145,7 @@ impl TankPhysics {
         dt: f64,
         currents: Vec<Current>,
         vehicles: Vec<(Vehicle, [f64; 4])>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, PhysicsError> {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::ZERO;
         world.integration_parameters = IntegrationParameters {
@@ -175,17 +176,12 @@ impl TankPhysics {
             let h = v.file.hull;
             let r = 0.5 * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
             if r > hx.min(hy).min(0.5 * d) {
-                return Err(format!(
-                    "vehicle {} ({}): its hull ({} × {} × {} m) does not fit the basin ({} × {} × {} m)",
-                    k + 1,
-                    v.file.name,
-                    h[0],
-                    h[1],
-                    h[2],
-                    size[0],
-                    size[1],
-                    size[2]
-                ));
+                return Err(PhysicsError::DoesNotFit {
+                    vehicle: k + 1,
+                    name: v.file.name.clone(),
+                    hull: h,
+                    basin: size,
+                });
             }
             let i = v.file.inertia;
             let rb = RigidBodyBuilder::dynamic()

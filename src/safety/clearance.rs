@@ -147,9 +147,33 @@ impl std::fmt::Debug for HullShape {
     }
 }
 
+/// Why a hull has no [`HullShape`].
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum HullShapeError {
+    /// The hull's bounding radius is not positive and finite.
+    #[error("the hull's bounding radius is {radius:e} m; it must be positive and finite")]
+    Radius {
+        /// The bounding radius (m).
+        radius: f64,
+    },
+    /// A points hull spans no 3D convex polyhedron.
+    #[error("the hull's points do not span a 3D convex polyhedron")]
+    NotPolyhedron,
+    /// A plan-view outline spans no polygon.
+    #[error("the hull's outline spans no polygon")]
+    NoPolygon,
+}
+
+impl From<HullShapeError> for crate::error::Error {
+    fn from(e: HullShapeError) -> Self {
+        crate::error::Error::Model(e.to_string())
+    }
+}
+
 impl HullShape {
     /// The shape of a hull; an error if a points hull spans no 3D polyhedron.
-    pub fn new(h: &Hull) -> Result<HullShape, String> {
+    pub fn new(h: &Hull) -> Result<HullShape, HullShapeError> {
         match h {
             Hull::Box { length, width, height } => {
                 let (a, b, c) = (0.5 * length, 0.5 * width, 0.5 * height);
@@ -171,8 +195,7 @@ impl HullShape {
                     .fold(0.0, f64::max);
                 let u = unit(radius)?;
                 let pts: Vec<Vector> = p.iter().map(|q| Vector::new(q[0] / u, q[1] / u, q[2] / u)).collect();
-                let poly = ConvexPolyhedron::from_convex_hull(&pts)
-                    .ok_or("the hull's points do not span a 3D convex polyhedron")?;
+                let poly = ConvexPolyhedron::from_convex_hull(&pts).ok_or(HullShapeError::NotPolyhedron)?;
                 let g = Geometry::Polyhedron(poly);
                 Ok(HullShape {
                     features: Arc::new(Features::of(&g)),
@@ -188,7 +211,7 @@ impl HullShape {
     /// The prism of a plan-view outline (convex, body frame, m) for hulls posed in a plane:
     /// its half-height is ten times the outline's radius, so no penetration depth is ever
     /// measured along z; distances between coplanar prisms are the in-plane distances.
-    pub fn prism(outline: &[[f64; 2]], hull: &Hull) -> Result<HullShape, String> {
+    pub fn prism(outline: &[[f64; 2]], hull: &Hull) -> Result<HullShape, HullShapeError> {
         let radius = outline.iter().map(|p| p[0].hypot(p[1])).fold(0.0, f64::max);
         let u = unit(radius)?;
         let h = 10.0;
@@ -202,9 +225,7 @@ impl HullShape {
                     .iter()
                     .flat_map(|p| [Vector::new(p[0] / u, p[1] / u, -h), Vector::new(p[0] / u, p[1] / u, h)])
                     .collect();
-                Geometry::Polyhedron(
-                    ConvexPolyhedron::from_convex_hull(&pts).ok_or("the hull's outline spans no polygon")?,
-                )
+                Geometry::Polyhedron(ConvexPolyhedron::from_convex_hull(&pts).ok_or(HullShapeError::NoPolygon)?)
             }
         };
         Ok(HullShape {
@@ -225,13 +246,11 @@ impl HullShape {
 }
 
 /// The length unit of a hull of bounding radius `r` (m).
-fn unit(r: f64) -> Result<f64, String> {
+fn unit(r: f64) -> Result<f64, HullShapeError> {
     if r.is_finite() && r > 0.0 {
         Ok(r)
     } else {
-        Err(format!(
-            "the hull's bounding radius is {r:e} m; it must be positive and finite"
-        ))
+        Err(HullShapeError::Radius { radius: r })
     }
 }
 

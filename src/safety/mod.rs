@@ -56,7 +56,9 @@ pub use crate::path::{crossings, Crossing};
 pub use barrier::{
     BarrierFilter, BarrierInput, BarrierMode, BarrierParams, BarrierReport, BarrierSample, Deadlock, SLACK_WEIGHT,
 };
-pub use clearance::{guaranteed_clearance, hull_clearance, hull_distance, HullPose, HullShape, QueryFailure, Rotation};
+pub use clearance::{
+    guaranteed_clearance, hull_clearance, hull_distance, HullPose, HullShape, HullShapeError, QueryFailure, Rotation,
+};
 pub use monitor::{
     Contact, NearMiss, PairMin, SafetyMonitor, SafetyReport, VirtualOnly, Walls, RELEASE_DISTANCE, WALL,
 };

@@ -151,8 +151,7 @@ impl<'w> PoolVessels<'w> {
                 )
             })
             .collect();
-        let phys = PoolPhysics::try_new(pool.size, pool.center, dt, pool.currents.clone(), starts)
-            .map_err(|msg| Error::Simulation { t: 0.0, msg })?;
+        let phys = PoolPhysics::try_new(pool.size, pool.center, dt, pool.currents.clone(), starts)?;
         rec.traj.vessels.reserve(rec.times.len() * n);
         let ob = Onboard::new(world, rec);
         Ok(PoolVessels {

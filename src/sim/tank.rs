@@ -91,8 +91,7 @@ impl<'w> TankVehicles<'w> {
                 (tank.vehicle.clone(), [p[0], p[1], p[2], tank.headings[i]])
             })
             .collect();
-        let phys = TankPhysics::new(tank.size, tank.center, dt, tank.currents.clone(), starts)
-            .map_err(|msg| Error::Simulation { t: 0.0, msg })?;
+        let phys = TankPhysics::new(tank.size, tank.center, dt, tank.currents.clone(), starts)?;
         rec.traj.vehicles.reserve(rec.times.len() * n);
         let ob = Onboard::new(world, rec);
         let lag = (tank.mocap.latency_s / dt).round() as usize;

@@ -205,8 +205,7 @@ pub fn run_trial(vessel: &Vessel, spec: &TrialSpec) -> Result<Trial> {
     } else {
         vec![Current::Uniform(p.current)]
     };
-    let mut phys = PoolPhysics::open_water(dt, currents, vec![(vessel.clone(), [0.0; 3])])
-        .map_err(|msg| Error::Simulation { t: 0.0, msg })?;
+    let mut phys = PoolPhysics::open_water(dt, currents, vec![(vessel.clone(), [0.0; 3])])?;
     let mut driver = Driver::new(spec.maneuver, &p);
     let (body0, thrust0) = driver.initial(vessel);
     set_body(&mut phys, body0, p.current, 0.0);

@@ -776,7 +776,7 @@ impl Validator<'_> {
         } else {
             HullShape::new(&hull)
         }
-        .map_err(|m| self.err("safety.hull", m))?;
+        .map_err(|e| self.err("safety.hull", e.to_string()))?;
         Ok((hull, outline))
     }
 

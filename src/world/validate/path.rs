@@ -184,7 +184,7 @@ impl Validator<'_> {
             pts.push(v);
         }
         let period = self.path_period("path.Waypoints.period", period, 0.0)?;
-        let s = PeriodicSpline::new(&pts, dim, period).map_err(|m| self.err(field, m))?;
+        let s = PeriodicSpline::new(&pts, dim, period).map_err(|e| self.err(field, e.to_string()))?;
         Ok(Path::Spline(s))
     }
 
