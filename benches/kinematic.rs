@@ -17,8 +17,8 @@
 //! (it has to be run anyway to reach the settled state) and not sampled by criterion.
 
 use criterion::{BenchmarkId, Criterion, Throughput};
-use platoon::plant::Kinematic;
-use platoon::plant::Stats;
+use platoon::engine::Kinematic;
+use platoon::engine::Stats;
 use platoon::{parse_unchecked, run_kinematic, World};
 use std::cell::OnceCell;
 use std::hint::black_box;

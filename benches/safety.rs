@@ -2,7 +2,7 @@
 //! HUSTER-0.3 hulls spread over a basin, about 1 m apart, moving a little each tick).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use platoon::plant::PoolPhysics;
+use platoon::engine::PoolPhysics;
 use platoon::safety::{HullPose, HullShape, SafetyMonitor, Walls};
 use platoon::vessel::Vessel;
 use std::path::Path;

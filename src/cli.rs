@@ -8,7 +8,7 @@
 //! hull or a wall.
 
 use crate::error::Result;
-use clap::{Parser, Subcommand};
+use clap::Parser;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -18,15 +18,15 @@ use std::path::PathBuf;
 pub struct Cli {
     /// The subcommand and its arguments.
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Subcommand,
     /// Largest input file read, in MiB (default 1024); inputs must be regular files
     #[arg(long, global = true, value_name = "MIB")]
     pub max_input_mb: Option<u64>,
 }
 
 /// The subcommands: `run`, `plot`, `replay`, `sweep`, `merge`, `check`, `trial`, `identify`.
-#[derive(Subcommand, Debug)]
-pub enum Command {
+#[derive(clap::Subcommand, Debug)]
+pub enum Subcommand {
     /// Simulate a world and report Definition 2's claims (exit 0 whatever they say).
     Run {
         /// World file (RON), e.g. worlds/lissajous3d.ron
@@ -343,7 +343,7 @@ fn limits(max_steps: Option<u64>, max_memory_mib: Option<u64>) -> crate::config:
 /// Run the subcommand; returns the exit code (errors become status 2 in [`main`]).
 fn dispatch(cli: Cli) -> Result<i32> {
     match cli.command {
-        Command::Run {
+        Subcommand::Run {
             world,
             out,
             json,
@@ -365,7 +365,7 @@ fn dispatch(cli: Cli) -> Result<i32> {
             safety_filter,
             limits: limits(max_steps, max_memory),
         }),
-        Command::Sweep {
+        Subcommand::Sweep {
             sweep,
             out,
             shard,
@@ -374,18 +374,18 @@ fn dispatch(cli: Cli) -> Result<i32> {
             plan,
             plot,
         } => cmd_sweep(&sweep, &out, shard, threads, quiet, (plan, plot)),
-        Command::Merge { sweep, shards, out } => cmd_merge(&sweep, &shards, &out),
-        Command::Plot { dir } => cmd_plot(&dir),
-        Command::Replay { dir } => cmd_replay(&dir),
-        Command::Check {
+        Subcommand::Merge { sweep, shards, out } => cmd_merge(&sweep, &shards, &out),
+        Subcommand::Plot { dir } => cmd_plot(&dir),
+        Subcommand::Replay { dir } => cmd_replay(&dir),
+        Subcommand::Check {
             world,
             seed,
             json,
             max_steps,
             max_memory,
         } => cmd_check(&world, seed, json, &limits(max_steps, max_memory)),
-        Command::Trial(a) => cmd_trial(a),
-        Command::Identify(a) => cmd_identify(a),
+        Subcommand::Trial(a) => cmd_trial(a),
+        Subcommand::Identify(a) => cmd_identify(a),
     }
 }
 

@@ -4,7 +4,7 @@
 //!
 //! Data flows one way, one module per stage (ARCHITECTURE.md draws it):
 //! world file → [`world`] (validated [`World`], conditions C1–C5) → [`path`] →
-//! [`guidance`] (the paper's laws) → [`plant`] (single integrators, pool vessels on
+//! [`guidance`] (the paper's laws) → [`engine`] (single integrators, pool vessels on
 //! rapier2d, with [`vessel`] models and currents) → [`safety`] (hull clearance) →
 //! [`sim`] (one loop, the stepping API, the recorded [`Trajectory`]) → [`analysis`]
 //! (Definition 2) → [`output`] (run directory, report, figures, replay), [`sweep`].
@@ -26,12 +26,12 @@ pub mod analysis;
 #[cfg(feature = "cli")]
 pub mod cli;
 pub mod config;
+pub mod engine;
 pub mod error;
 pub mod guidance;
 pub mod number;
 pub mod output;
 pub mod path;
-pub mod plant;
 pub mod qp;
 pub mod safety;
 pub mod sim;

@@ -1,10 +1,10 @@
-//! The text of a floating-point number: one function, [`write`] (and [`text`]), for
+//! The text of a floating-point number: one function, [`write()`] (and [`text`]), for
 //! every message and output file. The styles differ on purpose, each keeping the bytes
 //! its files and messages have always had; nothing else here.
 
 use std::fmt::Write as _;
 
-/// How [`write`] spells an `f64`.
+/// How [`write()`] spells an `f64`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Style {
     /// Messages: Rust's `{}` for 1e-4 ≤ |x| < `sci_from`, 0, ±inf and NaN; `{:e}`
@@ -62,7 +62,7 @@ pub fn write(o: &mut String, x: f64, style: Style) {
     }
 }
 
-/// [`write`] into a new string.
+/// [`write()`] into a new string.
 pub fn text(x: f64, style: Style) -> String {
     let mut o = String::new();
     write(&mut o, x, style);

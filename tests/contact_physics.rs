@@ -3,7 +3,7 @@
 //! momentum as the restitution implies; a hull pressed against a wall by a current for
 //! 60 s stays outside it.
 
-use platoon::plant::{PoolPhysics, HULL_RESTITUTION};
+use platoon::engine::{PoolPhysics, HULL_RESTITUTION};
 use platoon::safety::{hull_clearance, HullPose, HullShape, SafetyMonitor, Walls};
 use platoon::vessel::Current;
 use platoon::vessel::Vessel;

@@ -2,8 +2,8 @@
 //! crate's code: a fixed-step RK4 integration of the DGVF equations, the estimator's
 //! eigen-rate, hand-derived path derivatives, and the field on the path.
 
-use platoon::plant::Kinematic;
-use platoon::plant::StiffSystem;
+use platoon::engine::Kinematic;
+use platoon::engine::StiffSystem;
 use platoon::{evaluate, parse_unchecked, run_kinematic};
 use std::path::Path;
 

@@ -1,7 +1,7 @@
 //! The Rapier hull obeys the identified model (SPEC §3) on the water-relative velocity:
 //! checked against an RK4 integration of the model written here.
 
-use platoon::plant::PoolPhysics;
+use platoon::engine::PoolPhysics;
 use platoon::vessel::Current;
 use platoon::vessel::Vessel;
 use std::path::Path;

@@ -3,8 +3,8 @@
 mod common;
 use common::platoon;
 
+use platoon::engine::PoolPhysics;
 use platoon::guidance::Eso;
-use platoon::plant::PoolPhysics;
 use platoon::vessel::Current;
 use platoon::vessel::Vessel;
 use std::path::{Path, PathBuf};

@@ -4,7 +4,7 @@
 //! vehicle file; and a vehicle driven far beyond its limits, held level while its surge
 //! saturates.
 
-use platoon::plant::TankPhysics;
+use platoon::engine::TankPhysics;
 use platoon::vessel::{rov_track, Vehicle};
 use rand::{Rng, SeedableRng};
 use std::path::Path;

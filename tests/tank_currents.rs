@@ -3,7 +3,7 @@
 //! with the water at its own depth; sweeps of tank worlds build the world a file with
 //! that current would be; pools refuse the 3D kinds naming the field.
 
-use platoon::plant::TankPhysics;
+use platoon::engine::TankPhysics;
 use platoon::sweep::Sweep;
 use platoon::vessel::{Current, CurrentSpec, Grid, Vehicle};
 use platoon::{load_world, parse_unchecked};

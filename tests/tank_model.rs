@@ -2,7 +2,7 @@
 //! BlueROV2 Heavy (vessels/bluerov2-heavy.ron): a fixed-step RK4 of the model, the
 //! small-angle roll period, the kinetic energy of a free tumble, the terminal speed.
 
-use platoon::plant::TankPhysics;
+use platoon::engine::TankPhysics;
 use platoon::vessel::Vehicle;
 use std::path::Path;
 
@@ -300,7 +300,7 @@ fn bad_vehicle_files_are_refused_naming_the_field() {
     .err()
     .unwrap();
     assert!(
-        matches!(e, platoon::plant::PhysicsError::DoesNotFit { vehicle: 1, .. }),
+        matches!(e, platoon::engine::PhysicsError::DoesNotFit { vehicle: 1, .. }),
         "{e}"
     );
     assert!(e.to_string().contains("does not fit"), "{e}");

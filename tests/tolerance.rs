@@ -10,7 +10,7 @@ fn world() -> World {
     load_world(&path, None).expect("worlds/lissajous3d.ron loads and satisfies C1–C5")
 }
 
-fn metrics(w: &World) -> (Metrics, platoon::plant::Stats) {
+fn metrics(w: &World) -> (Metrics, platoon::engine::Stats) {
     let run = run_kinematic(w, &mut |_| {}).expect("the run completes");
     assert!(
         run.trajectory.stopped.is_none(),

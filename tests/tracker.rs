@@ -7,7 +7,7 @@
 //! motor lag removed, so the only differences from the closed form are the zero-order
 //! hold of one physics step and Rapier's f32 state.
 
-use platoon::plant::PoolPhysics;
+use platoon::engine::PoolPhysics;
 use platoon::vessel::Vessel;
 use platoon::vessel::{track, wrap, Motors, Tracker, TurnReference};
 use std::f64::consts::PI;

@@ -3,7 +3,7 @@
 //!
 //! Covered: the path-following terms, the DGVF coordination term, the repulsion α and
 //! its neighbour walk, the baseline's consensus term. Not covered: integrating them in
-//! time (`plant::kinematic`), the estimator of ω* (`estimator`), vessels (`usv`).
+//! time (`engine::kinematic`), the estimator of ω* (`estimator`), vessels (`usv`).
 //!
 //! DGVF, with s = ±1 the propagation sign, φ = x − f(ω), K = diag(kⱼ):
 //! uᵢ = s f'(ωᵢ) − K φᵢ − d̂ᵢ ([`path_following`]; d̂ᵢ subtracted by the caller),

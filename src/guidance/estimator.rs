@@ -3,7 +3,7 @@
 //!
 //! Covered: the rates of one robot ([`estimator_rates`]), the eigenvalues of L + B and
 //! the slowest decay rate ([`modes`]), leaderless components. Not covered: the
-//! integration in time and its linear solves, which live in [`crate::plant::kinematic`].
+//! integration in time and its linear solves, which live in [`crate::engine::kinematic`].
 //!
 //! eᵢ = Σ_{j∈Nᶜᵢ}(ω̂ⱼ − ω̂ᵢ) + bᵢ(ω* − ω̂ᵢ), ω̂̇ᵢ = γ₁eᵢ + ς̂ᵢ, ς̂̇ᵢ = γ₁γ₂eᵢ (γ in 1/s).
 //! With χ = ω̂ − ω*, ζ = ς̂ − ω̇* the error obeys χ̇ = −γ₁(L+B)χ + ζ, ζ̇ = −γ₁γ₂(L+B)χ.

@@ -8,7 +8,7 @@
 //! communication graphs, and the USV guidance law (body-frame references and
 //! turn-rate feedforward).
 //!
-//! Not covered: integration in time (`plant`), any physics engine, world files.
+//! Not covered: integration in time (`engine`), any physics engine, world files.
 
 pub(crate) mod dgvf;
 pub(crate) mod estimator;

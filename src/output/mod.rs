@@ -12,7 +12,7 @@ pub(crate) mod plot;
 pub(crate) mod replay;
 pub(crate) mod report;
 pub(crate) mod rundir;
-pub(crate) mod sweep_files;
+pub(crate) mod sweep_format;
 pub(crate) mod trial_files;
 #[cfg(feature = "plot")]
 pub(crate) mod trial_plot;

@@ -681,8 +681,8 @@ pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
     let text = read("results.csv")?;
     let mut rate: std::collections::BTreeMap<String, std::collections::BTreeMap<u64, (usize, usize)>> =
         Default::default();
-    for (line, c) in crate::output::sweep_files::csv_rows(&p, &text, crate::output::sweep_files::CASES_HEADER)? {
-        crate::output::sweep_files::check_case_row(&c).map_err(|msg| Error::Parse {
+    for (line, c) in crate::output::sweep_format::csv_rows(&p, &text, crate::output::sweep_format::CASES_HEADER)? {
+        crate::output::sweep_format::check_case_row(&c).map_err(|msg| Error::Parse {
             path: p.clone(),
             line,
             col: 1,
@@ -714,8 +714,8 @@ pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
     let tp = dir.join("thresholds.csv");
     let t = read("thresholds.csv")?;
     let mut th: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
-    for (line, c) in crate::output::sweep_files::csv_rows(&tp, &t, crate::output::sweep_files::THRESHOLDS_HEADER)? {
-        crate::output::sweep_files::check_threshold_row(&c).map_err(|msg| Error::Parse {
+    for (line, c) in crate::output::sweep_format::csv_rows(&tp, &t, crate::output::sweep_format::THRESHOLDS_HEADER)? {
+        crate::output::sweep_format::check_threshold_row(&c).map_err(|msg| Error::Parse {
             path: tp.clone(),
             line,
             col: 1,
@@ -780,7 +780,7 @@ fn read_rates(p: &Path, text: &str) -> Result<Rates> {
                 "not a rates.csv header (variant columns, kind, speed_m_s, n, …)".into(),
             )
         })?;
-    let rows = crate::output::sweep_files::csv_rows(p, text, header)?;
+    let rows = crate::output::sweep_format::csv_rows(p, text, header)?;
     let kinds: std::collections::BTreeSet<&str> = rows.iter().map(|(_, c)| c[kind]).collect();
     let mut out = Rates::new();
     for (line, c) in &rows {

@@ -6,9 +6,9 @@
 //! (`output::outdir`), and reading the files back (`output::rundir`).
 
 use crate::analysis::metrics::Metrics;
+use crate::engine::integrator::Stats;
 use crate::error::Result;
 use crate::number::{self, Style};
-use crate::plant::integrator::Stats;
 use crate::sim::trajectory::Trajectory;
 use crate::world::conditions::Assessment;
 use crate::world::{Controller, World};

@@ -3,7 +3,7 @@
 //! Covered: evaluating a path ([`Path::eval`]), its arc length, curvature and derivative
 //! bounds, the sampled checks a world's path must pass ([`check`]), and its
 //! self-intersections ([`crossings`]). Not covered: parsing world files (`world`),
-//! anything that moves along the path (`guidance`, `plant`).
+//! anything that moves along the path (`guidance`, `engine`).
 //!
 //! Built-ins from the paper, in metres:
 //! - circle: f(ω) = c + ρ (cos θ, sin θ), θ = 2πω/T (T = 2π by default);

@@ -4,7 +4,7 @@
 //! Covered: hull shapes and poses, the signed clearance of two hulls and of a hull and
 //! a pool wall, the monitor that keeps contacts, near misses and minima over a run,
 //! and the clearance r guarantees on a path. Not covered: what moves the hulls
-//! (`plant`), Rapier's own contact resolution.
+//! (`engine`), Rapier's own contact resolution.
 //!
 //! The paper guarantees |ωᵢ − ωₖ| > r, a statement about virtual coordinates; this
 //! module measures what the hulls do. At every monitoring instant (each physics step

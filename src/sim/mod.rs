@@ -8,7 +8,7 @@
 //! give chosen robots its own [`Command`]s.
 //!
 //! Covered: stepping, sensing, recording, the Claim 4 gap monitor. Not covered: the
-//! laws (`guidance`), the engines (`plant`), the metrics of a finished run (`analysis`).
+//! laws (`guidance`), the engines (`engine`), the metrics of a finished run (`analysis`).
 //!
 //! ```
 //! use platoon::{Command, Simulation};
@@ -35,9 +35,9 @@ pub(crate) mod tank;
 pub(crate) mod trajectory;
 pub use trajectory::{Overlap, RobotSample, Trajectory, VehicleSample, VesselSample};
 
+use crate::engine::integrator::Stats;
+use crate::engine::kinematic::Kinematic;
 use crate::error::{Error, Result};
-use crate::plant::integrator::Stats;
-use crate::plant::kinematic::Kinematic;
 use crate::world::World;
 use recorder::Recorder;
 
@@ -168,14 +168,14 @@ impl State {
 
 /// What the loop asks of a plant. A plant owns its engine and its sensing; it hands
 /// every plant step to the [`Recorder`] (safety, samples).
-pub(crate) trait Plant {
+pub(crate) trait Stepper {
     /// Current time (s).
     fn time(&self) -> f64;
     /// Whether the run has ended (t_end, or a stop at the safety radius).
     fn done(&self) -> bool;
     /// One guidance tick: sense, guide, step the plant to the next tick.
     fn tick(&mut self, rec: &mut Recorder) -> Result<()>;
-    /// The robots at [`Plant::time`].
+    /// The robots at [`Stepper::time`].
     fn state(&self, rec: &Recorder, out: &mut State);
     /// Replace robot `robot`'s guidance for the next tick.
     fn command(&mut self, robot: usize, cmd: Command) -> Result<()>;
@@ -269,7 +269,7 @@ pub(crate) fn saturated_fraction(sat: &[u64], alive_steps: &[u64]) -> Vec<f64> {
 pub struct Simulation<'w> {
     world: &'w World,
     rec: Recorder<'w>,
-    plant: Box<dyn Plant + 'w>,
+    plant: Box<dyn Stepper + 'w>,
 }
 
 impl<'w> Simulation<'w> {
@@ -281,7 +281,7 @@ impl<'w> Simulation<'w> {
         traj.times.reserve(times.len());
         traj.samples.reserve(times.len() * world.len());
         let mut rec = Recorder::new(world, layout, has_est, times, traj);
-        let plant: Box<dyn Plant + 'w> = match &world.plant {
+        let plant: Box<dyn Stepper + 'w> = match &world.plant {
             crate::world::Plant::SingleIntegrator => Box::new(single::SingleIntegrators::new(world, &mut rec)?),
             crate::world::Plant::Pool(p) => Box::new(pool::PoolVessels::new(world, p, &mut rec)?),
             crate::world::Plant::Tank(t) => Box::new(tank::TankVehicles::new(world, t, &mut rec)?),

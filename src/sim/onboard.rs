@@ -4,10 +4,10 @@
 //! observer, and the linear interpolation of ω between ticks that the recorder and the
 //! state read (so the recorded ω̇ is exactly the tick's mean rate).
 
+use crate::engine::integrator::{Ode23s, StiffSystem, Stop};
+use crate::engine::kinematic::Kinematic;
 use crate::error::{Error, Result};
 use crate::guidance::Eso;
-use crate::plant::integrator::{Ode23s, StiffSystem, Stop};
-use crate::plant::kinematic::Kinematic;
 use crate::sim::recorder::Recorder;
 use crate::world::World;
 

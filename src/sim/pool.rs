@@ -3,15 +3,15 @@
 //! references (the USV guidance law), then runs the physics steps of the tick with the
 //! onboard trackers and motors, checking hulls and recording at every physics step.
 
+use crate::engine::integrator::Stats;
+use crate::engine::pool2d::PoolPhysics;
 use crate::error::{Error, Result};
 use crate::guidance::{path_following, path_turn, usv_reference, PathTurn, UsvReference};
-use crate::plant::integrator::Stats;
-use crate::plant::pool2d::PoolPhysics;
 use crate::safety::HullPose;
 use crate::sim::onboard::Onboard;
 use crate::sim::recorder::Recorder;
 use crate::sim::trajectory::VesselSample;
-use crate::sim::{finite_command, physics_tick, saturated_fraction, Command, PhysicsPhases, Plant, State};
+use crate::sim::{finite_command, physics_tick, saturated_fraction, Command, PhysicsPhases, State, Stepper};
 use crate::vessel::{track_surge_yaw_rate, Motors, Tracker, TurnReference};
 use crate::world::{Pool, World};
 use rand::{Rng, SeedableRng};
@@ -503,7 +503,7 @@ impl PhysicsPhases for PoolVessels<'_> {
     }
 }
 
-impl Plant for PoolVessels<'_> {
+impl Stepper for PoolVessels<'_> {
     fn time(&self) -> f64 {
         self.step.min(self.total) as f64 * self.pool.physics_dt
     }

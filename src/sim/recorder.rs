@@ -1,9 +1,9 @@
 //! The recorder: turns plant steps into trajectory samples, the ω-gap monitor of
 //! Claim 4, and hull-clearance ticks of the safety monitor. Shared by every plant.
 
+use crate::engine::integrator::{hermite, hermite_dot};
+use crate::engine::kinematic::Layout;
 use crate::error::{Error, Result};
-use crate::plant::integrator::{hermite, hermite_dot};
-use crate::plant::kinematic::Layout;
 use crate::safety::{HullPose, SafetyMonitor};
 use crate::sim::trajectory::{Overlap, RobotSample, Trajectory};
 use crate::world::{Controller, Plant, World};
@@ -89,7 +89,7 @@ impl<'a> Recorder<'a> {
     }
 
     /// The integrator found no step that keeps a pair above r: record Claim 4 and stop.
-    pub(crate) fn stop_at_safety_radius(&mut self, ts: f64, blocked: crate::plant::integrator::Blocked) {
+    pub(crate) fn stop_at_safety_radius(&mut self, ts: f64, blocked: crate::engine::integrator::Blocked) {
         let (a, b) = (blocked.pair.0.min(blocked.pair.1), blocked.pair.0.max(blocked.pair.1));
         self.traj.overlaps.push(Overlap {
             t: ts,

@@ -7,13 +7,13 @@
 //! With commands, each tick ends exactly at its end and the integrator restarts there,
 //! because the commanded velocities jump.
 
+use crate::engine::integrator::{hermite, hermite_dot, Ode23s, Stats, StiffSystem, Stop};
+use crate::engine::kinematic::Kinematic;
 use crate::error::{Error, Result};
 use crate::guidance::{path_following, Eso};
-use crate::plant::integrator::{hermite, hermite_dot, Ode23s, Stats, StiffSystem, Stop};
-use crate::plant::kinematic::Kinematic;
 use crate::safety::HullPose;
 use crate::sim::recorder::Recorder;
-use crate::sim::{Command, Plant, State};
+use crate::sim::{Command, State, Stepper};
 use crate::world::World;
 
 /// The single-integrator plant of a world, ready to step.
@@ -229,7 +229,7 @@ impl<'w> SingleIntegrators<'w> {
     }
 }
 
-impl Plant for SingleIntegrators<'_> {
+impl Stepper for SingleIntegrators<'_> {
     fn time(&self) -> f64 {
         if self.done {
             self.t

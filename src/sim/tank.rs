@@ -6,15 +6,15 @@
 //! (surge, sway, heave, yaw), thrust allocation and motor lag, checking hulls and
 //! recording at every step.
 
+use crate::engine::integrator::Stats;
+use crate::engine::tank3d::{euler_zyx, qrot, qrot_t, TankPhysics};
 use crate::error::{Error, Result};
 use crate::guidance::{path_following, path_turn, usv_reference, PathTurn, UsvReference};
-use crate::plant::integrator::Stats;
-use crate::plant::tank3d::{euler_zyx, qrot, qrot_t, TankPhysics};
 use crate::safety::{HullPose, Rotation};
 use crate::sim::onboard::Onboard;
 use crate::sim::recorder::Recorder;
 use crate::sim::trajectory::VehicleSample;
-use crate::sim::{finite_command, physics_tick, saturated_fraction, Command, PhysicsPhases, Plant, State};
+use crate::sim::{finite_command, physics_tick, saturated_fraction, Command, PhysicsPhases, State, Stepper};
 use crate::vessel::rov::rov_track;
 use crate::vessel::wrap;
 use crate::world::{Tank, World};
@@ -509,7 +509,7 @@ impl PhysicsPhases for TankVehicles<'_> {
     }
 }
 
-impl Plant for TankVehicles<'_> {
+impl Stepper for TankVehicles<'_> {
     fn time(&self) -> f64 {
         self.step.min(self.total) as f64 * self.tank.physics_dt
     }

@@ -30,24 +30,24 @@
 //! [`table`]). It does not simulate (that is [`crate::sim`]) nor put files in place
 //! (that is `output::outdir`).
 
-pub use crate::output::sweep_files::{
+pub use crate::output::sweep_format::{
     check_case_row, check_threshold_row, csv_rows, CASES_HEADER, MAX_BISECTION_STEPS, THRESHOLDS_HEADER,
 };
 use crate::world::{GraphSpec, WorldFile};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
-mod files;
 mod jobs;
 mod load;
 mod report;
+mod rows;
 pub mod stats;
 mod worlds;
 
-pub use files::{csv, read, table};
 pub use jobs::run;
 pub use load::load;
 pub use report::{compare_csv, plan, rates_csv, threshold_stats_csv};
+pub use rows::{csv, read, table};
 pub use worlds::start_fingerprint;
 
 /// Values per axis (speeds, directions, seeds): a finer grid is a mistake, not a study.

@@ -59,9 +59,9 @@ pub struct IdentifyOptions {
     /// Where the velocities come from.
     pub velocities: VelocitySource,
     /// Width 2h of the velocity window (the Savitzky–Golay slope's kernel) (s),
-    /// [`crate::trial::bounds::SMOOTH`]; default max(0.1 s, 6 sample spacings).
+    /// [`crate::trial::trial_bounds::SMOOTH`]; default max(0.1 s, 6 sample spacings).
     pub smooth_s: Option<f64>,
-    /// Width 2H of the modulating kernel (s), [`crate::trial::bounds::WINDOW`]; default
+    /// Width 2H of the modulating kernel (s), [`crate::trial::trial_bounds::WINDOW`]; default
     /// max(1 s, 20 sample spacings).
     pub window_s: Option<f64>,
 }
@@ -413,7 +413,7 @@ fn regressor(name: &str) -> &'static str {
 fn windows(log: &Log, opt: &IdentifyOptions) -> Result<(f64, f64, f64)> {
     let p = log.source.as_path();
     for (k, c) in opt.current.iter().enumerate() {
-        super::maneuver::bounds::CURRENT.check(p, &format!("--current[{k}]"), *c)?;
+        super::maneuver::trial_bounds::CURRENT.check(p, &format!("--current[{k}]"), *c)?;
     }
     let n = log.t.len();
     if n < 20 {
@@ -425,11 +425,11 @@ fn windows(log: &Log, opt: &IdentifyOptions) -> Result<(f64, f64, f64)> {
     }
     let h = median_spacing(&log.t);
     let smooth = match opt.smooth_s {
-        Some(s) => super::maneuver::bounds::SMOOTH.check(p, "--smooth", s)?,
+        Some(s) => super::maneuver::trial_bounds::SMOOTH.check(p, "--smooth", s)?,
         None => (6.0 * h).max(0.1),
     };
     let window = match opt.window_s {
-        Some(w) => super::maneuver::bounds::WINDOW.check(p, "--window", w)?,
+        Some(w) => super::maneuver::trial_bounds::WINDOW.check(p, "--window", w)?,
         None => (20.0 * h).max(1.0),
     };
     if smooth > window {
@@ -456,7 +456,7 @@ fn windows(log: &Log, opt: &IdentifyOptions) -> Result<(f64, f64, f64)> {
                 num(log.t[j] - log.t[j - 1]),
                 num(log.t[j - 1]),
                 num(window),
-                num(super::maneuver::bounds::WINDOW.hi)
+                num(super::maneuver::trial_bounds::WINDOW.hi)
             ),
         });
     }

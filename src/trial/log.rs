@@ -181,7 +181,7 @@ fn cell(rec: &csv::StringRecord, c: usize, cols: &Columns, path: &Path, line: us
 /// A `robot` cell: a vessel's id (a trajectory.csv counts from 1), 0 ≤ id ≤ MAX_ROBOTS.
 fn robot_id(rec: &csv::StringRecord, c: usize, cols: &Columns, path: &Path, line: usize) -> Result<usize> {
     let v = cell(rec, c, cols, path, line)?;
-    let max = crate::world::bounds::MAX_ROBOTS;
+    let max = crate::world::world_bounds::MAX_ROBOTS;
     if v.fract() == 0.0 && v >= 0.0 && v <= max as f64 {
         return Ok(v as usize);
     }

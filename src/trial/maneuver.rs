@@ -86,7 +86,7 @@ impl std::str::FromStr for ManeuverKind {
 pub const MIN_DIFFERENTIAL: f64 = 1e-3;
 
 /// Ranges of the numeric options of `platoon trial` and `platoon identify`.
-pub mod bounds {
+pub mod trial_bounds {
     use crate::error::Bound;
     /// Simulated duration (s).
     pub const DURATION: Bound = Bound::closed(
@@ -157,30 +157,30 @@ pub mod bounds {
 pub struct TrialSpec {
     /// The manoeuvre.
     pub maneuver: ManeuverKind,
-    /// Simulated time (s), [`bounds::DURATION`].
+    /// Simulated time (s), [`trial_bounds::DURATION`].
     pub duration_s: Option<f64>,
     /// Common thrust per motor (N) of the approach, or of the acceleration; within the
     /// motor limits.
     pub thrust: Option<f64>,
     /// Differential T_R − T_L (N), |Δ| with both motors within their limits.
     pub differential: Option<f64>,
-    /// Zig-zag threshold (degrees), [`bounds::ANGLE`].
+    /// Zig-zag threshold (degrees), [`trial_bounds::ANGLE`].
     pub angle_deg: Option<f64>,
     /// Thrust per motor after the stopping order (N), within the motor limits.
     pub stop_thrust: Option<f64>,
-    /// Hold of each spiral level (s), [`bounds::HOLD`]; default 10 s.
+    /// Hold of each spiral level (s), [`trial_bounds::HOLD`]; default 10 s.
     pub hold_s: Option<f64>,
-    /// Straight approach (s), [`bounds::APPROACH`]; default 2 s.
+    /// Straight approach (s), [`trial_bounds::APPROACH`]; default 2 s.
     pub approach_s: Option<f64>,
-    /// Uniform current (m/s), each component [`bounds::CURRENT`].
+    /// Uniform current (m/s), each component [`trial_bounds::CURRENT`].
     pub current: [f64; 2],
-    /// Motion-capture noise σ on the logged x, y (m), [`bounds::POSITION_NOISE`].
+    /// Motion-capture noise σ on the logged x, y (m), [`trial_bounds::POSITION_NOISE`].
     pub position_noise_m: f64,
-    /// Motion-capture noise σ on the logged heading (rad), [`bounds::HEADING_NOISE`].
+    /// Motion-capture noise σ on the logged heading (rad), [`trial_bounds::HEADING_NOISE`].
     pub heading_noise_rad: f64,
     /// Seed of the excitation and of the noise.
     pub seed: u64,
-    /// Physics and log rate (Hz), [`bounds::PHYSICS_HZ`].
+    /// Physics and log rate (Hz), [`trial_bounds::PHYSICS_HZ`].
     pub physics_hz: f64,
 }
 
@@ -258,14 +258,14 @@ impl TrialSpec {
     pub fn resolve(&self, vessel: &Vessel) -> Result<Parameters> {
         let p = vessel.source.as_path();
         self.only_flags_that_apply(p)?;
-        let physics_hz = arg(p, "--physics-hz", self.physics_hz, &bounds::PHYSICS_HZ)?;
+        let physics_hz = arg(p, "--physics-hz", self.physics_hz, &trial_bounds::PHYSICS_HZ)?;
         for (k, c) in self.current.iter().enumerate() {
-            arg(p, &format!("--current[{k}]"), *c, &bounds::CURRENT)?;
+            arg(p, &format!("--current[{k}]"), *c, &trial_bounds::CURRENT)?;
         }
-        arg(p, "--noise[0]", self.position_noise_m, &bounds::POSITION_NOISE)?;
-        arg(p, "--noise[1]", self.heading_noise_rad, &bounds::HEADING_NOISE)?;
+        arg(p, "--noise[0]", self.position_noise_m, &trial_bounds::POSITION_NOISE)?;
+        arg(p, "--noise[1]", self.heading_noise_rad, &trial_bounds::HEADING_NOISE)?;
         let (thrust, differential, dmax, stop_thrust) = self.thrusts(vessel)?;
-        let angle_deg = arg(p, "--angle", self.angle_deg.unwrap_or(20.0), &bounds::ANGLE)?;
+        let angle_deg = arg(p, "--angle", self.angle_deg.unwrap_or(20.0), &trial_bounds::ANGLE)?;
         let approach_default = match self.maneuver {
             ManeuverKind::Acceleration | ManeuverKind::FreeDecay | ManeuverKind::Excitation => 0.0,
             _ => 2.0,
@@ -274,7 +274,7 @@ impl TrialSpec {
             p,
             "--approach",
             self.approach_s.unwrap_or(approach_default),
-            &bounds::APPROACH,
+            &trial_bounds::APPROACH,
         )?;
         let levels = self.levels(vessel, differential, dmax);
         let (duration_s, hold_s) = self.times(p, approach_s, levels.len())?;
@@ -454,7 +454,7 @@ impl TrialSpec {
             p,
             "--duration",
             self.duration_s.unwrap_or(duration_default),
-            &bounds::DURATION,
+            &trial_bounds::DURATION,
         )?;
         if duration_s <= approach_s && kind != ManeuverKind::Acceleration {
             return Err(Error::invalid(
@@ -472,7 +472,7 @@ impl TrialSpec {
         } else {
             self.hold_s.unwrap_or(hold_default)
         };
-        Ok((duration_s, arg(p, "--hold", hold, &bounds::HOLD)?))
+        Ok((duration_s, arg(p, "--hold", hold, &trial_bounds::HOLD)?))
     }
 
     /// Spiral differentials, or reverse-spiral yaw rates (80 % of the smaller of the

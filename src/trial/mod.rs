@@ -2,7 +2,7 @@
 //! l₁…l₇ from a log (docs/model.md, "Trials and identification").
 //!
 //! Covered:
-//! - `platoon trial`: one hull on the pool's rapier2d plant ([`crate::plant::PoolPhysics`]
+//! - `platoon trial`: one hull on the pool's rapier2d plant ([`crate::engine::PoolPhysics`]
 //!   without walls), no guidance, driven by prescribed motor thrusts or the vessel's
 //!   yaw-rate tracker: turning circle, zig-zag, spiral and reverse spiral, acceleration,
 //!   stopping, free decay, and a seeded random excitation; optionally in a uniform
@@ -31,7 +31,7 @@ pub(crate) mod run;
 
 pub use identify::{identify, vessel_ron, Equation, Estimate, Identification, IdentifyOptions, VelocitySource};
 pub use log::{parse_log, read_log, Log, LogFormat};
-pub use maneuver::{bounds, ManeuverKind, Parameters, TrialSpec};
+pub use maneuver::{trial_bounds, ManeuverKind, Parameters, TrialSpec};
 pub use metrics::{
     Decay, DecayFit, Excitation, Metrics, SpeedChange, Spiral, SpiralRow, SteadyTurn, Stopping, TurningCircle, Zigzag,
 };

@@ -8,8 +8,8 @@
 
 use super::maneuver::{Driver, ManeuverKind, Parameters, TrialSpec};
 use super::metrics::{self, Metrics};
+use crate::engine::PoolPhysics;
 use crate::error::{Error, Result};
-use crate::plant::PoolPhysics;
 use crate::vessel::{wrap, Current, Motors, Vessel, VesselFile};
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -270,7 +270,7 @@ pub fn run_trial(vessel: &Vessel, spec: &TrialSpec) -> Result<Trial> {
 }
 
 /// Stop a trial whose physics left the range where f32 means anything.
-fn plausible(s: &crate::plant::VesselState, t: f64) -> Result<()> {
+fn plausible(s: &crate::engine::VesselState, t: f64) -> Result<()> {
     let finite = s.pos.iter().chain(&s.vel).all(|x| x.is_finite()) && s.psi.is_finite() && s.r.is_finite();
     if !finite {
         return Err(Error::Simulation {
@@ -279,12 +279,12 @@ fn plausible(s: &crate::plant::VesselState, t: f64) -> Result<()> {
         });
     }
     let d = s.pos[0].hypot(s.pos[1]);
-    if d > super::maneuver::bounds::MAX_DISTANCE_M {
+    if d > super::maneuver::trial_bounds::MAX_DISTANCE_M {
         return Err(Error::Simulation {
             t,
             msg: format!(
                 "the hull is {d:.0} m from the start, beyond {} m where f32 positions keep mm resolution; shorten --duration or the current",
-                super::maneuver::bounds::MAX_DISTANCE_M
+                super::maneuver::trial_bounds::MAX_DISTANCE_M
             ),
         });
     }

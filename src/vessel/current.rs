@@ -11,7 +11,7 @@
 //! regular grid, clamped at the edges. Several currents add up. The planar kinds act
 //! the same at every depth with no vertical component. See docs/model.md, "Currents".
 //!
-//! Not covered: how the pool applies a current to a hull (`crate::plant`), and the
+//! Not covered: how the pool applies a current to a hull (`crate::engine`), and the
 //! checks that need the pool (its speed over the walls, a gust against physics_hz),
 //! which the world's validation makes.
 

@@ -8,7 +8,7 @@
 //! motor lag, current fields and their material derivative, and the validation of
 //! vessel files and current specs.
 //!
-//! Not covered: rigid-body integration (`plant`), guidance laws (`guidance`).
+//! Not covered: rigid-body integration (`engine`), guidance laws (`guidance`).
 
 pub(crate) mod current;
 pub(crate) mod envelope;
@@ -18,7 +18,9 @@ pub(crate) mod tracker;
 
 pub use current::{realise_turbulence, Current, CurrentSpec, Grid, Turbulence};
 pub use envelope::{largest_scale, SteadyMotion, SteadyTurn};
-pub use model::{bounds, convex_overlap, Hull, Model, Thrusters, TrackerGains, Vessel, VesselFile, VesselOverrides};
+pub use model::{
+    convex_overlap, vessel_bounds, Hull, Model, Thrusters, TrackerGains, Vessel, VesselFile, VesselOverrides,
+};
 pub use rov::{
     rov_track, BodyFrame, RovTrackerGains, ThrusterLimits, ThrusterSpec, Vehicle, VehicleFile, ALLOCATION_LEVELS,
 };

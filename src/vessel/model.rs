@@ -3,7 +3,7 @@
 //! validation, and the model's force and rates.
 //!
 //! Not covered: the tracker and motors that use these numbers (`tracker`), and the
-//! rigid-body integration in the pool (`crate::plant`).
+//! rigid-body integration in the pool (`crate::engine`).
 //!
 //! Identified model on the velocity relative to the water (u surge, v sway, r yaw rate):
 //! u̇ = l₁u + l₂vr + l₃τ₁, ṙ = l₄r + l₅τ₂, v̇ = l₆v + l₇ur, with
@@ -247,7 +247,7 @@ impl Vessel {
 }
 
 /// Documented ranges of the vessel file's numeric fields (see the field docs).
-pub mod bounds {
+pub mod vessel_bounds {
     use crate::error::Bound;
     /// Rigid-body mass (kg).
     pub const MASS: Bound = Bound::closed(1e-3, 1e6, "m", "kg; Rapier's f32 mass and forces stay meaningful");
@@ -349,8 +349,8 @@ pub(crate) fn validate_file_at(f: &VesselFile, path: &Path, prefix: &str) -> Res
 /// Every field of `f` within its range, in the order of the file.
 fn validate(f: &VesselFile, path: &Path, prefix: &str) -> Result<()> {
     let at = Fields { path, prefix };
-    at.within("mass", f.mass, &bounds::MASS)?;
-    at.within("yaw_inertia", f.yaw_inertia, &bounds::YAW_INERTIA)?;
+    at.within("mass", f.mass, &vessel_bounds::MASS)?;
+    at.within("yaw_inertia", f.yaw_inertia, &vessel_bounds::YAW_INERTIA)?;
     validate_model(&at, &f.model)?;
     validate_thrusters(&at, &f.thrusters)?;
     validate_tracker(&at, &f.tracker)?;
@@ -368,26 +368,30 @@ fn validate_model(at: &Fields, l: &Model) -> Result<()> {
                 ),
             ));
         }
-        at.within(&format!("model.{name}"), v, &bounds::DAMPING.named(name))?;
+        at.within(&format!("model.{name}"), v, &vessel_bounds::DAMPING.named(name))?;
     }
-    at.within("model.l2", l.l2, &bounds::L2)?;
-    at.within("model.l3", l.l3, &bounds::L3)?;
-    at.within("model.l5", l.l5, &bounds::L5)?;
-    at.within("model.l7", l.l7, &bounds::L7)?;
+    at.within("model.l2", l.l2, &vessel_bounds::L2)?;
+    at.within("model.l3", l.l3, &vessel_bounds::L3)?;
+    at.within("model.l5", l.l5, &vessel_bounds::L5)?;
+    at.within("model.l7", l.l7, &vessel_bounds::L7)?;
     Ok(())
 }
 
 fn validate_thrusters(at: &Fields, t: &Thrusters) -> Result<()> {
-    at.within("thrusters.lateral_offset", t.lateral_offset, &bounds::LATERAL_OFFSET)?;
+    at.within(
+        "thrusters.lateral_offset",
+        t.lateral_offset,
+        &vessel_bounds::LATERAL_OFFSET,
+    )?;
     at.within(
         "thrusters.min_thrust",
         t.min_thrust,
-        &bounds::THRUST.named("min_thrust"),
+        &vessel_bounds::THRUST.named("min_thrust"),
     )?;
     at.within(
         "thrusters.max_thrust",
         t.max_thrust,
-        &bounds::THRUST.named("max_thrust"),
+        &vessel_bounds::THRUST.named("max_thrust"),
     )?;
     if t.max_thrust < 1e-6 {
         return Err(at.err(
@@ -413,45 +417,53 @@ fn validate_thrusters(at: &Fields, t: &Thrusters) -> Result<()> {
         &at.name("thrusters.time_constant"),
         t.time_constant,
         false,
-        &bounds::TIME_CONSTANT,
+        &vessel_bounds::TIME_CONSTANT,
     )?;
     Ok(())
 }
 
 fn validate_tracker(at: &Fields, g: &TrackerGains) -> Result<()> {
-    at.within("tracker.surge_rate", g.surge_rate, &bounds::RATE.named("surge_rate"))?;
+    at.within(
+        "tracker.surge_rate",
+        g.surge_rate,
+        &vessel_bounds::RATE.named("surge_rate"),
+    )?;
     at.within(
         "tracker.yaw_rate_rate",
         g.yaw_rate_rate,
-        &bounds::RATE.named("yaw_rate_rate"),
+        &vessel_bounds::RATE.named("yaw_rate_rate"),
     )?;
     at.within(
         "tracker.heading_gain",
         g.heading_gain,
-        &bounds::RATE.named("heading_gain"),
+        &vessel_bounds::RATE.named("heading_gain"),
     )?;
-    at.within("tracker.max_surge", g.max_surge, &bounds::MAX_SURGE)?;
-    at.within("tracker.max_yaw_rate", g.max_yaw_rate, &bounds::MAX_YAW_RATE)?;
+    at.within("tracker.max_surge", g.max_surge, &vessel_bounds::MAX_SURGE)?;
+    at.within("tracker.max_yaw_rate", g.max_yaw_rate, &vessel_bounds::MAX_YAW_RATE)?;
     Ok(())
 }
 
 fn validate_hull(at: &Fields, h: &Hull) -> Result<()> {
     match h {
         Hull::Box { length, width, height } => {
-            at.within("hull.Box.length", *length, &bounds::HULL_SIZE.named("length"))?;
-            at.within("hull.Box.width", *width, &bounds::HULL_SIZE.named("width"))?;
-            at.within("hull.Box.height", *height, &bounds::HULL_SIZE.named("height"))?;
+            at.within("hull.Box.length", *length, &vessel_bounds::HULL_SIZE.named("length"))?;
+            at.within("hull.Box.width", *width, &vessel_bounds::HULL_SIZE.named("width"))?;
+            at.within("hull.Box.height", *height, &vessel_bounds::HULL_SIZE.named("height"))?;
         }
         Hull::Points(p) => {
-            if p.len() > bounds::MAX_HULL_POINTS {
+            if p.len() > vessel_bounds::MAX_HULL_POINTS {
                 return Err(at.err(
                     "hull.Points",
-                    format!("{} points: at most {} are allowed", p.len(), bounds::MAX_HULL_POINTS),
+                    format!(
+                        "{} points: at most {} are allowed",
+                        p.len(),
+                        vessel_bounds::MAX_HULL_POINTS
+                    ),
                 ));
             }
             for (k, q) in p.iter().enumerate() {
                 for (j, v) in q.iter().enumerate() {
-                    at.within(&format!("hull.Points[{k}][{j}]"), *v, &bounds::HULL_POINT)?;
+                    at.within(&format!("hull.Points[{k}][{j}]"), *v, &vessel_bounds::HULL_POINT)?;
                 }
             }
         }

@@ -27,7 +27,7 @@
 //! "Tracker".
 //!
 //! Not covered: where V_d comes from (`crate::guidance`) and how the thrusts move the
-//! hull (`crate::plant`).
+//! hull (`crate::engine`).
 
 use crate::vessel::model::Vessel;
 

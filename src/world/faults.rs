@@ -4,7 +4,7 @@
 //! the run applies them. Motion-capture dropouts and latency jitter are drawn during
 //! the run (`sim::pool`); turbulence is a current (`vessel::current`).
 //!
-//! Not covered: applying them (`sim::pool`, `plant::PoolPhysics::set_push`).
+//! Not covered: applying them (`sim::pool`, `engine::PoolPhysics::set_push`).
 
 use crate::error::{num, Error, Result};
 use rand::{Rng, SeedableRng};

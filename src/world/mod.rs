@@ -4,21 +4,21 @@
 //! of ω*, disturbances, breakdown events, time and metric settings, and for pool
 //! worlds the pool, its vessel and currents (the file structures in `schema`). Loading
 //! rejects unknown fields by name, requires every number finite and within its
-//! documented range ([`bounds`]), and reports every rule breach as an
+//! documented range ([`world_bounds`]), and reports every rule breach as an
 //! [`Error::Invalid`] naming the file and field (the checks in `validate`); `check`
 //! adds the paper's conditions C1–C5 ([`assess`]) and, for vessels and vehicles,
 //! whether the path fits their steady envelope ([`assess_feasibility`]). The commented example
 //! `worlds/example.ron` documents every field.
 //!
-//! Not covered: simulating a world (`sim`, `plant`), the vessel file's own fields
+//! Not covered: simulating a world (`sim`, `engine`), the vessel file's own fields
 //! (`vessel`) and the path's equations and checks (`path`).
 
-pub mod bounds;
 pub(crate) mod conditions;
 pub mod faults;
 pub(crate) mod feasibility;
 mod schema;
 mod validate;
+pub mod world_bounds;
 
 pub use conditions::{assess, Assessment, Facts, HullGuarantee, Verdict};
 pub use feasibility::{assess_feasibility, Envelope, Feasibility, WorstPoint};

@@ -1,5 +1,5 @@
 //! The checks that turn a [`WorldFile`] into a [`World`]: every field within its
-//! documented range ([`super::bounds`]), the rules between fields, the random start
+//! documented range ([`super::world_bounds`]), the rules between fields, the random start
 //! drawn from the seed, and the run's work and memory within [`WorkLimits`].
 //!
 //! One helper per section of the world, called by [`Validator::world`] in the order a
@@ -16,7 +16,7 @@ mod pool;
 mod tank;
 
 use super::{
-    bounds, Controller, ControllerSpec, Direction, Disturbance, DisturbanceKind, DisturbanceSpec, Estimator,
+    world_bounds, Controller, ControllerSpec, Direction, Disturbance, DisturbanceKind, DisturbanceSpec, Estimator,
     EstimatorSpec, EventSpec, GraphSpec, MetricsSpec, ObserverSpec, Plant, PlantSpec, RobotSelection, RobotStart,
     RobotsSpec, Safety, TimeSpec, World, WorldFile,
 };
@@ -195,9 +195,13 @@ impl Validator<'_> {
         let n = omegas.len();
         self.platoon_span(&radii, n)?;
         let controller = self.controller(&file.controller, radii.k, n)?;
-        let omega_star0 = self.within("target.omega0", file.target.omega0, &bounds::OMEGA.named("omega0"))?;
+        let omega_star0 = self.within(
+            "target.omega0",
+            file.target.omega0,
+            &world_bounds::OMEGA.named("omega0"),
+        )?;
         let estimator = self.estimator(&file.estimator, n, omega_star0)?;
-        let rate = self.within("target.rate", file.target.rate, &bounds::TARGET_RATE)?;
+        let rate = self.within("target.rate", file.target.rate, &world_bounds::TARGET_RATE)?;
         // ω̇* = s ν: every place the law uses s takes s ν (ν = 1 leaves s exactly)
         let direction = direction(file.target.direction, dim) * rate;
         let disturbances = self.disturbances(&file.disturbances, n, dim)?;
@@ -332,9 +336,9 @@ impl Validator<'_> {
             } => (k, *sensing_radius, *safety_radius, "FixedOrdering"),
         };
         let f = |s: &str| format!("controller.{variant}.{s}");
-        let k = self.vector_within(&f("k"), kv, dim, &bounds::GAIN_K)?;
-        let big = self.within(&f("sensing_radius"), sensing_radius, &bounds::SENSING_RADIUS)?;
-        let small = self.within(&f("safety_radius"), safety_radius, &bounds::SAFETY_RADIUS)?;
+        let k = self.vector_within(&f("k"), kv, dim, &world_bounds::GAIN_K)?;
+        let big = self.within(&f("sensing_radius"), sensing_radius, &world_bounds::SENSING_RADIUS)?;
+        let small = self.within(&f("safety_radius"), safety_radius, &world_bounds::SAFETY_RADIUS)?;
         if small >= big {
             return Err(self.err(
                 f("safety_radius"),
@@ -377,8 +381,8 @@ impl Validator<'_> {
                 near_path,
             } => {
                 self.random_count(*count)?;
-                let lo = self.vector_within("robots.Random.box_min", box_min, dim, &bounds::POSITION)?;
-                let hi = self.vector_within("robots.Random.box_max", box_max, dim, &bounds::POSITION)?;
+                let lo = self.vector_within("robots.Random.box_min", box_min, dim, &world_bounds::POSITION)?;
+                let hi = self.vector_within("robots.Random.box_max", box_max, dim, &world_bounds::POSITION)?;
                 for j in 0..dim {
                     if hi[j] < lo[j] {
                         return Err(self.err(
@@ -387,8 +391,16 @@ impl Validator<'_> {
                         ));
                     }
                 }
-                let wlo = self.within("robots.Random.omega_min", *omega_min, &bounds::OMEGA.named("omega_min"))?;
-                let whi = self.within("robots.Random.omega_max", *omega_max, &bounds::OMEGA.named("omega_max"))?;
+                let wlo = self.within(
+                    "robots.Random.omega_min",
+                    *omega_min,
+                    &world_bounds::OMEGA.named("omega_min"),
+                )?;
+                let whi = self.within(
+                    "robots.Random.omega_max",
+                    *omega_max,
+                    &world_bounds::OMEGA.named("omega_max"),
+                )?;
                 let gap = self.random_gap(*min_gap, *count, wlo, whi, safety_radius)?;
                 let (mut p, w, h, rng) = random_start(seed, *count, dim, lo, hi, wlo, whi, gap);
                 let offsets = near_path.then(|| shift_to_path(&mut p, &w, path, dim));
@@ -416,24 +428,24 @@ impl Validator<'_> {
         let mut p = Vec::with_capacity(list.len());
         let mut w = Vec::with_capacity(list.len());
         let mut h = Vec::with_capacity(list.len());
-        if list.len() > bounds::MAX_ROBOTS {
+        if list.len() > world_bounds::MAX_ROBOTS {
             return Err(self.err(
                 "robots.Explicit",
                 format!(
                     "{} robots: at most {} are allowed (state and per-step work grow with N)",
                     list.len(),
-                    bounds::MAX_ROBOTS
+                    world_bounds::MAX_ROBOTS
                 ),
             ));
         }
         for (i, r) in list.iter().enumerate() {
             let fp = format!("robots.Explicit[{i}].position");
-            p.push(self.vector_within(&fp, &r.position, dim, &bounds::POSITION)?);
-            w.push(self.within(&format!("robots.Explicit[{i}].omega"), r.omega, &bounds::OMEGA)?);
+            p.push(self.vector_within(&fp, &r.position, dim, &world_bounds::POSITION)?);
+            w.push(self.within(&format!("robots.Explicit[{i}].omega"), r.omega, &world_bounds::OMEGA)?);
             h.push(self.within(
                 &format!("robots.Explicit[{i}].heading"),
                 r.heading.unwrap_or(0.0),
-                &bounds::HEADING,
+                &world_bounds::HEADING,
             )?);
         }
         Ok(Start {
@@ -448,12 +460,12 @@ impl Validator<'_> {
         if count == 0 {
             return Err(self.err("robots.Random.count", "must be ≥ 1"));
         }
-        if count > bounds::MAX_ROBOTS {
+        if count > world_bounds::MAX_ROBOTS {
             return Err(self.err(
                 "robots.Random.count",
                 format!(
                     "{count} is out of range; allowed 1 ≤ count ≤ {} (state and per-step work grow with N)",
-                    bounds::MAX_ROBOTS
+                    world_bounds::MAX_ROBOTS
                 ),
             ));
         }
@@ -463,7 +475,7 @@ impl Validator<'_> {
     /// The smallest ω gap of a random start (default 1.1 r), which [wlo, whi] must hold.
     fn random_gap(&self, min_gap: Option<f64>, count: usize, wlo: f64, whi: f64, safety_radius: f64) -> Result<f64> {
         let gap = match min_gap {
-            Some(g) => self.within("robots.Random.min_gap", g, &bounds::OMEGA.named("min_gap"))?,
+            Some(g) => self.within("robots.Random.min_gap", g, &world_bounds::OMEGA.named("min_gap"))?,
             None => 1.1 * safety_radius,
         };
         if gap <= safety_radius {
@@ -497,7 +509,7 @@ impl Validator<'_> {
     fn random_positions(&self, p: &[[f64; 3]], dim: usize) -> Result<()> {
         for (i, q) in p.iter().enumerate() {
             for (j, x) in q.iter().take(dim).enumerate() {
-                if let Some(m) = bounds::POSITION.complaint(*x) {
+                if let Some(m) = world_bounds::POSITION.complaint(*x) {
                     return Err(self.err(
                         "robots.Random.near_path",
                         format!("robot {}'s start f(ωᵢ) + offset has coordinate {j} = {m}", i + 1),
@@ -508,17 +520,17 @@ impl Validator<'_> {
         Ok(())
     }
 
-    /// N·R within [`bounds::MAX_PLATOON_SPAN`].
+    /// N·R within [`world_bounds::MAX_PLATOON_SPAN`].
     fn platoon_span(&self, radii: &Radii, n: usize) -> Result<()> {
         let big = radii.sensing_radius;
-        if n as f64 * big > bounds::MAX_PLATOON_SPAN {
+        if n as f64 * big > world_bounds::MAX_PLATOON_SPAN {
             return Err(self.err(
                 radii.field("sensing_radius"),
                 format!(
                     "the platoon span N·R = {n}·{} = {} exceeds {} (check integrates arc lengths over it); use fewer robots or a smaller R",
                     num(big),
                     num(n as f64 * big),
-                    num(bounds::MAX_PLATOON_SPAN)
+                    num(world_bounds::MAX_PLATOON_SPAN)
                 ),
             ));
         }
@@ -530,12 +542,12 @@ impl Validator<'_> {
         Ok(match spec {
             ControllerSpec::Dgvf { c, .. } => Controller::Dgvf {
                 k,
-                c: self.within("controller.Dgvf.c", *c, &bounds::GAIN_C)?,
+                c: self.within("controller.Dgvf.c", *c, &world_bounds::GAIN_C)?,
             },
             ControllerSpec::FixedOrdering { kc, spacing, graph, .. } => Controller::FixedOrdering {
                 k,
-                kc: self.within("controller.FixedOrdering.kc", *kc, &bounds::GAIN_KC)?,
-                spacing: self.within("controller.FixedOrdering.spacing", *spacing, &bounds::SPACING)?,
+                kc: self.within("controller.FixedOrdering.kc", *kc, &world_bounds::GAIN_KC)?,
+                spacing: self.within("controller.FixedOrdering.spacing", *spacing, &world_bounds::SPACING)?,
                 graph: self.graph("controller.FixedOrdering.graph", graph, n)?,
             },
         })
@@ -559,22 +571,22 @@ impl Validator<'_> {
                     b[self.robot_id(&format!("estimator.Distributed.leaders[{k}]"), *id, n)?] = true;
                 }
                 Estimator::Distributed {
-                    gamma1: self.within("estimator.Distributed.gamma1", *gamma1, &bounds::GAMMA1)?,
-                    gamma2: self.within("estimator.Distributed.gamma2", *gamma2, &bounds::GAMMA2)?,
+                    gamma1: self.within("estimator.Distributed.gamma1", *gamma1, &world_bounds::GAMMA1)?,
+                    gamma2: self.within("estimator.Distributed.gamma2", *gamma2, &world_bounds::GAMMA2)?,
                     graph: g,
                     leaders: b,
                     omega_hat0: match omega_hat0 {
                         Some(v) => self.within(
                             "estimator.Distributed.omega_hat0",
                             *v,
-                            &bounds::OMEGA.named("omega_hat0"),
+                            &world_bounds::OMEGA.named("omega_hat0"),
                         )?,
                         None => omega_star0,
                     },
                     varsigma_hat0: self.within(
                         "estimator.Distributed.varsigma_hat0",
                         *varsigma_hat0,
-                        &bounds::VARSIGMA,
+                        &world_bounds::VARSIGMA,
                     )?,
                 }
             }
@@ -598,7 +610,7 @@ impl Validator<'_> {
             let dist = match &d.kind {
                 DisturbanceKind::Constant(v) => Disturbance {
                     robots,
-                    offset: self.vector_within(&f("kind.Constant"), v, dim, &bounds::DISTURBANCE)?,
+                    offset: self.vector_within(&f("kind.Constant"), v, dim, &world_bounds::DISTURBANCE)?,
                     amplitude: [0.0; 3],
                     omega: 0.0,
                     phase: 0.0,
@@ -611,19 +623,25 @@ impl Validator<'_> {
                 } => Disturbance {
                     robots,
                     offset: match offset {
-                        Some(o) => self.vector_within(&f("kind.Sinusoid.offset"), o, dim, &bounds::DISTURBANCE)?,
+                        Some(o) => {
+                            self.vector_within(&f("kind.Sinusoid.offset"), o, dim, &world_bounds::DISTURBANCE)?
+                        }
                         None => [0.0; 3],
                     },
                     amplitude: self.vector_within(
                         &f("kind.Sinusoid.amplitude"),
                         amplitude,
                         dim,
-                        &bounds::DISTURBANCE,
+                        &world_bounds::DISTURBANCE,
                     )?,
                     omega: 2.0
                         * std::f64::consts::PI
-                        * self.within(&f("kind.Sinusoid.frequency_hz"), *frequency_hz, &bounds::FREQUENCY)?,
-                    phase: self.within(&f("kind.Sinusoid.phase"), *phase, &bounds::PHASE)?,
+                        * self.within(
+                            &f("kind.Sinusoid.frequency_hz"),
+                            *frequency_hz,
+                            &world_bounds::FREQUENCY,
+                        )?,
+                    phase: self.within(&f("kind.Sinusoid.phase"), *phase, &world_bounds::PHASE)?,
                 },
             };
             disturbances.push(dist);
@@ -632,27 +650,27 @@ impl Validator<'_> {
     }
 
     fn time(&self, time: &TimeSpec) -> Result<()> {
-        self.within("time.t_end", time.t_end, &bounds::T_END)?;
-        self.within("time.rtol", time.rtol, &bounds::RTOL)?;
-        self.within("time.atol", time.atol, &bounds::ATOL)?;
-        self.within("time.sample_rate_hz", time.sample_rate_hz, &bounds::SAMPLE_RATE)?;
+        self.within("time.t_end", time.t_end, &world_bounds::T_END)?;
+        self.within("time.rtol", time.rtol, &world_bounds::RTOL)?;
+        self.within("time.atol", time.atol, &world_bounds::ATOL)?;
+        self.within("time.sample_rate_hz", time.sample_rate_hz, &world_bounds::SAMPLE_RATE)?;
         if let Some(h) = time.max_step {
-            self.within("time.max_step", h, &bounds::MAX_STEP)?;
+            self.within("time.max_step", h, &world_bounds::MAX_STEP)?;
         }
         Ok(())
     }
 
     /// The platoon test's settings, against the run's length and the target's rate ν.
     fn metrics(&self, m: &MetricsSpec, time: &TimeSpec, rate: f64) -> Result<()> {
-        self.within("metrics.final_window_s", m.final_window_s, &bounds::WINDOW)?;
-        self.within("metrics.tol_phi", m.tol_phi, &bounds::TOLERANCE.named("tol_phi"))?;
+        self.within("metrics.final_window_s", m.final_window_s, &world_bounds::WINDOW)?;
+        self.within("metrics.tol_phi", m.tol_phi, &world_bounds::TOLERANCE.named("tol_phi"))?;
         self.within(
             "metrics.tol_omega_dot",
             m.tol_omega_dot,
-            &bounds::TOLERANCE.named("tol_omega_dot"),
+            &world_bounds::TOLERANCE.named("tol_omega_dot"),
         )?;
-        self.within("metrics.min_speed", m.min_speed, &bounds::MIN_SPEED)?;
-        self.within("metrics.rate_window_s", m.rate_window_s, &bounds::RATE_WINDOW)?;
+        self.within("metrics.min_speed", m.min_speed, &world_bounds::MIN_SPEED)?;
+        self.within("metrics.rate_window_s", m.rate_window_s, &world_bounds::RATE_WINDOW)?;
         if m.rate_window_s > m.final_window_s {
             return Err(self.err(
                 "metrics.rate_window_s",
@@ -687,7 +705,7 @@ impl Validator<'_> {
         let mut breakdowns: Vec<(f64, Vec<usize>)> = Vec::new();
         for (k, e) in events.iter().enumerate() {
             let EventSpec::Breakdown { t, robots } = e;
-            let t = self.within(&format!("events[{k}].Breakdown.t"), *t, &bounds::BREAKDOWN_T)?;
+            let t = self.within(&format!("events[{k}].Breakdown.t"), *t, &world_bounds::BREAKDOWN_T)?;
             let mut ids = Vec::new();
             for (m, id) in robots.iter().enumerate() {
                 ids.push(self.robot_id(&format!("events[{k}].Breakdown.robots[{m}]"), *id, n)?);
@@ -707,12 +725,16 @@ impl Validator<'_> {
             (None, Plant::Pool(_) | Plant::Tank(_)) => SafetySpec::default(),
             (Some(s), _) => s.clone(),
         };
-        let margin = self.within("safety.margin", spec.margin, &bounds::MARGIN)?;
-        let report_distance = self.within("safety.report_distance", spec.report_distance, &bounds::REPORT_DISTANCE)?;
+        let margin = self.within("safety.margin", spec.margin, &world_bounds::MARGIN)?;
+        let report_distance = self.within(
+            "safety.report_distance",
+            spec.report_distance,
+            &world_bounds::REPORT_DISTANCE,
+        )?;
         let near_miss = Bound {
             lo: margin,
             hi: report_distance.max(margin),
-            ..bounds::NEAR_MISS_DISTANCE
+            ..world_bounds::NEAR_MISS_DISTANCE
         };
         let near_miss_distance = self.within(
             "safety.near_miss_distance",
@@ -720,7 +742,7 @@ impl Validator<'_> {
                 .unwrap_or(crate::safety::DEFAULT_NEAR_MISS_DISTANCE.max(margin)),
             &near_miss,
         )?;
-        let rate_hz = self.within("safety.rate_hz", spec.rate_hz, &bounds::SAFETY_RATE)?;
+        let rate_hz = self.within("safety.rate_hz", spec.rate_hz, &world_bounds::SAFETY_RATE)?;
         let (hull, outline) = self.safety_hull(&spec, plant, dim)?;
         Ok(Some(Safety {
             hull,
@@ -786,8 +808,8 @@ impl Validator<'_> {
         let Some(o) = spec else {
             return Ok(None);
         };
-        let w0 = self.within("observer.bandwidth", o.bandwidth, &bounds::OBSERVER_BANDWIDTH)?;
-        let rate = self.within("observer.rate_hz", o.rate_hz, &bounds::OBSERVER_RATE)?;
+        let w0 = self.within("observer.bandwidth", o.bandwidth, &world_bounds::OBSERVER_BANDWIDTH)?;
+        let rate = self.within("observer.rate_hz", o.rate_hz, &world_bounds::OBSERVER_RATE)?;
         let period = match plant {
             Plant::Pool(p) => p.physics_dt * p.guidance_every as f64,
             Plant::Tank(t) => t.physics_dt * t.guidance_every as f64,

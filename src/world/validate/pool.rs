@@ -3,13 +3,13 @@
 //! and of each other.
 //!
 //! Not covered: the vessel file's own fields (`crate::vessel`), the pool's simulation
-//! (`crate::plant`).
+//! (`crate::engine`).
 
 use super::{RandomDraw, Validator};
 use crate::error::{num, Result};
 use crate::vessel::current::Current;
 use crate::vessel::model::Vessel;
-use crate::world::{bounds, walls_around, MocapSpec, Pool, PoolSpec};
+use crate::world::{walls_around, world_bounds, MocapSpec, Pool, PoolSpec};
 use std::collections::HashMap;
 
 /// Uniform grid of the hulls already placed, by cell.
@@ -94,16 +94,16 @@ impl Validator<'_> {
     /// (size, center) of the pool, its walls within ±POOL_EXTENT of the origin.
     fn pool_box(&self, p: &PoolSpec) -> Result<([f64; 2], [f64; 2])> {
         let size = [
-            self.within("plant.Pool.size.0", p.size.0, &bounds::POOL_SIZE)?,
-            self.within("plant.Pool.size.1", p.size.1, &bounds::POOL_SIZE)?,
+            self.within("plant.Pool.size.0", p.size.0, &world_bounds::POOL_SIZE)?,
+            self.within("plant.Pool.size.1", p.size.1, &world_bounds::POOL_SIZE)?,
         ];
         let center = [
-            self.within("plant.Pool.center.0", p.center.0, &bounds::POOL_CENTER)?,
-            self.within("plant.Pool.center.1", p.center.1, &bounds::POOL_CENTER)?,
+            self.within("plant.Pool.center.0", p.center.0, &world_bounds::POOL_CENTER)?,
+            self.within("plant.Pool.center.1", p.center.1, &world_bounds::POOL_CENTER)?,
         ];
         for j in 0..2 {
             let reach = center[j].abs() + 0.5 * size[j];
-            if reach > bounds::POOL_EXTENT {
+            if reach > world_bounds::POOL_EXTENT {
                 return Err(self.err(
                     format!("plant.Pool.size.{j}"),
                     format!(
@@ -111,7 +111,7 @@ impl Validator<'_> {
                         num(center[j]),
                         num(0.5 * size[j]),
                         num(reach),
-                        num(bounds::POOL_EXTENT)
+                        num(world_bounds::POOL_EXTENT)
                     ),
                 ));
             }
@@ -123,8 +123,8 @@ impl Validator<'_> {
     /// fast as guidance and as recording, a whole number of steps per tick, and fast
     /// enough for the vessel's rates.
     fn pool_rates(&self, p: &PoolSpec, vessel: &Vessel) -> Result<(f64, f64)> {
-        let physics_hz = self.within("plant.Pool.physics_hz", p.physics_hz, &bounds::PHYSICS_HZ)?;
-        let guidance_hz = self.within("plant.Pool.guidance_hz", p.guidance_hz, &bounds::GUIDANCE_HZ)?;
+        let physics_hz = self.within("plant.Pool.physics_hz", p.physics_hz, &world_bounds::PHYSICS_HZ)?;
+        let guidance_hz = self.within("plant.Pool.guidance_hz", p.guidance_hz, &world_bounds::GUIDANCE_HZ)?;
         if physics_hz < guidance_hz {
             return Err(self.err(
                 "plant.Pool.physics_hz",
@@ -192,14 +192,18 @@ impl Validator<'_> {
         self.within(
             &format!("plant.{plant}.mocap.position_noise_m"),
             m.position_noise_m,
-            &bounds::POSITION_NOISE,
+            &world_bounds::POSITION_NOISE,
         )?;
         self.within(
             &format!("plant.{plant}.mocap.heading_noise_rad"),
             m.heading_noise_rad,
-            &bounds::HEADING_NOISE,
+            &world_bounds::HEADING_NOISE,
         )?;
-        self.within(&format!("plant.{plant}.mocap.latency_s"), m.latency_s, &bounds::LATENCY)?;
+        self.within(
+            &format!("plant.{plant}.mocap.latency_s"),
+            m.latency_s,
+            &world_bounds::LATENCY,
+        )?;
         for (f, x, hi) in [
             ("dropout_probability", m.dropout_probability, 0.99),
             ("latency_jitter_s", m.latency_jitter_s, 1.0),
@@ -393,7 +397,7 @@ impl Validator<'_> {
                     ));
                 };
                 tries += 1;
-                if tries > bounds::RANDOM_TRIES {
+                if tries > world_bounds::RANDOM_TRIES {
                     return Err(self.err(
                         "robots.Random",
                         format!(
@@ -403,7 +407,7 @@ impl Validator<'_> {
                             num(r.hi[0]),
                             num(r.lo[1]),
                             num(r.hi[1]),
-                            bounds::RANDOM_TRIES,
+                            world_bounds::RANDOM_TRIES,
                             j + 1
                         ),
                     ));

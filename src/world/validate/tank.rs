@@ -3,12 +3,12 @@
 //! and clear of each other.
 //!
 //! Not covered: the vehicle file's own fields (`crate::vessel::rov`), the basin's
-//! simulation (`crate::plant::TankPhysics`).
+//! simulation (`crate::engine::TankPhysics`).
 
 use super::{RandomDraw, Validator};
 use crate::error::{num, Result};
 use crate::vessel::rov::Vehicle;
-use crate::world::{bounds, walls_around, Tank, TankSpec};
+use crate::world::{walls_around, world_bounds, Tank, TankSpec};
 
 /// Redraws of a random start whose vehicles overlap, before giving up.
 const MAX_REDRAWS: usize = 10_000;
@@ -36,14 +36,14 @@ impl Validator<'_> {
         let vehicle = Vehicle::load(&self.dir().join(&p.vehicle))?;
         plausible_vehicle(&vehicle)?;
         let size = [
-            self.within("plant.Tank.size.0", p.size.0, &bounds::POOL_SIZE)?,
-            self.within("plant.Tank.size.1", p.size.1, &bounds::POOL_SIZE)?,
-            self.within("plant.Tank.size.2", p.size.2, &bounds::POOL_SIZE)?,
+            self.within("plant.Tank.size.0", p.size.0, &world_bounds::POOL_SIZE)?,
+            self.within("plant.Tank.size.1", p.size.1, &world_bounds::POOL_SIZE)?,
+            self.within("plant.Tank.size.2", p.size.2, &world_bounds::POOL_SIZE)?,
         ];
         let center = [
-            self.within("plant.Tank.center.0", p.center.0, &bounds::POOL_CENTER)?,
-            self.within("plant.Tank.center.1", p.center.1, &bounds::POOL_CENTER)?,
-            self.within("plant.Tank.center.2", p.center.2, &bounds::POOL_CENTER)?,
+            self.within("plant.Tank.center.0", p.center.0, &world_bounds::POOL_CENTER)?,
+            self.within("plant.Tank.center.1", p.center.1, &world_bounds::POOL_CENTER)?,
+            self.within("plant.Tank.center.2", p.center.2, &world_bounds::POOL_CENTER)?,
         ];
         let (physics_hz, ratio) = self.tank_rates(p, &vehicle)?;
         self.mocap("Tank", &p.mocap)?;
@@ -84,8 +84,8 @@ impl Validator<'_> {
     /// guidance, a whole number of steps per tick, fast enough for the vehicle's
     /// damping and tracker rates (rate × dt ≤ 0.5).
     fn tank_rates(&self, p: &TankSpec, v: &Vehicle) -> Result<(f64, f64)> {
-        let physics_hz = self.within("plant.Tank.physics_hz", p.physics_hz, &bounds::PHYSICS_HZ)?;
-        let guidance_hz = self.within("plant.Tank.guidance_hz", p.guidance_hz, &bounds::GUIDANCE_HZ)?;
+        let physics_hz = self.within("plant.Tank.physics_hz", p.physics_hz, &world_bounds::PHYSICS_HZ)?;
+        let guidance_hz = self.within("plant.Tank.guidance_hz", p.guidance_hz, &world_bounds::GUIDANCE_HZ)?;
         let ratio = physics_hz / guidance_hz;
         if physics_hz < guidance_hz || (ratio - ratio.round()).abs() > 1e-9 * ratio {
             return Err(self.err(

@@ -5,7 +5,7 @@
 //! Covered: the right-hand side (the laws come from [`crate::guidance`]), its time
 //! derivative and Jacobian, the structured linear solves the integrator asks for, and
 //! the step admissibility at the safety radius. Not covered: the integrator itself
-//! ([`crate::plant::integrator`]), sensing, recording and hull clearance (`sim`, `safety`).
+//! ([`crate::engine::integrator`]), sensing, recording and hull clearance (`sim`, `safety`).
 //!
 //! State per robot: (xᵢ ∈ ℝⁿ in m, ωᵢ[, ω̂ᵢ, ς̂ᵢ]). Broken-down robots have zero
 //! derivative and are removed from every interaction.
@@ -22,10 +22,10 @@
 //!   entries that fall outside a small band are left out of the iteration matrix
 //!   (a W-method approximation the error control absorbs).
 
+use crate::engine::integrator::{Blocked, StiffSystem};
 use crate::guidance::dgvf::{self as guidance, dgvf_coordination, fixed_ordering_coordination, path_following};
 use crate::guidance::estimator::estimator_rates;
 use crate::guidance::graph::Graph;
-use crate::plant::integrator::{Blocked, StiffSystem};
 use crate::world::{Controller, Estimator, World};
 
 /// Offsets inside one robot's block of the state vector.

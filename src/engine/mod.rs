@@ -1,4 +1,4 @@
-//! Plants: what moves the robots.
+//! Engines: what moves the robots, one per kind of plant (`world::Plant`).
 //!
 //! - [`Kinematic`]: single integrators ẋᵢ = uᵢ + dᵢ closed with the guidance law and
 //!   the distributed estimator, one stiff ODE system, integrated by [`Ode23s`].

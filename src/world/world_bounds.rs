@@ -4,7 +4,7 @@
 //! They keep every product and square finite, keep Rapier's f32 meaningful in pool
 //! worlds, and keep the work bounded; `worlds/example.ron` repeats them beside each
 //! field. Not covered: the path's own ranges (in [`crate::path`]) and the vessel
-//! file's (in [`crate::vessel::bounds`]).
+//! file's (in [`crate::vessel::vessel_bounds`]).
 
 use crate::error::Bound;
 

@@ -3,7 +3,7 @@
 //! readable table.
 //!
 //! Not covered here: the headers and row checks themselves
-//! (`output::sweep_files`) and putting the files in place (`output::outdir`).
+//! (`output::sweep_format`) and putting the files in place (`output::outdir`).
 
 use super::{check_case_row, check_threshold_row, csv_rows, Results, Sweep, CASES_HEADER, THRESHOLDS_HEADER};
 use crate::error::{Error, Result};

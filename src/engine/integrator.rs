@@ -4,7 +4,7 @@
 //!
 //! Covered: the step, its error estimate and step-size control, the step budget and the
 //! collapse detector, cubic Hermite interpolation of accepted steps. Not covered: the
-//! system (a [`StiffSystem`], e.g. [`crate::plant::kinematic`]) and its linear algebra.
+//! system (a [`StiffSystem`], e.g. [`crate::engine::kinematic`]) and its linear algebra.
 //! Accuracy: each accepted step's error estimate is at most atol + rtol·max(|yₙ|, |yₙ₊₁|)
 //! in every component; the method is second order, and between steps the state is
 //! read from the cubic Hermite interpolant of (y, f) at both ends.
@@ -15,7 +15,7 @@
 //! error ≈ h/6 (k₁ − 2k₂ + k₃). f(tₙ₊₁, yₙ₊₁) is reused as the next f₀.
 //! The repulsion α makes the platoon stiff once gaps settle near r; an L-stable step
 //! is limited by accuracy, not stability. The linear solves are the system's own
-//! (structured, O(N) per solve), see [`crate::plant::kinematic`].
+//! (structured, O(N) per solve), see [`crate::engine::kinematic`].
 
 pub use crate::guidance::Blocked;
 
