@@ -162,16 +162,9 @@ fn omega_dot_error(name: &str) -> f64 {
     let mut w = platoon::load_world(Path::new(&path), None).unwrap();
     // recording faster changes no simulated state: single integrators at 500 Hz; a pool
     // world that records slower than it ticks (basin-100: 2 Hz) at its guidance rate
-    match &w.plant {
-        platoon::world::Plant::SingleIntegrator => w.time.sample_rate_hz = 500.0,
-        platoon::world::Plant::Pool(p) => {
-            let guidance_hz = 1.0 / (p.guidance_every as f64 * p.physics_dt);
-            w.time.sample_rate_hz = w.time.sample_rate_hz.max(guidance_hz);
-        }
-        platoon::world::Plant::Tank(t) => {
-            let guidance_hz = 1.0 / (t.guidance_every as f64 * t.physics_dt);
-            w.time.sample_rate_hz = w.time.sample_rate_hz.max(guidance_hz);
-        }
+    match w.plant.rates() {
+        None => w.time.sample_rate_hz = 500.0,
+        Some(r) => w.time.sample_rate_hz = w.time.sample_rate_hz.max(1.0 / r.tick_period()),
     }
     let r = run(&w, &mut |_| {}).unwrap();
     let tr = &r.trajectory;

@@ -223,7 +223,7 @@ fn base_pool_world_is_valid() {
     match &w.plant {
         platoon::world::Plant::Pool(p) => {
             assert_eq!(p.vessel.source, c.vessel);
-            assert_eq!(p.guidance_every, 20);
+            assert_eq!(p.rates.guidance_every, 20);
         }
         other => panic!("expected a pool plant, got {other:?}"),
     }

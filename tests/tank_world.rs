@@ -200,7 +200,10 @@ fn bad_tank_worlds_are_refused_naming_the_field() {
             "vehicle: \"../vessels/none.ron\"",
             "none.ron",
         ),
-        ("physics_hz: 200.0", "physics_hz: 15.0", "plant.Tank.physics_hz"),
+        // the pools' rate check (issue 23): 25 Hz is no whole multiple of the guidance's
+        // 10 Hz; 15 Hz is also below the sampling rate, 20 Hz
+        ("physics_hz: 200.0", "physics_hz: 25.0", "plant.Tank.guidance_hz"),
+        ("physics_hz: 200.0", "physics_hz: 15.0", "time.sample_rate_hz"),
         ("rate: 0.05", "rate: 0.01", "metrics.min_speed"),
         ("rate_window_s: 1.0", "rate_window_s: 25.0", "metrics.rate_window_s"),
         ("rate_window_s: 1.0", "rate_window_s: -1.0", "metrics.rate_window_s"),
@@ -239,4 +242,20 @@ fn the_second_start_and_the_current_platoon_level() {
         assert_platoon(&r.trajectory, &(0..10).collect::<Vec<_>>());
         assert_level(&r.trajectory);
     }
+}
+
+/// One rate check for pools and tanks (issue 23): a tank world that records faster than
+/// its physics steps is refused, naming the field, as a pool world is.
+#[test]
+fn sampling_faster_than_the_physics_is_refused() {
+    let path = "worlds/tank-lissajous3d.ron";
+    let text = std::fs::read_to_string(path).unwrap();
+    let from = "time: (t_end: 200.0)";
+    assert!(text.contains(from), "{path}");
+    let text = text.replace(from, "time: (t_end: 200.0, sample_rate_hz: 400.0)");
+    let e = parse_unchecked(&text, Path::new(path), None).unwrap_err().to_string();
+    assert!(
+        e.contains("time.sample_rate_hz") && e.contains("a tank world records at most once per physics step"),
+        "{e}"
+    );
 }

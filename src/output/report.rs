@@ -178,11 +178,7 @@ pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summar
             reason: r.clone(),
         }),
         solver: run.stats,
-        plant: match world.plant {
-            crate::world::Plant::SingleIntegrator => "single-integrator",
-            crate::world::Plant::Pool(_) => "pool",
-            crate::world::Plant::Tank(_) => "tank",
-        },
+        plant: world.plant.label(),
         safety: run.safety.clone(),
         safety_filter: run.barrier.clone(),
         crossing_warnings: {

@@ -307,11 +307,7 @@ impl<'w> Simulation<'w> {
     /// Seconds between guidance ticks: the guidance period of pool worlds, the
     /// sampling period of single-integrator worlds.
     pub fn tick_period(&self) -> f64 {
-        match &self.world.plant {
-            crate::world::Plant::SingleIntegrator => 1.0 / self.world.time.sample_rate_hz,
-            crate::world::Plant::Pool(p) => p.guidance_every as f64 * p.physics_dt,
-            crate::world::Plant::Tank(t) => t.guidance_every as f64 * t.physics_dt,
-        }
+        self.world.plant.tick_period(self.world.time.sample_rate_hz)
     }
 
     /// Advance one guidance tick (nothing once [`Simulation::done`]).

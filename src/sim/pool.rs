@@ -42,9 +42,9 @@ struct MotionCapture {
 
 impl MotionCapture {
     fn new(world: &World, pool: &Pool) -> Self {
-        let lag = (pool.mocap.latency_s / pool.physics_dt).round() as usize;
-        let jitter = (pool.mocap.latency_jitter_s / pool.physics_dt).round() as usize;
-        let keep = lag + jitter + pool.guidance_every + 1;
+        let lag = pool.rates.delay_steps(pool.mocap.latency_s);
+        let jitter = pool.rates.delay_steps(pool.mocap.latency_jitter_s);
+        let keep = lag + jitter + pool.rates.guidance_every + 1;
         let n = world.len();
         MotionCapture {
             history: VecDeque::with_capacity(keep + 1),
@@ -142,7 +142,7 @@ pub(crate) struct PoolVessels<'w> {
 impl<'w> PoolVessels<'w> {
     pub(crate) fn new(world: &'w World, pool: &'w Pool, rec: &mut Recorder<'w>) -> Result<Self> {
         let n = world.len();
-        let dt = pool.physics_dt;
+        let dt = pool.rates.physics_dt;
         let starts: Vec<_> = (0..n)
             .map(|i| {
                 (
@@ -178,7 +178,7 @@ impl<'w> PoolVessels<'w> {
 
     /// Breakdowns due at time t: the vessels' thrusters stop.
     fn events(&mut self, rec: &mut Recorder, t: f64) {
-        self.ob.events(rec, t, self.pool.physics_dt);
+        self.ob.events(rec, t, self.pool.rates.physics_dt);
     }
 
     /// The guidance tick at time t: fixes into the virtual state, DGVF and the USV
@@ -241,7 +241,7 @@ impl<'w> PoolVessels<'w> {
                 self.vessel_reference(i, self.mocap.fix_at[i], u, hold);
             }
         }
-        let t_next = (t + pool.guidance_every as f64 * pool.physics_dt).min(world.time.t_end);
+        let t_next = (t + pool.rates.tick_period()).min(world.time.t_end);
         if !self.ob.integrate(rec, t, t_next)? {
             record(rec, &self.phys, &self.motors, &self.ob.y, t);
             return Ok(false);
@@ -279,7 +279,7 @@ impl<'w> PoolVessels<'w> {
     fn nominal_velocity(&mut self, i: usize, meas_at: usize) -> ([f64; 2], bool) {
         let (world, pool) = (self.world, self.pool);
         let l = self.ob.guide.layout;
-        let (y, dt, history) = (&self.ob.y, pool.physics_dt, &self.mocap.history);
+        let (y, dt, history) = (&self.ob.y, pool.rates.physics_dt, &self.mocap.history);
         let p = world.path.eval(y[l.w(i)]);
         let pf = path_following(&p, &y[l.x(i)..l.x(i) + 2], &world.gains(), world.direction, 2);
         // disturbance observer: the hull's own motion through the water (onboard speed
@@ -287,7 +287,7 @@ impl<'w> PoolVessels<'w> {
         let mut u = [pf.u[0], pf.u[1]];
         if let Some(obs) = &mut self.ob.eso {
             // motion through the water between the last two (delayed) fixes
-            let (cur, ge) = (meas_at, pool.guidance_every);
+            let (cur, ge) = (meas_at, pool.rates.guidance_every);
             let moved = (cur >= ge).then(|| {
                 let mut m = [0.0; 2];
                 for e in history.range(cur + 1 - ge..=cur) {
@@ -360,7 +360,7 @@ impl<'w> PoolVessels<'w> {
         let rate = r.turn_rate + now.turn_rate - p0.turn_rate;
         if h.started {
             // trapezoidal sum of the turn rate over the last physics step
-            h.angle += 0.5 * self.pool.physics_dt * (h.last_rate + rate);
+            h.angle += 0.5 * self.pool.rates.physics_dt * (h.last_rate + rate);
         }
         h.started = true;
         h.last_rate = rate;
@@ -384,7 +384,7 @@ impl<'w> PoolVessels<'w> {
     fn check_and_record(&mut self, rec: &mut Recorder, t: f64) {
         let n = self.world.len();
         let l = self.ob.guide.layout;
-        let dt = self.pool.physics_dt;
+        let dt = self.pool.rates.physics_dt;
         // the virtual state between ticks, interpolated from the tick's integration
         let a = self.ob.weight(t);
         if rec.safety.is_some() {
@@ -412,7 +412,7 @@ impl<'w> PoolVessels<'w> {
 
     /// Trackers and motors, then one physics step from time t.
     fn drive(&mut self, t: f64) -> Result<()> {
-        let dt = self.pool.physics_dt;
+        let dt = self.pool.rates.physics_dt;
         for i in 0..self.world.len() {
             let cmd = if self.ob.guide.alive[i] {
                 let (t1, t2) = self.demand(i, t);
@@ -466,7 +466,7 @@ impl<'w> PoolVessels<'w> {
             _ => {
                 let reference = self.turn_reference(i, t);
                 let s = self.phys.state(i);
-                let dt = self.pool.physics_dt;
+                let dt = self.pool.rates.physics_dt;
                 self.trackers[i].track(self.phys.vessel(i), &reference, s.psi, s.u, s.v, s.r, dt)
             }
         }
@@ -475,7 +475,7 @@ impl<'w> PoolVessels<'w> {
 
 impl PhysicsPhases for PoolVessels<'_> {
     fn steps(&self) -> (f64, usize, usize) {
-        (self.pool.physics_dt, self.pool.guidance_every, self.total)
+        (self.pool.rates.physics_dt, self.pool.rates.guidance_every, self.total)
     }
     fn step_index(&mut self) -> &mut usize {
         &mut self.step
@@ -505,7 +505,7 @@ impl PhysicsPhases for PoolVessels<'_> {
 
 impl Stepper for PoolVessels<'_> {
     fn time(&self) -> f64 {
-        self.step.min(self.total) as f64 * self.pool.physics_dt
+        self.step.min(self.total) as f64 * self.pool.rates.physics_dt
     }
 
     fn done(&self) -> bool {

@@ -6,7 +6,7 @@ use crate::engine::kinematic::Layout;
 use crate::error::{Error, Result};
 use crate::safety::{HullPose, SafetyMonitor};
 use crate::sim::trajectory::{Overlap, RobotSample, Trajectory};
-use crate::world::{Controller, Plant, World};
+use crate::world::{Controller, World};
 
 /// Turns accepted integration steps into samples and the Claim 4 monitor.
 pub(crate) struct Recorder<'a> {
@@ -54,11 +54,7 @@ impl<'a> Recorder<'a> {
             order: Vec::with_capacity(n),
             alive: Vec::with_capacity(n),
             safety: world.safety.as_ref().map(|sf| {
-                let walls = match &world.plant {
-                    Plant::Pool(p) => Some(p.walls()),
-                    Plant::Tank(t) => Some(t.walls()),
-                    Plant::SingleIntegrator => None,
-                };
+                let walls = world.plant.walls();
                 let monitor = SafetyMonitor::new(
                     sf.hull.clone(),
                     walls,

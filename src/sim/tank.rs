@@ -84,7 +84,7 @@ pub(crate) struct TankVehicles<'w> {
 impl<'w> TankVehicles<'w> {
     pub(crate) fn new(world: &'w World, tank: &'w Tank, rec: &mut Recorder<'w>) -> Result<Self> {
         let n = world.len();
-        let dt = tank.physics_dt;
+        let dt = tank.rates.physics_dt;
         let starts: Vec<_> = (0..n)
             .map(|i| {
                 let p = world.positions[i];
@@ -94,8 +94,8 @@ impl<'w> TankVehicles<'w> {
         let phys = TankPhysics::new(tank.size, tank.center, dt, tank.currents.clone(), starts)?;
         rec.traj.vehicles.reserve(rec.times.len() * n);
         let ob = Onboard::new(world, rec);
-        let lag = (tank.mocap.latency_s / dt).round() as usize;
-        let keep = lag + tank.guidance_every + 1;
+        let lag = tank.rates.delay_steps(tank.mocap.latency_s);
+        let keep = lag + tank.rates.guidance_every + 1;
         let m = tank.vehicle.thrusters.len();
         let (v, g) = (&tank.vehicle, &tank.vehicle.file.tracker);
         // a cap above what the thrusters hold steady only saturates them (`check` warns)
@@ -155,7 +155,7 @@ impl<'w> TankVehicles<'w> {
     }
 
     fn events(&mut self, rec: &mut Recorder, t: f64) {
-        self.ob.events(rec, t, self.tank.physics_dt);
+        self.ob.events(rec, t, self.tank.rates.physics_dt);
     }
 
     /// The guidance tick at time t; false when the run stops at the safety radius.
@@ -199,7 +199,7 @@ impl<'w> TankVehicles<'w> {
                 self.vehicle_reference(i, meas_at, u, hold);
             }
         }
-        let t_next = (t + tank.guidance_every as f64 * tank.physics_dt).min(world.time.t_end);
+        let t_next = (t + tank.rates.tick_period()).min(world.time.t_end);
         if !self.ob.integrate(rec, t, t_next)? {
             let y = std::mem::take(&mut self.ob.y);
             self.record(rec, &y, t);
@@ -243,7 +243,7 @@ impl<'w> TankVehicles<'w> {
         let pf = path_following(&p, &y[l.x(i)..l.x(i) + 3], &world.gains(), world.direction, 3);
         let mut u = pf.u;
         if let Some(obs) = &mut self.ob.eso {
-            let (cur, ge, dt) = (meas_at, tank.guidance_every, tank.physics_dt);
+            let (cur, ge, dt) = (meas_at, tank.rates.guidance_every, tank.rates.physics_dt);
             let moved = (cur >= ge).then(|| {
                 let mut m = [0.0; 3];
                 for e in self.history.range(cur + 1 - ge..=cur) {
@@ -313,7 +313,7 @@ impl<'w> TankVehicles<'w> {
         let now = path_turn(&self.world.path, w, wd);
         let rate = r_ff + now.turn_rate - p0.turn_rate;
         if h.started {
-            h.angle += 0.5 * self.tank.physics_dt * (h.last_rate + rate);
+            h.angle += 0.5 * self.tank.rates.physics_dt * (h.last_rate + rate);
         }
         h.started = true;
         h.last_rate = rate;
@@ -352,7 +352,7 @@ impl<'w> TankVehicles<'w> {
                 m.tick(t, &rec.poses, &rec.xdot, &rec.omegas);
             }
         }
-        if rec.next < rec.times.len() && t >= rec.times[rec.next] - 0.5 * self.tank.physics_dt {
+        if rec.next < rec.times.len() && t >= rec.times[rec.next] - 0.5 * self.tank.rates.physics_dt {
             self.ob.interpolate(a);
             let y = std::mem::take(&mut self.ob.y_rec);
             self.record(rec, &y, t);
@@ -422,7 +422,7 @@ impl<'w> TankVehicles<'w> {
 
     /// Trackers, allocation, motor lag, then one physics step from time t.
     fn drive(&mut self, t: f64) -> Result<()> {
-        let dt = self.tank.physics_dt;
+        let dt = self.tank.rates.physics_dt;
         for i in 0..self.world.len() {
             let veh = self.phys.vehicle(i);
             let tm = veh.file.limits.time_constant;
@@ -481,7 +481,7 @@ impl<'w> TankVehicles<'w> {
 
 impl PhysicsPhases for TankVehicles<'_> {
     fn steps(&self) -> (f64, usize, usize) {
-        (self.tank.physics_dt, self.tank.guidance_every, self.total)
+        (self.tank.rates.physics_dt, self.tank.rates.guidance_every, self.total)
     }
     fn step_index(&mut self) -> &mut usize {
         &mut self.step
@@ -511,7 +511,7 @@ impl PhysicsPhases for TankVehicles<'_> {
 
 impl Stepper for TankVehicles<'_> {
     fn time(&self) -> f64 {
-        self.step.min(self.total) as f64 * self.tank.physics_dt
+        self.step.min(self.total) as f64 * self.tank.rates.physics_dt
     }
 
     fn done(&self) -> bool {

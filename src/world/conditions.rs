@@ -351,11 +351,7 @@ fn c4(w: &World, span: f64) -> (Verdict, Option<f64>, f64) {
 /// vehicle can hold station against it at every sample of the path (otherwise the
 /// water carries it off the path whatever the guidance asks).
 fn c5(w: &World, f: Option<&crate::world::feasibility::Feasibility>) -> (Verdict, f64) {
-    let plant = match &w.plant {
-        crate::world::Plant::Pool(_) => "Pool",
-        crate::world::Plant::Tank(_) => "Tank",
-        crate::world::Plant::SingleIntegrator => "",
-    };
+    let plant = w.plant.section();
     if let Some((h, f)) = f.and_then(|f| f.hold.as_ref().map(|h| (h, f))) {
         let ok = h.capacity >= 1.0;
         let detail = if ok {

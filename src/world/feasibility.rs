@@ -278,11 +278,7 @@ struct Demand {
 
 /// The world's currents (empty for single integrators), and whether they are a tank's.
 fn currents_of(w: &World) -> (&[Current], bool) {
-    match &w.plant {
-        Plant::SingleIntegrator => (&[], false),
-        Plant::Pool(p) => (&p.currents, false),
-        Plant::Tank(t) => (&t.currents, true),
-    }
+    (w.plant.currents(), matches!(w.plant, Plant::Tank(_)))
 }
 
 /// The times at which the water is sampled: 0 and each gust's two peaks.

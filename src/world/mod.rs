@@ -129,10 +129,8 @@ pub struct Pool {
     pub size: [f64; 2],
     /// Pool centre (m).
     pub center: [f64; 2],
-    /// Physics step (s).
-    pub physics_dt: f64,
-    /// Physics steps per guidance tick.
-    pub guidance_every: usize,
+    /// Physics step and guidance ticks.
+    pub rates: Rates,
     /// Noise and latency of the motion capture.
     pub mocap: MocapSpec,
     /// Water currents, added up.
@@ -170,10 +168,8 @@ pub struct Tank {
     pub size: [f64; 3],
     /// Basin centre (m).
     pub center: [f64; 3],
-    /// Physics step (s).
-    pub physics_dt: f64,
-    /// Physics steps per guidance tick.
-    pub guidance_every: usize,
+    /// Physics step and guidance ticks.
+    pub rates: Rates,
     /// Noise and latency of the motion capture.
     pub mocap: MocapSpec,
     /// Water currents, added up.
@@ -208,6 +204,49 @@ pub struct Safety {
     pub rate_hz: f64,
 }
 
+/// How a physics-stepped plant (pool, tank) advances in time, after rapier's
+/// `IntegrationParameters`: the fields as validated from the world file, the values
+/// derived from them as methods (computed in one place, so every user rounds alike).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rates {
+    /// Physics step (s): 1 / `physics_hz` of the world file. Default 1/200 s.
+    pub physics_dt: f64,
+    /// Physics steps per guidance tick, ≥ 1: `physics_hz / guidance_hz`, a whole number.
+    /// Default 20 (200 Hz / 10 Hz).
+    pub guidance_every: usize,
+}
+
+impl Default for Rates {
+    fn default() -> Self {
+        Rates {
+            physics_dt: 1.0 / 200.0,
+            guidance_every: 20,
+        }
+    }
+}
+
+impl Rates {
+    /// Seconds between guidance ticks: `guidance_every × physics_dt`.
+    pub fn tick_period(&self) -> f64 {
+        self.guidance_every as f64 * self.physics_dt
+    }
+
+    /// Physics rate (Hz): 1 / `physics_dt`.
+    pub fn physics_hz(&self) -> f64 {
+        1.0 / self.physics_dt
+    }
+
+    /// Physics steps covering `t` seconds, rounded up (as a float, for budgets).
+    pub fn steps_covering(&self, t: f64) -> f64 {
+        (t / self.physics_dt).ceil()
+    }
+
+    /// A delay of `s` seconds in whole physics steps (nearest).
+    pub fn delay_steps(&self, s: f64) -> usize {
+        (s / self.physics_dt).round() as usize
+    }
+}
+
 /// What the robots are, validated.
 #[derive(Clone, Debug)]
 pub enum Plant {
@@ -217,6 +256,60 @@ pub enum Plant {
     Pool(Box<Pool>),
     /// Underwater vehicles in a basin.
     Tank(Box<Tank>),
+}
+
+impl Plant {
+    /// The physics rates of a pool or tank; none for single integrators.
+    pub fn rates(&self) -> Option<&Rates> {
+        match self {
+            Plant::SingleIntegrator => None,
+            Plant::Pool(p) => Some(&p.rates),
+            Plant::Tank(t) => Some(&t.rates),
+        }
+    }
+
+    /// Seconds between guidance ticks: the rates' tick for pools and tanks; single
+    /// integrators are guided at every sample, 1 / `sample_rate_hz`.
+    pub fn tick_period(&self, sample_rate_hz: f64) -> f64 {
+        self.rates().map_or(1.0 / sample_rate_hz, Rates::tick_period)
+    }
+
+    /// The walls of a pool or tank; none for single integrators (open plane).
+    pub fn walls(&self) -> Option<crate::safety::Walls> {
+        match self {
+            Plant::SingleIntegrator => None,
+            Plant::Pool(p) => Some(p.walls()),
+            Plant::Tank(t) => Some(t.walls()),
+        }
+    }
+
+    /// The water's currents (none for single integrators).
+    pub fn currents(&self) -> &[crate::vessel::current::Current] {
+        match self {
+            Plant::SingleIntegrator => &[],
+            Plant::Pool(p) => &p.currents,
+            Plant::Tank(t) => &t.currents,
+        }
+    }
+
+    /// The world file's name of the plant section (`plant.Pool…`): "Pool", "Tank";
+    /// empty for single integrators, which have no section of their own.
+    pub fn section(&self) -> &'static str {
+        match self {
+            Plant::SingleIntegrator => "",
+            Plant::Pool(_) => "Pool",
+            Plant::Tank(_) => "Tank",
+        }
+    }
+
+    /// The plant as summary.json names it: "single-integrator", "pool", "tank".
+    pub fn label(&self) -> &'static str {
+        match self {
+            Plant::SingleIntegrator => "single-integrator",
+            Plant::Pool(_) => "pool",
+            Plant::Tank(_) => "tank",
+        }
+    }
 }
 
 /// A world ready to simulate: validated, with the robots' start resolved.

@@ -78,7 +78,7 @@ impl Validator<'_> {
             Plant::Pool(p) => {
                 let v = &p.vessel.file;
                 let g = &v.tracker;
-                let tick = p.guidance_every as f64 * p.physics_dt;
+                let tick = p.rates.tick_period();
                 let slowest = (1.0 / g.surge_rate).max(1.0 / g.heading_gain);
                 let lag = slowest + v.thrusters.time_constant + 0.5 * tick + p.mocap.latency_s;
                 let (lo, hi) = (p.walls().lo, p.walls().hi);
@@ -88,7 +88,7 @@ impl Validator<'_> {
             Plant::Tank(t) => {
                 let v = &t.vehicle.file;
                 let g = &v.tracker;
-                let tick = t.guidance_every as f64 * t.physics_dt;
+                let tick = t.rates.tick_period();
                 let slowest = (1.0 / g.velocity_rate).max(1.0 / g.heading_gain);
                 let lag = slowest + v.limits.time_constant + 0.5 * tick + t.mocap.latency_s;
                 let lo = [

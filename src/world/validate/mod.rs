@@ -17,8 +17,8 @@ mod tank;
 
 use super::{
     world_bounds, Controller, ControllerSpec, Direction, Disturbance, DisturbanceKind, DisturbanceSpec, Estimator,
-    EstimatorSpec, EventSpec, GraphSpec, MetricsSpec, ObserverSpec, Plant, PlantSpec, RobotSelection, RobotStart,
-    RobotsSpec, Safety, TimeSpec, World, WorldFile,
+    EstimatorSpec, EventSpec, GraphSpec, MetricsSpec, ObserverSpec, Plant, PlantSpec, Rates, RobotSelection,
+    RobotStart, RobotsSpec, Safety, TimeSpec, World, WorldFile,
 };
 use crate::config::WorkLimits;
 use crate::error::{num, Bound, Error, Result};
@@ -810,11 +810,8 @@ impl Validator<'_> {
         };
         let w0 = self.within("observer.bandwidth", o.bandwidth, &world_bounds::OBSERVER_BANDWIDTH)?;
         let rate = self.within("observer.rate_hz", o.rate_hz, &world_bounds::OBSERVER_RATE)?;
-        let period = match plant {
-            Plant::Pool(p) => p.physics_dt * p.guidance_every as f64,
-            Plant::Tank(t) => t.physics_dt * t.guidance_every as f64,
-            Plant::SingleIntegrator => 1.0 / rate,
-        };
+        // the observer of single integrators runs at its own rate
+        let period = plant.rates().map_or(1.0 / rate, Rates::tick_period);
         if w0 * period > 0.5 {
             return Err(self.err(
                 "observer.bandwidth",
@@ -839,48 +836,35 @@ impl Validator<'_> {
     ) -> Result<()> {
         self.memory_budget(&file.time, plant, n)?;
         self.guidance_ticks(file.time.t_end, plant)?;
-        match plant {
-            Plant::Pool(p) => {
-                let t = &file.time;
-                let steps = (t.t_end / p.physics_dt).ceil() * n as f64;
-                self.work(
-                    "plant.Pool.physics_hz",
-                    &format!(
-                        "{} s at {} Hz for {n} vessels is",
-                        num(t.t_end),
-                        num(1.0 / p.physics_dt)
-                    ),
-                    steps,
-                    "lower plant.Pool.physics_hz or time.t_end, or use fewer robots",
-                )
-            }
-            Plant::Tank(p) => {
-                let t = &file.time;
-                let steps = (t.t_end / p.physics_dt).ceil() * n as f64;
-                self.work(
-                    "plant.Tank.physics_hz",
-                    &format!(
-                        "{} s at {} Hz for {n} vehicles is",
-                        num(t.t_end),
-                        num(1.0 / p.physics_dt)
-                    ),
-                    steps,
-                    "lower plant.Tank.physics_hz or time.t_end, or use fewer robots",
-                )
-            }
-            Plant::SingleIntegrator => self.integrator_budget(&file.time, n, disturbances, observer),
-        }
+        let Some(rates) = plant.rates() else {
+            return self.integrator_budget(&file.time, n, disturbances, observer);
+        };
+        let t = &file.time;
+        let section = plant.section();
+        let bodies = if matches!(plant, Plant::Tank(_)) {
+            "vehicles"
+        } else {
+            "vessels"
+        };
+        self.work(
+            &format!("plant.{section}.physics_hz"),
+            &format!(
+                "{} s at {} Hz for {n} {bodies} is",
+                num(t.t_end),
+                num(rates.physics_hz())
+            ),
+            rates.steps_covering(t.t_end) * n as f64,
+            &format!("lower plant.{section}.physics_hz or time.t_end, or use fewer robots"),
+        )
     }
 
     /// At least [`MIN_GUIDANCE_TICKS`] guidance ticks in t_end: with fewer the guidance
     /// acts once or never, and the run reports the start, not the platoon.
     fn guidance_ticks(&self, t_end: f64, plant: &Plant) -> Result<()> {
-        let (name, dt, every) = match plant {
-            Plant::Pool(p) => ("Pool", p.physics_dt, p.guidance_every),
-            Plant::Tank(p) => ("Tank", p.physics_dt, p.guidance_every),
-            Plant::SingleIntegrator => return Ok(()),
+        let Some(rates) = plant.rates() else {
+            return Ok(());
         };
-        let period = dt * every as f64;
+        let (name, period) = (plant.section(), rates.tick_period());
         let ticks = t_end / period;
         if ticks < MIN_GUIDANCE_TICKS * (1.0 - 1e-9) {
             return Err(self.err(
@@ -905,12 +889,18 @@ impl Validator<'_> {
         let samples = t.t_end * t.sample_rate_hz + 2.0;
         let (per, history) = match plant {
             Plant::Pool(p) => {
-                let lag = (p.mocap.latency_s / p.physics_dt).round();
-                (POOL_SAMPLE_BYTES, (lag + p.guidance_every as f64 + 2.0) * nf * 40.0)
+                let lag = (p.mocap.latency_s / p.rates.physics_dt).round();
+                (
+                    POOL_SAMPLE_BYTES,
+                    (lag + p.rates.guidance_every as f64 + 2.0) * nf * 40.0,
+                )
             }
             Plant::Tank(p) => {
-                let lag = (p.mocap.latency_s / p.physics_dt).round();
-                (POOL_SAMPLE_BYTES, (lag + p.guidance_every as f64 + 2.0) * nf * 64.0)
+                let lag = (p.mocap.latency_s / p.rates.physics_dt).round();
+                (
+                    POOL_SAMPLE_BYTES,
+                    (lag + p.rates.guidance_every as f64 + 2.0) * nf * 64.0,
+                )
             }
             Plant::SingleIntegrator => (SAMPLE_BYTES, 0.0),
         };

@@ -9,7 +9,7 @@ use super::{RandomDraw, Validator};
 use crate::error::{num, Result};
 use crate::vessel::current::Current;
 use crate::vessel::model::Vessel;
-use crate::world::{walls_around, world_bounds, MocapSpec, Pool, PoolSpec};
+use crate::world::{walls_around, world_bounds, MocapSpec, Pool, PoolSpec, Rates};
 use std::collections::HashMap;
 
 /// Uniform grid of the hulls already placed, by cell.
@@ -28,8 +28,7 @@ impl Validator<'_> {
     ) -> Result<Pool> {
         let vessel = self.pool_vessel(p, dim)?;
         let (size, center) = self.pool_box(p)?;
-        let (physics_hz, ratio) = self.pool_rates(p, &vessel)?;
-        let dt = 1.0 / physics_hz;
+        let (physics_hz, rates) = self.pool_rates(p, &vessel)?;
         self.mocap("Pool", &p.mocap)?;
         let walls = walls_around(center, size);
         let (wlo, whi) = (walls.lo, walls.hi);
@@ -53,8 +52,7 @@ impl Validator<'_> {
             vessel,
             size,
             center,
-            physics_dt: dt,
-            guidance_every: ratio.round() as usize,
+            rates,
             mocap: p.mocap.clone(),
             currents,
             headings: headings.to_vec(),
@@ -119,15 +117,31 @@ impl Validator<'_> {
         Ok((size, center))
     }
 
-    /// (physics_hz, physics steps per guidance tick as a float): physics at least as
-    /// fast as guidance and as recording, a whole number of steps per tick, and fast
-    /// enough for the vessel's rates.
-    fn pool_rates(&self, p: &PoolSpec, vessel: &Vessel) -> Result<(f64, f64)> {
-        let physics_hz = self.within("plant.Pool.physics_hz", p.physics_hz, &world_bounds::PHYSICS_HZ)?;
-        let guidance_hz = self.within("plant.Pool.guidance_hz", p.guidance_hz, &world_bounds::GUIDANCE_HZ)?;
+    /// (physics_hz, rates): [`Validator::rates`], and physics fast enough for the
+    /// vessel's rates.
+    fn pool_rates(&self, p: &PoolSpec, vessel: &Vessel) -> Result<(f64, Rates)> {
+        let (physics_hz, rates) = self.rates("Pool", p.physics_hz, p.guidance_hz)?;
+        self.stiffness(physics_hz, vessel)?;
+        Ok((physics_hz, rates))
+    }
+
+    /// The physics and guidance rates of a pool or tank (`section`), one check for both:
+    /// each within its range, physics at least as fast as guidance and as sampling, a
+    /// whole number of physics steps per guidance tick.
+    pub(super) fn rates(&self, section: &str, physics_hz: f64, guidance_hz: f64) -> Result<(f64, Rates)> {
+        let physics_hz = self.within(
+            &format!("plant.{section}.physics_hz"),
+            physics_hz,
+            &world_bounds::PHYSICS_HZ,
+        )?;
+        let guidance_hz = self.within(
+            &format!("plant.{section}.guidance_hz"),
+            guidance_hz,
+            &world_bounds::GUIDANCE_HZ,
+        )?;
         if physics_hz < guidance_hz {
             return Err(self.err(
-                "plant.Pool.physics_hz",
+                format!("plant.{section}.physics_hz"),
                 format!(
                     "the physics step 1/{} s is longer than the guidance period 1/{} s; physics must run at least as fast as guidance",
                     num(physics_hz),
@@ -139,8 +153,9 @@ impl Validator<'_> {
             return Err(self.err(
                 "time.sample_rate_hz",
                 format!(
-                    "{} Hz: a pool world records at most once per physics step ({} Hz)",
+                    "{} Hz: a {} world records at most once per physics step ({} Hz)",
                     num(self.sample_rate),
+                    section.to_lowercase(),
                     num(physics_hz)
                 ),
             ));
@@ -148,7 +163,7 @@ impl Validator<'_> {
         let ratio = physics_hz / guidance_hz;
         if (ratio - ratio.round()).abs() > 1e-9 * ratio {
             return Err(self.err(
-                "plant.Pool.guidance_hz",
+                format!("plant.{section}.guidance_hz"),
                 format!(
                     "{} Hz does not divide physics_hz = {} Hz; the guidance period must be a whole number of physics steps",
                     num(guidance_hz),
@@ -156,8 +171,11 @@ impl Validator<'_> {
                 ),
             ));
         }
-        self.stiffness(physics_hz, vessel)?;
-        Ok((physics_hz, ratio))
+        let rates = Rates {
+            physics_dt: 1.0 / physics_hz,
+            guidance_every: ratio.round() as usize,
+        };
+        Ok((physics_hz, rates))
     }
 
     /// Rapier's step is explicit: the vessel's fastest rate times dt must stay small.

@@ -8,7 +8,7 @@
 use super::{RandomDraw, Validator};
 use crate::error::{num, Result};
 use crate::vessel::rov::Vehicle;
-use crate::world::{walls_around, world_bounds, Tank, TankSpec};
+use crate::world::{walls_around, world_bounds, Rates, Tank, TankSpec};
 
 /// Redraws of a random start whose vehicles overlap, before giving up.
 const MAX_REDRAWS: usize = 10_000;
@@ -45,7 +45,7 @@ impl Validator<'_> {
             self.within("plant.Tank.center.1", p.center.1, &world_bounds::POOL_CENTER)?,
             self.within("plant.Tank.center.2", p.center.2, &world_bounds::POOL_CENTER)?,
         ];
-        let (physics_hz, ratio) = self.tank_rates(p, &vehicle)?;
+        let (physics_hz, rates) = self.tank_rates(p, &vehicle)?;
         self.mocap("Tank", &p.mocap)?;
         let walls = walls_around([center[0], center[1]], [size[0], size[1]]);
         let z = [center[2] - 0.5 * size[2], center[2] + 0.5 * size[2]];
@@ -72,31 +72,17 @@ impl Validator<'_> {
             vehicle,
             size,
             center,
-            physics_dt: 1.0 / physics_hz,
-            guidance_every: ratio.round() as usize,
+            rates,
             mocap: p.mocap.clone(),
             currents,
             headings: headings.to_vec(),
         })
     }
 
-    /// (physics_hz, physics steps per guidance tick): physics at least as fast as
-    /// guidance, a whole number of steps per tick, fast enough for the vehicle's
-    /// damping and tracker rates (rate × dt ≤ 0.5).
-    fn tank_rates(&self, p: &TankSpec, v: &Vehicle) -> Result<(f64, f64)> {
-        let physics_hz = self.within("plant.Tank.physics_hz", p.physics_hz, &world_bounds::PHYSICS_HZ)?;
-        let guidance_hz = self.within("plant.Tank.guidance_hz", p.guidance_hz, &world_bounds::GUIDANCE_HZ)?;
-        let ratio = physics_hz / guidance_hz;
-        if physics_hz < guidance_hz || (ratio - ratio.round()).abs() > 1e-9 * ratio {
-            return Err(self.err(
-                "plant.Tank.physics_hz",
-                format!(
-                    "{} Hz must be a whole multiple of guidance_hz = {} Hz",
-                    num(physics_hz),
-                    num(guidance_hz)
-                ),
-            ));
-        }
+    /// (physics_hz, rates): [`Validator::rates`], and physics fast enough for the
+    /// vehicle's damping and tracker rates (rate × dt ≤ 0.5).
+    fn tank_rates(&self, p: &TankSpec, v: &Vehicle) -> Result<(f64, Rates)> {
+        let (physics_hz, rates) = self.rates("Tank", p.physics_hz, p.guidance_hz)?;
         let f = &v.file;
         let mut fastest = f.tracker.velocity_rate.max(f.tracker.yaw_rate_rate);
         for k in 0..6 {
@@ -112,7 +98,7 @@ impl Validator<'_> {
                 ),
             ));
         }
-        Ok((physics_hz, ratio))
+        Ok((physics_hz, rates))
     }
 
     /// The quadratic damping at the fastest relative water speed (the currents' top
