@@ -65,6 +65,11 @@ pub enum Error {
         /// Why each is not identified, and what log would be.
         msg: String,
     },
+    /// A model built in code (not from a file, whose errors are [`Error::Invalid`])
+    /// was refused: a hull shape or a waypoint spline; the typed errors of those
+    /// constructors convert into it.
+    #[error("{0}")]
+    Model(String),
     /// A command given to a [`crate::Simulation`] from outside was refused (unknown
     /// robot, a kind the plant does not take, a non-finite value).
     #[error("command refused: {0}")]
@@ -85,15 +90,11 @@ impl Error {
     }
 }
 
-/// A number as messages print it: plain for everyday magnitudes, scientific notation
-/// for very large or very small ones (never a 309-digit `1e308`).
+/// A number as error messages print it: [`crate::number::text`] in
+/// [`Style::MESSAGE`](crate::number::Style::MESSAGE) (plain for everyday magnitudes,
+/// scientific notation for very large or very small ones).
 pub fn num(x: f64) -> String {
-    let a = x.abs();
-    if x == 0.0 || !x.is_finite() || (1e-4..1e6).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
+    crate::number::text(x, crate::number::Style::MESSAGE)
 }
 
 /// A measured value with four decimals, or four significant digits in scientific

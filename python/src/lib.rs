@@ -355,11 +355,7 @@ impl PyWorld {
     /// single integrators (their ODE takes the steps it needs).
     #[getter]
     fn physics_steps_per_tick(&self) -> Option<usize> {
-        match &self.inner.plant {
-            platoon::world::Plant::SingleIntegrator => None,
-            platoon::world::Plant::Pool(p) => Some(p.guidance_every),
-            platoon::world::Plant::Tank(t) => Some(t.guidance_every),
-        }
+        self.inner.plant.rates().map(|r| r.guidance_every)
     }
     /// Whether the world has a barrier safety filter.
     #[getter]

@@ -4,7 +4,7 @@
 //! Covered: hull shapes and poses, the signed clearance of two hulls and of a hull and
 //! a pool wall, the monitor that keeps contacts, near misses and minima over a run,
 //! and the clearance r guarantees on a path. Not covered: what moves the hulls
-//! (`plant`), Rapier's own contact resolution.
+//! (`engine`), Rapier's own contact resolution.
 //!
 //! The paper guarantees |ωᵢ − ωₖ| > r, a statement about virtual coordinates; this
 //! module measures what the hulls do. At every monitoring instant (each physics step
@@ -26,7 +26,7 @@
 //!
 //! parry's `query::distance` is deliberately not used: for two `Cuboid`s it dispatches
 //! to a box–box routine that overstates the distance by up to 0.145 m in some rotated
-//! poses (tests/regression_cuboid_distance.rs keeps the poses). Walls are half-spaces;
+//! poses (tests/regression/cuboid_distance.rs keeps the poses). Walls are half-spaces;
 //! a hull's wall clearance is n·s − d with s its support point along −n, exact.
 //!
 //! What is recorded, all in metres and seconds:
@@ -56,7 +56,9 @@ pub use crate::path::{crossings, Crossing};
 pub use barrier::{
     BarrierFilter, BarrierInput, BarrierMode, BarrierParams, BarrierReport, BarrierSample, Deadlock, SLACK_WEIGHT,
 };
-pub use clearance::{guaranteed_clearance, hull_clearance, hull_distance, HullPose, HullShape, QueryFailure, Rotation};
+pub use clearance::{
+    guaranteed_clearance, hull_clearance, hull_distance, HullPose, HullShape, HullShapeError, QueryFailure, Rotation,
+};
 pub use monitor::{
     Contact, NearMiss, PairMin, SafetyMonitor, SafetyReport, VirtualOnly, Walls, RELEASE_DISTANCE, WALL,
 };

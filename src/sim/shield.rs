@@ -3,7 +3,7 @@
 //! which commands it changed. One per run, shared by every plant through the recorder.
 
 use crate::safety::{BarrierFilter, BarrierInput, BarrierReport, Walls};
-use crate::world::{Plant, World};
+use crate::world::World;
 
 /// The filter and its per-tick buffers (grown once).
 pub(crate) struct Shield {
@@ -28,11 +28,7 @@ impl Shield {
     pub(crate) fn of(world: &World) -> Option<Shield> {
         let params = world.barrier.clone()?;
         let n = world.len();
-        let walls = match &world.plant {
-            Plant::Pool(p) => Some(p.walls()),
-            Plant::Tank(t) => Some(t.walls()),
-            Plant::SingleIntegrator => None,
-        };
+        let walls = world.plant.walls();
         Some(Shield {
             filter: BarrierFilter::new(params, n),
             walls,

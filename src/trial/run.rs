@@ -8,8 +8,8 @@
 
 use super::maneuver::{Driver, ManeuverKind, Parameters, TrialSpec};
 use super::metrics::{self, Metrics};
+use crate::engine::PoolPhysics;
 use crate::error::{Error, Result};
-use crate::plant::PoolPhysics;
 use crate::vessel::{wrap, Current, Motors, Vessel, VesselFile};
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -205,8 +205,7 @@ pub fn run_trial(vessel: &Vessel, spec: &TrialSpec) -> Result<Trial> {
     } else {
         vec![Current::Uniform(p.current)]
     };
-    let mut phys = PoolPhysics::open_water(dt, currents, vec![(vessel.clone(), [0.0; 3])])
-        .map_err(|msg| Error::Simulation { t: 0.0, msg })?;
+    let mut phys = PoolPhysics::open_water(dt, currents, vec![(vessel.clone(), [0.0; 3])])?;
     let mut driver = Driver::new(spec.maneuver, &p);
     let (body0, thrust0) = driver.initial(vessel);
     set_body(&mut phys, body0, p.current, 0.0);
@@ -271,7 +270,7 @@ pub fn run_trial(vessel: &Vessel, spec: &TrialSpec) -> Result<Trial> {
 }
 
 /// Stop a trial whose physics left the range where f32 means anything.
-fn plausible(s: &crate::plant::VesselState, t: f64) -> Result<()> {
+fn plausible(s: &crate::engine::VesselState, t: f64) -> Result<()> {
     let finite = s.pos.iter().chain(&s.vel).all(|x| x.is_finite()) && s.psi.is_finite() && s.r.is_finite();
     if !finite {
         return Err(Error::Simulation {
@@ -280,12 +279,12 @@ fn plausible(s: &crate::plant::VesselState, t: f64) -> Result<()> {
         });
     }
     let d = s.pos[0].hypot(s.pos[1]);
-    if d > super::maneuver::bounds::MAX_DISTANCE_M {
+    if d > super::maneuver::trial_bounds::MAX_DISTANCE_M {
         return Err(Error::Simulation {
             t,
             msg: format!(
                 "the hull is {d:.0} m from the start, beyond {} m where f32 positions keep mm resolution; shorten --duration or the current",
-                super::maneuver::bounds::MAX_DISTANCE_M
+                super::maneuver::trial_bounds::MAX_DISTANCE_M
             ),
         });
     }

@@ -3,13 +3,13 @@
 //! and of each other.
 //!
 //! Not covered: the vessel file's own fields (`crate::vessel`), the pool's simulation
-//! (`crate::plant`).
+//! (`crate::engine`).
 
 use super::{RandomDraw, Validator};
 use crate::error::{num, Result};
 use crate::vessel::current::Current;
 use crate::vessel::model::Vessel;
-use crate::world::{bounds, walls_around, MocapSpec, Pool, PoolSpec};
+use crate::world::{walls_around, world_bounds, MocapSpec, Pool, PoolSpec, Rates};
 use std::collections::HashMap;
 
 /// Uniform grid of the hulls already placed, by cell.
@@ -28,8 +28,7 @@ impl Validator<'_> {
     ) -> Result<Pool> {
         let vessel = self.pool_vessel(p, dim)?;
         let (size, center) = self.pool_box(p)?;
-        let (physics_hz, ratio) = self.pool_rates(p, &vessel)?;
-        let dt = 1.0 / physics_hz;
+        let (physics_hz, rates) = self.pool_rates(p, &vessel)?;
         self.mocap("Pool", &p.mocap)?;
         let walls = walls_around(center, size);
         let (wlo, whi) = (walls.lo, walls.hi);
@@ -53,8 +52,7 @@ impl Validator<'_> {
             vessel,
             size,
             center,
-            physics_dt: dt,
-            guidance_every: ratio.round() as usize,
+            rates,
             mocap: p.mocap.clone(),
             currents,
             headings: headings.to_vec(),
@@ -94,16 +92,16 @@ impl Validator<'_> {
     /// (size, center) of the pool, its walls within ±POOL_EXTENT of the origin.
     fn pool_box(&self, p: &PoolSpec) -> Result<([f64; 2], [f64; 2])> {
         let size = [
-            self.within("plant.Pool.size.0", p.size.0, &bounds::POOL_SIZE)?,
-            self.within("plant.Pool.size.1", p.size.1, &bounds::POOL_SIZE)?,
+            self.within("plant.Pool.size.0", p.size.0, &world_bounds::POOL_SIZE)?,
+            self.within("plant.Pool.size.1", p.size.1, &world_bounds::POOL_SIZE)?,
         ];
         let center = [
-            self.within("plant.Pool.center.0", p.center.0, &bounds::POOL_CENTER)?,
-            self.within("plant.Pool.center.1", p.center.1, &bounds::POOL_CENTER)?,
+            self.within("plant.Pool.center.0", p.center.0, &world_bounds::POOL_CENTER)?,
+            self.within("plant.Pool.center.1", p.center.1, &world_bounds::POOL_CENTER)?,
         ];
         for j in 0..2 {
             let reach = center[j].abs() + 0.5 * size[j];
-            if reach > bounds::POOL_EXTENT {
+            if reach > world_bounds::POOL_EXTENT {
                 return Err(self.err(
                     format!("plant.Pool.size.{j}"),
                     format!(
@@ -111,7 +109,7 @@ impl Validator<'_> {
                         num(center[j]),
                         num(0.5 * size[j]),
                         num(reach),
-                        num(bounds::POOL_EXTENT)
+                        num(world_bounds::POOL_EXTENT)
                     ),
                 ));
             }
@@ -119,15 +117,31 @@ impl Validator<'_> {
         Ok((size, center))
     }
 
-    /// (physics_hz, physics steps per guidance tick as a float): physics at least as
-    /// fast as guidance and as recording, a whole number of steps per tick, and fast
-    /// enough for the vessel's rates.
-    fn pool_rates(&self, p: &PoolSpec, vessel: &Vessel) -> Result<(f64, f64)> {
-        let physics_hz = self.within("plant.Pool.physics_hz", p.physics_hz, &bounds::PHYSICS_HZ)?;
-        let guidance_hz = self.within("plant.Pool.guidance_hz", p.guidance_hz, &bounds::GUIDANCE_HZ)?;
+    /// (physics_hz, rates): [`Validator::rates`], and physics fast enough for the
+    /// vessel's rates.
+    fn pool_rates(&self, p: &PoolSpec, vessel: &Vessel) -> Result<(f64, Rates)> {
+        let (physics_hz, rates) = self.rates("Pool", p.physics_hz, p.guidance_hz)?;
+        self.stiffness(physics_hz, vessel)?;
+        Ok((physics_hz, rates))
+    }
+
+    /// The physics and guidance rates of a pool or tank (`section`), one check for both:
+    /// each within its range, physics at least as fast as guidance and as sampling, a
+    /// whole number of physics steps per guidance tick.
+    pub(super) fn rates(&self, section: &str, physics_hz: f64, guidance_hz: f64) -> Result<(f64, Rates)> {
+        let physics_hz = self.within(
+            &format!("plant.{section}.physics_hz"),
+            physics_hz,
+            &world_bounds::PHYSICS_HZ,
+        )?;
+        let guidance_hz = self.within(
+            &format!("plant.{section}.guidance_hz"),
+            guidance_hz,
+            &world_bounds::GUIDANCE_HZ,
+        )?;
         if physics_hz < guidance_hz {
             return Err(self.err(
-                "plant.Pool.physics_hz",
+                format!("plant.{section}.physics_hz"),
                 format!(
                     "the physics step 1/{} s is longer than the guidance period 1/{} s; physics must run at least as fast as guidance",
                     num(physics_hz),
@@ -139,8 +153,9 @@ impl Validator<'_> {
             return Err(self.err(
                 "time.sample_rate_hz",
                 format!(
-                    "{} Hz: a pool world records at most once per physics step ({} Hz)",
+                    "{} Hz: a {} world records at most once per physics step ({} Hz)",
                     num(self.sample_rate),
+                    section.to_lowercase(),
                     num(physics_hz)
                 ),
             ));
@@ -148,7 +163,7 @@ impl Validator<'_> {
         let ratio = physics_hz / guidance_hz;
         if (ratio - ratio.round()).abs() > 1e-9 * ratio {
             return Err(self.err(
-                "plant.Pool.guidance_hz",
+                format!("plant.{section}.guidance_hz"),
                 format!(
                     "{} Hz does not divide physics_hz = {} Hz; the guidance period must be a whole number of physics steps",
                     num(guidance_hz),
@@ -156,8 +171,11 @@ impl Validator<'_> {
                 ),
             ));
         }
-        self.stiffness(physics_hz, vessel)?;
-        Ok((physics_hz, ratio))
+        let rates = Rates {
+            physics_dt: 1.0 / physics_hz,
+            guidance_every: ratio.round() as usize,
+        };
+        Ok((physics_hz, rates))
     }
 
     /// Rapier's step is explicit: the vessel's fastest rate times dt must stay small.
@@ -192,14 +210,18 @@ impl Validator<'_> {
         self.within(
             &format!("plant.{plant}.mocap.position_noise_m"),
             m.position_noise_m,
-            &bounds::POSITION_NOISE,
+            &world_bounds::POSITION_NOISE,
         )?;
         self.within(
             &format!("plant.{plant}.mocap.heading_noise_rad"),
             m.heading_noise_rad,
-            &bounds::HEADING_NOISE,
+            &world_bounds::HEADING_NOISE,
         )?;
-        self.within(&format!("plant.{plant}.mocap.latency_s"), m.latency_s, &bounds::LATENCY)?;
+        self.within(
+            &format!("plant.{plant}.mocap.latency_s"),
+            m.latency_s,
+            &world_bounds::LATENCY,
+        )?;
         for (f, x, hi) in [
             ("dropout_probability", m.dropout_probability, 0.99),
             ("latency_jitter_s", m.latency_jitter_s, 1.0),
@@ -393,7 +415,7 @@ impl Validator<'_> {
                     ));
                 };
                 tries += 1;
-                if tries > bounds::RANDOM_TRIES {
+                if tries > world_bounds::RANDOM_TRIES {
                     return Err(self.err(
                         "robots.Random",
                         format!(
@@ -403,7 +425,7 @@ impl Validator<'_> {
                             num(r.hi[0]),
                             num(r.lo[1]),
                             num(r.hi[1]),
-                            bounds::RANDOM_TRIES,
+                            world_bounds::RANDOM_TRIES,
                             j + 1
                         ),
                     ));
