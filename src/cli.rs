@@ -59,6 +59,25 @@ pub enum Command {
         /// `safety_filter` is kept)
         #[arg(long)]
         safety_filter: bool,
+        /// Start from a log's first poses (and ω if logged) instead of the world's start
+        #[arg(long, value_name = "LOG")]
+        start_from: Option<PathBuf>,
+        /// Also write the run as MCAP (Foxglove schemas, JSON) to this file (needs --out)
+        #[arg(long, value_name = "FILE", requires = "out")]
+        mcap: Option<PathBuf>,
+    },
+    /// Judge a recorded experiment (CSV, Motive CSV, ROS 2 bag in MCAP) by Definition 2
+    /// and hull clearance, with the same code that judges a run.
+    Assess(AssessArgs),
+    /// Compare a recorded experiment with a run directory: position differences, claims.
+    Compare(CompareArgs),
+    /// Write a run directory as MCAP (Foxglove schemas, JSON encoding).
+    Export {
+        /// A directory written by `run --out`
+        dir: PathBuf,
+        /// The MCAP file to write
+        #[arg(long, value_name = "FILE")]
+        mcap: PathBuf,
     },
     /// Draw the figures (SVG and PNG) of a run directory or a sweep output directory.
     Plot {
@@ -178,6 +197,66 @@ pub struct TrialArgs {
     /// Print trial.json on stdout instead of the readable report
     #[arg(long)]
     pub json: bool,
+}
+
+/// How a log is read (`assess`, `compare`).
+#[derive(clap::Args, Debug)]
+pub struct LogArgs {
+    /// Rigid-body names to robot ids, e.g. usv_a=1,usv_b=2 (default: by order)
+    #[arg(long, value_name = "NAME=ID,...")]
+    pub map: Option<String>,
+    /// Largest gap (s) a pose is interpolated across, in (0, 10] (default 0.1)
+    #[arg(long, value_name = "S")]
+    pub max_gap: Option<f64>,
+    /// Up axis of a Motive export: y (Motive's default) or z
+    #[arg(long, value_name = "AXIS", default_value = "y")]
+    pub up: String,
+}
+
+/// The arguments of `platoon assess`.
+#[derive(clap::Args, Debug)]
+pub struct AssessArgs {
+    /// The log: a CSV (t, robot, x, y, heading[, z, omega, omega_dot, alive]), a Motive CSV export, or an MCAP bag
+    pub log: PathBuf,
+    /// The world the experiment ran (path, radii, hulls, pool, metrics)
+    #[arg(long, value_name = "W.ron")]
+    pub world: PathBuf,
+    /// Print the summary as one JSON object instead of the readable report
+    #[arg(long)]
+    pub json: bool,
+    /// No progress output
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Write trajectory.csv, summary.json, world.ron, contacts.csv into this directory
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Also draw the run figures into the output directory (needs --out and a logged ω)
+    #[arg(long, requires = "out")]
+    pub plot: bool,
+    /// How the log is read.
+    #[command(flatten)]
+    pub read: LogArgs,
+}
+
+/// The arguments of `platoon compare`.
+#[derive(clap::Args, Debug)]
+pub struct CompareArgs {
+    /// The log
+    pub log: PathBuf,
+    /// A directory written by `run --out` (its world judges the log)
+    pub run_dir: PathBuf,
+    /// Compare from this time on (s; default 0)
+    #[arg(long, value_name = "S", default_value_t = 0.0)]
+    pub after: f64,
+    /// Print the comparison as JSON
+    #[arg(long)]
+    pub json: bool,
+    /// Write compare.csv (t, robot, distance_m) here
+    #[arg(long, value_name = "FILE.csv")]
+    pub csv: Option<PathBuf>,
+    /// How the log is read.
+    #[command(flatten)]
+    pub read: LogArgs,
 }
 
 /// The arguments of `platoon identify`.
@@ -354,6 +433,8 @@ fn dispatch(cli: Cli) -> Result<i32> {
             max_steps,
             max_memory,
             safety_filter,
+            start_from,
+            mcap,
         } => cmd_run(RunArgs {
             world,
             out,
@@ -363,8 +444,13 @@ fn dispatch(cli: Cli) -> Result<i32> {
             fail_on_contact,
             plot,
             safety_filter,
+            start_from,
+            mcap,
             limits: limits(max_steps, max_memory),
         }),
+        Command::Assess(a) => cmd_assess(a),
+        Command::Compare(a) => cmd_compare(a),
+        Command::Export { dir, mcap } => cmd_export(&dir, &mcap),
         Command::Sweep {
             sweep,
             out,
@@ -399,6 +485,8 @@ struct RunArgs {
     fail_on_contact: bool,
     plot: bool,
     safety_filter: bool,
+    start_from: Option<PathBuf>,
+    mcap: Option<PathBuf>,
     limits: crate::config::WorkLimits,
 }
 
@@ -423,6 +511,10 @@ fn cmd_run(a: RunArgs) -> Result<i32> {
     let mut w = crate::world::load_with_limits(&a.world, a.seed, &a.limits)?;
     if a.safety_filter {
         w = crate::world::with_safety_filter(&w)?;
+    }
+    if let Some(log) = &a.start_from {
+        let rec = crate::log::read(log, &crate::log::ReadOptions::default())?;
+        w = crate::log::start_world(&rec, &w)?;
     }
     let bar = progress_bar(
         a.quiet,
@@ -464,6 +556,9 @@ fn cmd_run(a: RunArgs) -> Result<i32> {
     }
     if let (true, Some(dir)) = (a.plot, &a.out) {
         say(&format!("{figures} figures in {}\n", dir.display()));
+    }
+    if let (Some(file), Some(dir)) = (&a.mcap, &a.out) {
+        cmd_export(dir, file)?;
     }
     let touched = s.safety.as_ref().is_some_and(|sf| sf.contacts_total() > 0);
     Ok(if a.fail_on_contact && touched { 3 } else { 0 })
@@ -633,6 +728,97 @@ fn cmd_plot(dir: &std::path::Path) -> Result<i32> {
 fn cmd_replay(dir: &std::path::Path) -> Result<i32> {
     let f = crate::output::replay::write(dir)?;
     say(&format!("{}\n", f.display()));
+    Ok(0)
+}
+
+/// The read options of `--map`, `--max-gap`, `--up`.
+fn read_options(log: &std::path::Path, a: &LogArgs) -> Result<crate::log::ReadOptions> {
+    let mut o = crate::log::ReadOptions::default();
+    if let Some(m) = &a.map {
+        for part in m.split(',').filter(|p| !p.trim().is_empty()) {
+            let parsed = part.split_once('=').and_then(|(n, i)| Some((n.trim().to_string(), i.trim().parse().ok()?)));
+            let Some(p) = parsed else {
+                return Err(crate::Error::invalid(log, "--map", format!("`{part}`: expected NAME=ID, e.g. usv_a=1")));
+            };
+            o.map.push(p);
+        }
+    }
+    if let Some(g) = a.max_gap {
+        o.max_gap_s = g;
+    }
+    o.up = match a.up.as_str() {
+        "y" | "Y" => 'y',
+        "z" | "Z" => 'z',
+        u => return Err(crate::Error::invalid(log, "--up", format!("`{u}`: y or z"))),
+    };
+    Ok(o)
+}
+
+/// `platoon assess`: read the log, judge it against the world, report.
+fn cmd_assess(a: AssessArgs) -> Result<i32> {
+    if let Some(out) = &a.out {
+        out_not_over_input(out, &a.log, "log")?;
+        out_not_over_input(out, &a.world, "world file")?;
+    }
+    let opt = read_options(&a.log, &a.read)?;
+    let w = crate::world::load(&a.world, None)?;
+    let rec = crate::log::read(&a.log, &opt)?;
+    let judged = crate::log::assess(&rec, &w, opt.max_gap_s)?;
+    let s = crate::output::assess_summary(&w, &judged);
+    let figures = match &a.out {
+        Some(dir) => crate::output::write_assess(dir, &w, &judged, &s, a.plot)?,
+        None => 0,
+    };
+    if a.json {
+        say(&(crate::output::report::to_json(&s) + "\n"));
+    } else {
+        if !a.quiet {
+            say(&crate::output::report::log_text(&w, &s));
+        }
+        if let Some(dir) = &a.out {
+            say(&format!("outputs in {}\n", dir.display()));
+        }
+        if a.plot {
+            say(&format!("{figures} figures\n"));
+        }
+    }
+    Ok(0)
+}
+
+/// `platoon compare`: the log against a run directory.
+fn cmd_compare(a: CompareArgs) -> Result<i32> {
+    let opt = read_options(&a.log, &a.read)?;
+    let d = crate::output::RunData::load(&a.run_dir)?;
+    let rec = crate::log::read(&a.log, &opt)?;
+    let c = crate::log::compare(&rec, &d.times, &d.pos, d.dim, a.after)?;
+    let judged = crate::log::assess(&rec, &d.world, opt.max_gap_s)?;
+    let s = crate::output::assess_summary(&d.world, &judged);
+    if let Some(f) = &a.csv {
+        out_not_over_input(f, &a.log, "log")?;
+        crate::output::write_atomic(f, &crate::output::compare_csv(&c))?;
+    }
+    if a.json {
+        let log: serde_json::Value = serde_json::from_str(&crate::output::report::to_json(&s)).unwrap_or_default();
+        let v = serde_json::json!({"comparison": c, "log": log, "run": d.summary});
+        say(&(json_text(&v)? + "\n"));
+    } else {
+        say(&crate::output::compare_text(&c, &s, &d.summary));
+    }
+    Ok(0)
+}
+
+/// `platoon export`: a run directory as MCAP.
+fn cmd_export(dir: &std::path::Path, file: &std::path::Path) -> Result<i32> {
+    out_not_over_input(file, &dir.join("trajectory.csv"), "run directory's trajectory")?;
+    let d = crate::output::RunData::load(dir)?;
+    let st = crate::output::export_mcap(&d, file)?;
+    say(&format!(
+        "{}: {} messages on {} channels, {} samples\n",
+        file.display(),
+        st.messages,
+        st.channels,
+        st.samples
+    ));
     Ok(0)
 }
 

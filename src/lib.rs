@@ -28,6 +28,7 @@ pub mod cli;
 pub mod config;
 pub mod error;
 pub mod guidance;
+pub mod log;
 pub mod output;
 pub mod path;
 pub mod plant;

@@ -584,6 +584,11 @@ fn clean_leftovers(parent: &Path, name: &str) {
 /// Write `contents` to `path` through a fsynced temporary file in the same directory
 /// and a rename (a single file; directories go through [`Staging`]).
 pub fn write_atomic(path: &Path, contents: &str) -> Result<()> {
+    write_atomic_bytes(path, contents.as_bytes())
+}
+
+/// [`write_atomic`] of bytes.
+pub fn write_atomic_bytes(path: &Path, contents: &[u8]) -> Result<()> {
     check_out_kind(path, false)?;
     let dir = path
         .parent()
@@ -604,7 +609,7 @@ pub fn write_atomic(path: &Path, contents: &str) -> Result<()> {
             _ => {}
         }
         let mut f = std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp)?;
-        f.write_all(contents.as_bytes())?;
+        f.write_all(contents)?;
         f.sync_all()?;
         std::fs::rename(&tmp, path)
     })();

@@ -65,6 +65,10 @@ pub struct Summary {
     /// Pool and tank runs: per vessel.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub vessels: Vec<VesselReport>,
+    /// A recorded experiment judged by `platoon assess` (absent for a simulated run):
+    /// the log, what it has, what could not be judged, and the reader's warnings.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub source: Option<crate::log::Source>,
 }
 
 /// Tilt above which a tank vehicle counts as off level in the report (deg).
@@ -207,12 +211,130 @@ pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summar
             })
             .collect(),
         attitude: att.map(|(_, a)| a),
+        source: None,
     }
 }
 
-/// The summary as pretty JSON (what `--json` prints and `summary.json` holds).
+/// The summary as pretty JSON (what `--json` prints and `summary.json` holds). A log's
+/// summary has `null` for every claim and value it cannot judge (its `source` says why).
 pub fn to_json(s: &Summary) -> String {
-    serde_json::to_string_pretty(s).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    let text = match s.source.as_ref().filter(|src| !src.not_judged.is_empty()) {
+        None => serde_json::to_string_pretty(s),
+        Some(src) => serde_json::to_value(s).and_then(|mut v| {
+            unjudged(&mut v, src);
+            serde_json::to_string_pretty(&v)
+        }),
+    };
+    text.unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+}
+
+/// Null the claims a log cannot judge, the verdict, and the values they rest on.
+fn unjudged(v: &mut serde_json::Value, src: &crate::log::Source) {
+    use serde_json::Value;
+    for k in &src.not_judged {
+        v["claims"][*k] = Value::Null;
+    }
+    v["platoon"] = Value::Null;
+    if !src.omega_logged {
+        for k in ["ordering", "final_gaps", "final_omega_dot"] {
+            v[k] = Value::Array(Vec::new());
+        }
+        for k in [
+            "window_omega_dot_spread",
+            "window_min_abs_omega_dot",
+            "window_min_gap",
+            "window_max_gap",
+            "min_virtual_gap",
+        ] {
+            v[k] = Value::Null;
+        }
+    }
+    if src.not_judged.contains(&"path_convergence") {
+        for k in ["convergence_time_s", "final_max_abs_phi", "window_max_abs_phi"] {
+            v[k] = Value::Null;
+        }
+    }
+}
+
+/// The readable report of a recorded experiment (`platoon assess`): the source and its
+/// warnings, then the claims as for a run, those the log cannot judge said so.
+pub fn log_text(world: &World, s: &Summary) -> String {
+    let mut o = String::new();
+    // writing into a String cannot fail
+    let _ = write_log_text(&mut o, world, s);
+    o
+}
+
+fn write_log_text(o: &mut String, world: &World, s: &Summary) -> std::fmt::Result {
+    let Some(src) = &s.source else {
+        return write_text(o, world, s);
+    };
+    writeln!(
+        o,
+        "log {} ({}): {} robots ({}), {} instants over {:.3} s, judged against world {}",
+        src.file,
+        src.format,
+        s.robots,
+        src.names.join(", "),
+        src.samples,
+        s.metrics.t_final,
+        s.world
+    )?;
+    if let Some(f) = &src.frame {
+        writeln!(o, "frame: {f}")?;
+    }
+    writeln!(
+        o,
+        "ω: {}; ω̇: {}",
+        if src.omega_logged { "logged" } else { "not logged" },
+        src.omega_dot
+    )?;
+    for w in &src.warnings {
+        writeln!(o, "warning: {w}")?;
+    }
+    if src.not_judged.is_empty() {
+        write_claims(o, world, s)?;
+        write_final(o, world, s)?;
+    } else {
+        write_unjudged(o, world, s, src)?;
+    }
+    if let Some(sf) = &s.safety {
+        write_safety(o, sf)?;
+    }
+    Ok(())
+}
+
+/// Claims of a log without ω: claim 1 by the closest path point, the others not judged.
+fn write_unjudged(o: &mut String, world: &World, s: &Summary, src: &crate::log::Source) -> std::fmt::Result {
+    let m = &s.metrics;
+    let ms = &world.metrics;
+    writeln!(
+        o,
+        "Definition 2 over the final window [{:.2}, {:.2}] s:",
+        m.window_start_s, m.t_final
+    )?;
+    if src.not_judged.contains(&"path_convergence") {
+        writeln!(o, "  1 path convergence  not judged")?;
+    } else {
+        writeln!(
+            o,
+            "  1 path convergence  {}  max|φ| = {:.3e} m (tol {}), φ to the closest path point",
+            yes(m.claims.path_convergence),
+            m.window_max_abs_phi,
+            ms.tol_phi
+        )?;
+        writeln!(
+            o,
+            "convergence time (max|φ| ≤ {} to the end): {}",
+            ms.tol_phi,
+            m.convergence_time_s.map_or("never".into(), |t| format!("{t:.2} s"))
+        )?;
+    }
+    writeln!(o, "  2 common speed      not judged")?;
+    writeln!(o, "  3 gaps in band      not judged")?;
+    writeln!(o, "  4 no overlap        not judged")?;
+    writeln!(o, "not judged: {} ({})", src.not_judged.join(", "), src.not_judged_reason)?;
+    writeln!(o, "spontaneous-ordering platoon: not judged; ordering and gaps: not judged")
 }
 
 fn yes(b: bool) -> &'static str {
@@ -620,9 +742,12 @@ fn write_trajectory_csv(o: &mut String, traj: &Trajectory) -> std::fmt::Result {
         for (i, s) in traj.at(k).iter().enumerate() {
             num(o, t);
             write!(o, ",{},{}", i + 1, u8::from(s.alive))?;
+            // a value the run does not have (a log's ω̂) is an empty field, never NaN
             let put = |o: &mut String, x: f64| {
                 o.push(',');
-                num(o, x);
+                if x.is_finite() {
+                    num(o, x);
+                }
             };
             for j in 0..d {
                 put(o, s.x[j]);

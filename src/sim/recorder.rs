@@ -53,30 +53,7 @@ impl<'a> Recorder<'a> {
             now_inside: Vec::new(),
             order: Vec::with_capacity(n),
             alive: Vec::with_capacity(n),
-            safety: world.safety.as_ref().map(|sf| {
-                let walls = match &world.plant {
-                    Plant::Pool(p) => Some(p.walls()),
-                    Plant::Tank(t) => Some(t.walls()),
-                    Plant::SingleIntegrator => None,
-                };
-                let monitor = SafetyMonitor::new(
-                    sf.hull.clone(),
-                    walls,
-                    world.safety_radius,
-                    sf.margin,
-                    sf.near_miss_distance,
-                    sf.report_distance,
-                );
-                match walls {
-                    // Rapier's f32 positions: a few ulps of the largest coordinate in the pool
-                    Some(w) => {
-                        let z = w.floor_surface.unwrap_or([0.0; 2]);
-                        let extent = w.lo.iter().chain(&w.hi).chain(&z).fold(1.0f64, |m, x| m.max(x.abs()));
-                        monitor.with_resolution(4.0 * f32::EPSILON as f64 * extent)
-                    }
-                    None => monitor,
-                }
-            }),
+            safety: safety_monitor(world),
             monitor_dt: world.safety.as_ref().map_or(f64::INFINITY, |sf| 1.0 / sf.rate_hz),
             next_monitor: 0,
             xdot: vec![[0.0; 3]; n],
@@ -254,6 +231,36 @@ impl<'a> Recorder<'a> {
         self.traj.min_gap_between.push(self.gap_since);
         self.gap_since = f64::INFINITY;
     }
+}
+
+/// The hull-clearance monitor of `world` (None without hulls): its hull, walls, margin
+/// and bands, and for pool and tank worlds the resolution of their f32 positions. A
+/// recorded experiment (`log::assess`) is judged by the same monitor.
+pub(crate) fn safety_monitor(world: &World) -> Option<SafetyMonitor> {
+    world.safety.as_ref().map(|sf| {
+        let walls = match &world.plant {
+            Plant::Pool(p) => Some(p.walls()),
+            Plant::Tank(t) => Some(t.walls()),
+            Plant::SingleIntegrator => None,
+        };
+        let monitor = SafetyMonitor::new(
+            sf.hull.clone(),
+            walls,
+            world.safety_radius,
+            sf.margin,
+            sf.near_miss_distance,
+            sf.report_distance,
+        );
+        match walls {
+            // Rapier's f32 positions: a few ulps of the largest coordinate in the pool
+            Some(w) => {
+                let z = w.floor_surface.unwrap_or([0.0; 2]);
+                let extent = w.lo.iter().chain(&w.hi).chain(&z).fold(1.0f64, |m, x| m.max(x.abs()));
+                monitor.with_resolution(4.0 * f32::EPSILON as f64 * extent)
+            }
+            None => monitor,
+        }
+    })
 }
 
 /// The safety report, or the first clearance query that failed.
