@@ -279,7 +279,7 @@ fn finish(
                 row[r].omega = if w == 0.0 { v[j].1 } else { (1.0 - w) * v[j].1 + w * v[j + 1].1 };
             }
         }
-        times.push((t - t0) as f64 * 1e-9);
+        times.push((t - t0) as f64 / 1e9);
         poses.extend_from_slice(&row);
     }
     report_dropped(&mut warnings, &names, &ts, &dropped, &g, gap, opt, interpolated);

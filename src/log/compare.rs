@@ -71,10 +71,12 @@ pub fn compare(rec: &Recording, times: &[f64], pos: &[Vec<[f64; 3]>], dim: usize
         if t < after_s || t > end + 1e-9 {
             continue;
         }
-        while j + 1 < times.len() && times[j + 1] <= t {
+        // a log instant within 1 ns of a run sample is that sample (the log's stamps
+        // are whole nanoseconds)
+        while j + 1 < times.len() && times[j + 1] <= t + 1e-9 {
             j += 1;
         }
-        let w = if j + 1 < times.len() && times[j + 1] > times[j] && t > times[j] {
+        let w = if j + 1 < times.len() && times[j + 1] > times[j] && t > times[j] + 1e-9 {
             (t - times[j]) / (times[j + 1] - times[j])
         } else {
             0.0

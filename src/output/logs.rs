@@ -76,6 +76,7 @@ fn write_compare(o: &mut String, c: &Comparison, log: &Summary, run: &serde_json
         serde_json::Value::Null => "not judged".to_string(),
         serde_json::Value::Bool(b) => if *b { "yes" } else { "no" }.to_string(),
         serde_json::Value::Array(a) => a.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(","),
+        serde_json::Value::Number(x) if !x.is_u64() => format!("{:.6}", x.as_f64().unwrap_or(f64::NAN)),
         x => x.to_string(),
     };
     for k in ["path_convergence", "common_speed", "gaps_in_band", "no_overlap"] {
