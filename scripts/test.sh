@@ -17,7 +17,8 @@ python3 scripts/module_cycles.py >/dev/null
 cargo check -q -p platoon --lib --no-default-features
 
 # The Python front (python/): a virtual environment with maturin, numpy, pytest,
-# gymnasium, pandas and jsonschema; the package built in place; its tests.
+# gymnasium, pandas, jsonschema, mcap and mcap-ros2-support (the independent MCAP
+# writer and reader of python/tests/test_assess_mcap.py); the package built in place; its tests.
 if [ ! -x .venv/bin/python ]; then
     if ! python3 -m venv .venv 2>/dev/null; then
         echo "installing Debian's python3-venv" >&2
@@ -29,6 +30,6 @@ if [ ! -x .venv/bin/python ]; then
         python3 -m venv .venv
     fi
 fi
-.venv/bin/pip install -q --disable-pip-version-check maturin numpy pytest gymnasium pandas jsonschema
+.venv/bin/pip install -q --disable-pip-version-check maturin numpy pytest gymnasium pandas jsonschema mcap mcap-ros2-support
 (cd python && VIRTUAL_ENV="$PWD/../.venv" ../.venv/bin/maturin develop --release -q)
 .venv/bin/python -m pytest -q python/tests

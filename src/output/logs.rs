@@ -38,12 +38,15 @@ pub fn write_assess(dir: &Path, world: &World, a: &Assessed, s: &Summary, plot: 
     }
     let mut st = crate::output::outdir::Staging::new(dir, "run")?;
     crate::output::report::stage_outputs(&mut st, world, &a.run.trajectory, s)?;
-    let mut figures = 0;
     #[cfg(feature = "plot")]
-    if plot {
+    let figures = if plot {
         let d = crate::output::rundir::RunData::load_unverified(st.dir())?;
-        figures = crate::output::plot::render_run(&d, &mut st)?.len();
-    }
+        crate::output::plot::render_run(&d, &mut st)?.len()
+    } else {
+        0
+    };
+    #[cfg(not(feature = "plot"))]
+    let figures = 0;
     st.commit()?;
     Ok(figures)
 }
