@@ -141,7 +141,9 @@ def assess(cli, log, world):
 
 
 def same_judgement(a, s, omega=True):
-    """The log's summary `a` against the run's `s`."""
+    """The log's summary `a` against the run's `s`; `a` follows the summary schema."""
+    jsonschema = pytest.importorskip("jsonschema")
+    jsonschema.validate(a, json.loads((ROOT / "docs" / "summary.schema.json").read_text()))
     assert a["source"]["kind"] == "log"
     if omega:
         assert a["claims"] == s["claims"]
