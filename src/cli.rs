@@ -736,9 +736,15 @@ fn read_options(log: &std::path::Path, a: &LogArgs) -> Result<crate::log::ReadOp
     let mut o = crate::log::ReadOptions::default();
     if let Some(m) = &a.map {
         for part in m.split(',').filter(|p| !p.trim().is_empty()) {
-            let parsed = part.split_once('=').and_then(|(n, i)| Some((n.trim().to_string(), i.trim().parse().ok()?)));
+            let parsed = part
+                .split_once('=')
+                .and_then(|(n, i)| Some((n.trim().to_string(), i.trim().parse().ok()?)));
             let Some(p) = parsed else {
-                return Err(crate::Error::invalid(log, "--map", format!("`{part}`: expected NAME=ID, e.g. usv_a=1")));
+                return Err(crate::Error::invalid(
+                    log,
+                    "--map",
+                    format!("`{part}`: expected NAME=ID, e.g. usv_a=1"),
+                ));
             };
             o.map.push(p);
         }

@@ -18,7 +18,11 @@ fn world(dir: &Path, name: &str, t_end: f64) -> PathBuf {
         .replace("\"../vessels/", &format!("\"{ROOT}/vessels/"));
     let i = text.find("time: (t_end:").unwrap();
     let j = i + text[i..].find(')').unwrap();
-    let text = format!("{}time: (t_end: {t_end}, sample_rate_hz: 200.0{}", &text[..i], &text[j..]);
+    let text = format!(
+        "{}time: (t_end: {t_end}, sample_rate_hz: 200.0{}",
+        &text[..i],
+        &text[j..]
+    );
     let p = dir.join(format!("{name}.ron"));
     std::fs::write(&p, text).unwrap();
     p
@@ -50,11 +54,24 @@ fn a_runs_trajectory_is_judged_as_the_run() {
     let a = json(&["assess", log.to_str().unwrap(), "--world", ws, "--json"]);
     assert_eq!(a["source"]["kind"], "log");
     assert_eq!(a["source"]["omega_dot"], "logged");
-    for k in ["claims", "platoon", "ordering", "final_gaps", "final_omega_dot", "convergence_time_s"] {
+    for k in [
+        "claims",
+        "platoon",
+        "ordering",
+        "final_gaps",
+        "final_omega_dot",
+        "convergence_time_s",
+    ] {
         assert_eq!(a[k], run[k], "{k}");
     }
     // the same hull poses at the same instants: the same monitor's numbers
-    for k in ["ticks", "min_hull_clearance_m", "min_wall_clearance_m", "hull_contacts", "near_misses"] {
+    for k in [
+        "ticks",
+        "min_hull_clearance_m",
+        "min_wall_clearance_m",
+        "hull_contacts",
+        "near_misses",
+    ] {
         let (x, y) = (&a["safety"][k], &run["safety"][k]);
         match (x.as_f64(), y.as_f64()) {
             (Some(p), Some(q)) => assert!((p - q).abs() <= 1e-12, "{k}: {p} vs {q}"),
@@ -69,7 +86,16 @@ fn a_runs_trajectory_is_judged_as_the_run() {
     }
     // --start-from its own log: the same run, bit for bit
     let again = dir.path().join("again");
-    let r2 = json(&["run", ws, "--start-from", log.to_str().unwrap(), "--out", again.to_str().unwrap(), "--json", "--quiet"]);
+    let r2 = json(&[
+        "run",
+        ws,
+        "--start-from",
+        log.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+        "--json",
+        "--quiet",
+    ]);
     assert_eq!(r2["claims"], run["claims"]);
     assert_eq!(
         std::fs::read(again.join("trajectory.csv")).unwrap(),
@@ -79,7 +105,11 @@ fn a_runs_trajectory_is_judged_as_the_run() {
 
 /// A CSV log of 2 robots on the unit circle, 10 Hz for 10 s, robot 2 half a turn ahead.
 fn circle_rows(omega: bool) -> String {
-    let mut s = String::from(if omega { "t,robot,x,y,heading,omega\n" } else { "t,robot,x,y,heading\n" });
+    let mut s = String::from(if omega {
+        "t,robot,x,y,heading,omega\n"
+    } else {
+        "t,robot,x,y,heading\n"
+    });
     for k in 0..=100 {
         let t = k as f64 / 10.0;
         for r in 1..=2 {
@@ -134,9 +164,15 @@ fn ten_million_rows_are_refused_in_bounded_time() {
     drop(f);
     let start = std::time::Instant::now();
     let e = read(&p, &ReadOptions::default()).err().unwrap().to_string();
-    assert!(e.contains(&format!("more than {} pose rows", platoon::log::MAX_SAMPLES)), "{e}");
+    assert!(
+        e.contains(&format!("more than {} pose rows", platoon::log::MAX_SAMPLES)),
+        "{e}"
+    );
     // refused at the first row beyond the bound: its line names it
-    assert!(e.contains(&format!("huge.csv:{}:1", platoon::log::MAX_SAMPLES + 2)), "{e}");
+    assert!(
+        e.contains(&format!("huge.csv:{}:1", platoon::log::MAX_SAMPLES + 2)),
+        "{e}"
+    );
     assert!(start.elapsed().as_secs_f64() < 60.0);
 }
 
@@ -154,7 +190,9 @@ fn duplicates_out_of_order_gaps_and_a_vanishing_body_are_counted() {
         .filter(|l| {
             let c: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
             let (t, r) = (c[0], c[1] as i32);
-            !(r == 1 && t > 4.95 && t < 5.55) && !(r == 2 && t > 8.05)
+            let gap = r == 1 && t > 4.95 && t < 5.55;
+            let gone = r == 2 && t > 8.05;
+            !(gap || gone)
         })
         .cloned()
         .collect();
@@ -177,7 +215,14 @@ fn duplicates_out_of_order_gaps_and_a_vanishing_body_are_counted() {
     assert!(rec.times.iter().all(|t| !(4.95..5.55).contains(t) && *t < 8.05));
     // a larger --max-gap interpolates across the 0.7 s gap: linear in x between the
     // samples at 4.9 and 5.6
-    let rec = read(&p, &ReadOptions { max_gap_s: 1.0, ..Default::default() }).unwrap();
+    let rec = read(
+        &p,
+        &ReadOptions {
+            max_gap_s: 1.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let k = rec.times.iter().position(|t| (t - 5.2).abs() < 1e-9).unwrap();
     let want = (4.9f64.cos() * 4.0 + 5.6f64.cos() * 3.0) / 7.0;
     assert!((rec.at(k)[0].x[0] - want).abs() < 1e-12);
@@ -206,7 +251,8 @@ fn a_log_without_omega_judges_claim_one_and_says_what_it_cannot() {
     // the poses are on the circle: φ to the closest point is rounding only
     assert!(a["window_max_abs_phi"].as_f64().unwrap() < 1e-12);
     assert_eq!(a["convergence_time_s"], 0.0);
-    let text = String::from_utf8(platoon(&["assess", p.to_str().unwrap(), "--world", w.to_str().unwrap()]).stdout).unwrap();
+    let text =
+        String::from_utf8(platoon(&["assess", p.to_str().unwrap(), "--world", w.to_str().unwrap()]).stdout).unwrap();
     assert!(text.contains("2 common speed      not judged"), "{text}");
     assert!(text.contains("the log has no ω"), "{text}");
 }
@@ -215,9 +261,8 @@ fn a_log_without_omega_judges_claim_one_and_says_what_it_cannot() {
 fn motive(rot: &str, unit: &str, rows: &[(f64, [f64; 3], [f64; 4])]) -> String {
     let comps = if rot == "Quaternion" { "X,Y,Z,W" } else { "X,Y,Z" };
     let nr = comps.split(',').count();
-    let mut s = format!(
-        "Format Version,1.23,Take Name,t,Rotation Type,{rot},Length Units,{unit},Coordinate Space,Global\n\n"
-    );
+    let mut s =
+        format!("Format Version,1.23,Take Name,t,Rotation Type,{rot},Length Units,{unit},Coordinate Space,Global\n\n");
     let k = nr + 3;
     s += &format!(",Type,{}\n", vec!["Rigid Body"; k].join(","));
     s += &format!(",Name,{}\n", vec!["boat"; k].join(","));
@@ -239,7 +284,10 @@ fn motive_y_up_is_turned_to_z_up() {
     // the turn about its Y axis; then 2 mm higher at t = 0.1
     let psi = 30f64.to_radians();
     let (s, c) = (psi / 2.0).sin_cos();
-    let rows = [(0.0, [1.0, 0.0, -2.0], [0.0, s, 0.0, c]), (0.1, [1.0, 0.002, -2.0], [0.0, s, 0.0, c])];
+    let rows = [
+        (0.0, [1.0, 0.0, -2.0], [0.0, s, 0.0, c]),
+        (0.1, [1.0, 0.002, -2.0], [0.0, s, 0.0, c]),
+    ];
     std::fs::write(&p, motive("Quaternion", "Meters", &rows)).unwrap();
     let rec = read(&p, &ReadOptions::default()).unwrap();
     assert_eq!(rec.names, ["boat"]);
@@ -247,7 +295,10 @@ fn motive_y_up_is_turned_to_z_up() {
     assert!((q.x[0] - 1.0).abs() < 1e-15 && (q.x[1] - 2.0).abs() < 1e-15 && (q.x[2] - 0.002).abs() < 1e-15);
     assert!((q.heading - psi).abs() < 1e-12, "{}", q.heading);
     // Euler XYZ in degrees and millimetres: the same pose (a turn about Y only)
-    let rows = [(0.0, [1000.0, 0.0, -2000.0], [0.0, 30.0, 0.0, 0.0]), (0.1, [1000.0, 2.0, -2000.0], [0.0, 30.0, 0.0, 0.0])];
+    let rows = [
+        (0.0, [1000.0, 0.0, -2000.0], [0.0, 30.0, 0.0, 0.0]),
+        (0.1, [1000.0, 2.0, -2000.0], [0.0, 30.0, 0.0, 0.0]),
+    ];
     std::fs::write(&p, motive("XYZ", "Millimeters", &rows)).unwrap();
     let rec = read(&p, &ReadOptions::default()).unwrap();
     let q = rec.at(1)[0];
@@ -276,7 +327,7 @@ fn pose_cdr(sec: i32, nsec: u32, frame: &str, p: [f64; 3], q: [f64; 4]) -> Vec<u
     body.extend(((frame.len() + 1) as u32).to_le_bytes());
     body.extend(frame.as_bytes());
     body.push(0);
-    while body.len() % 8 != 0 {
+    while !body.len().is_multiple_of(8) {
         body.push(0);
     }
     for v in p.iter().chain(&q) {
@@ -324,10 +375,19 @@ fn circle_bag_msgs(ticks: usize, omega: bool) -> Vec<(&'static str, &'static str
     for k in 0..ticks {
         let ns = 1_700_000_000_000_000_000u64 + k as u64 * 100_000_000;
         let t = k as f64 * 0.1;
-        for (r, topic, otopic) in [(1, "/usv1/pose", "/usv1/omega"), (2, "/vrpn_mocap/usv2/pose", "/usv2/omega")] {
+        for (r, topic, otopic) in [
+            (1, "/usv1/pose", "/usv1/omega"),
+            (2, "/vrpn_mocap/usv2/pose", "/usv2/omega"),
+        ] {
             let w = t + if r == 2 { 3.0 } else { 0.0 };
             let h = (w + std::f64::consts::FRAC_PI_2) / 2.0;
-            let data = pose_cdr((ns / 1_000_000_000) as i32, (ns % 1_000_000_000) as u32, "world", [w.cos(), w.sin(), 0.0], [0.0, 0.0, h.sin(), h.cos()]);
+            let data = pose_cdr(
+                (ns / 1_000_000_000) as i32,
+                (ns % 1_000_000_000) as u32,
+                "world",
+                [w.cos(), w.sin(), 0.0],
+                [0.0, 0.0, h.sin(), h.cos()],
+            );
             m.push((topic, "geometry_msgs/msg/PoseStamped", ns, data));
             if omega {
                 m.push((otopic, "std_msgs/msg/Float64", ns, float64_cdr(w)));
@@ -381,16 +441,30 @@ fn hostile_bags_give_clear_errors() {
     refused(&["assess", cut.to_str().unwrap(), "--world", &w]);
     // the wrong schema: only strings
     let s = dir.path().join("strings.mcap");
-    bag(&s, &[("/chatter", "std_msgs/msg/String", 0, vec![0, 1, 0, 0, 3, 0, 0, 0, b'h', b'i', 0])]);
+    bag(
+        &s,
+        &[(
+            "/chatter",
+            "std_msgs/msg/String",
+            0,
+            vec![0, 1, 0, 0, 3, 0, 0, 0, b'h', b'i', 0],
+        )],
+    );
     let e = read(&s, &ReadOptions::default()).err().unwrap().to_string();
-    assert!(e.contains("no geometry_msgs/msg/PoseStamped") && e.contains("/chatter (std_msgs/msg/String)"), "{e}");
+    assert!(
+        e.contains("no geometry_msgs/msg/PoseStamped") && e.contains("/chatter (std_msgs/msg/String)"),
+        "{e}"
+    );
     // a NaN pose names topic:index
     let mut msgs = circle_bag_msgs(5, false);
     msgs[3].3 = pose_cdr(1, 0, "world", [f64::NAN, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]);
     let n = dir.path().join("nan.mcap");
     bag(&n, &msgs);
     let e = read(&n, &ReadOptions::default()).err().unwrap().to_string();
-    assert!(e.contains("/vrpn_mocap/usv2/pose:1") && e.contains("not a finite number"), "{e}");
+    assert!(
+        e.contains("/vrpn_mocap/usv2/pose:1") && e.contains("not a finite number"),
+        "{e}"
+    );
     // a string length of 4 GB in the CDR: an error, not an allocation
     let mut huge = pose_cdr(1, 0, "world", [0.0; 3], [0.0, 0.0, 0.0, 1.0]);
     huge[12..16].copy_from_slice(&u32::MAX.to_le_bytes());
@@ -420,6 +494,9 @@ fn a_vanishing_rigid_body_in_a_bag_is_a_warning_and_ends_the_judged_span() {
     bag(&p, &msgs);
     let rec = read(&p, &ReadOptions::default()).unwrap();
     let w = rec.warnings.join("\n");
-    assert!(w.contains("usv2 vanishes: no pose after t = 6.000 s of 10.000 s"), "{w}");
+    assert!(
+        w.contains("usv2 vanishes: no pose after t = 6.000 s of 10.000 s"),
+        "{w}"
+    );
     assert_eq!(rec.times.len(), 61);
 }

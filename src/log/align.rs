@@ -181,7 +181,9 @@ pub(crate) fn align(mut s: Series, path: &Path, opt: &ReadOptions) -> Result<Rec
             warnings.push(format!("{name}: {late} samples out of order (sorted by stamp)"));
         }
         if dup > 0 {
-            warnings.push(format!("{name}: {dup} duplicated stamps (the first sample of each kept)"));
+            warnings.push(format!(
+                "{name}: {dup} duplicated stamps (the first sample of each kept)"
+            ));
         }
         if let Some(om) = s.omega.get_mut(b).filter(|o| !o.is_empty()) {
             let late = om.windows(2).filter(|w| w[1].0 < w[0].0).count();
@@ -242,10 +244,16 @@ fn finish(
         ));
     }
     let gap = (opt.max_gap_s * 1e9).round() as i64;
-    let om_sep: Vec<&[(i64, f64)]> = of_robot.iter().map(|&b| s.omega.get(b).map_or(&[][..], |v| &v[..])).collect();
+    let om_sep: Vec<&[(i64, f64)]> = of_robot
+        .iter()
+        .map(|&b| s.omega.get(b).map_or(&[][..], |v| &v[..]))
+        .collect();
     let sep_omega = om_sep.iter().all(|v| !v.is_empty());
     if !sep_omega && om_sep.iter().any(|v| !v.is_empty()) {
-        let with: Vec<&str> = (0..robots).filter(|&r| !om_sep[r].is_empty()).map(|r| names[r].as_str()).collect();
+        let with: Vec<&str> = (0..robots)
+            .filter(|&r| !om_sep[r].is_empty())
+            .map(|r| names[r].as_str())
+            .collect();
         warnings.push(format!(
             "ω is logged for {} but not for every body: judged as a log without ω",
             with.join(", ")
@@ -276,7 +284,11 @@ fn finish(
                     continue 'instants;
                 };
                 let v = om_sep[r];
-                row[r].omega = if w == 0.0 { v[j].1 } else { (1.0 - w) * v[j].1 + w * v[j + 1].1 };
+                row[r].omega = if w == 0.0 {
+                    v[j].1
+                } else {
+                    (1.0 - w) * v[j].1 + w * v[j + 1].1
+                };
             }
         }
         times.push((t - t0) as f64 / 1e9);

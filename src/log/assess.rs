@@ -154,7 +154,10 @@ pub fn assess(rec: &Recording, world: &World, max_gap_s: f64) -> Result<Assessed
     }
     let traj = trajectory(rec, world, closest.as_ref(), max_gap_s);
     let safety = safety(rec, world)?;
-    let omega_dot = match (rec.has_omega, rec.poses.first().is_some_and(|p| p.omega_dot.is_finite())) {
+    let omega_dot = match (
+        rec.has_omega,
+        rec.poses.first().is_some_and(|p| p.omega_dot.is_finite()),
+    ) {
         (true, true) => "logged",
         (true, false) => "differences of the logged ω",
         _ => "none",
@@ -189,8 +192,16 @@ pub fn assess(rec: &Recording, world: &World, max_gap_s: f64) -> Result<Assessed
 /// gap longer than `2 · gap`).
 fn diff_span(t: &[f64], k: usize, gap: f64) -> (usize, usize) {
     let n = t.len();
-    let lo = if k > 0 && t[k] - t[k - 1] <= 2.0 * gap { k - 1 } else { k };
-    let hi = if k + 1 < n && t[k + 1] - t[k] <= 2.0 * gap { k + 1 } else { k };
+    let lo = if k > 0 && t[k] - t[k - 1] <= 2.0 * gap {
+        k - 1
+    } else {
+        k
+    };
+    let hi = if k + 1 < n && t[k + 1] - t[k] <= 2.0 * gap {
+        k + 1
+    } else {
+        k
+    };
     if lo == hi {
         // isolated by gaps on both sides: the nearer neighbour
         match (k > 0, k + 1 < n) {
@@ -245,16 +256,17 @@ fn trajectory(rec: &Recording, world: &World, closest: Option<&Closest>, gap: f6
         traj.min_gap_between.push(f64::INFINITY);
         if matches!(world.plant, Plant::Pool(_)) {
             // the heading is logged; the vessel's velocities and thrusts are not
-            traj.vessels.extend(rec.at(k).iter().map(|p| crate::sim::trajectory::VesselSample {
-                heading: p.heading,
-                surge: f64::NAN,
-                sway: f64::NAN,
-                yaw_rate: f64::NAN,
-                tau1: f64::NAN,
-                tau2: f64::NAN,
-                thrust_left: f64::NAN,
-                thrust_right: f64::NAN,
-            }));
+            traj.vessels
+                .extend(rec.at(k).iter().map(|p| crate::sim::trajectory::VesselSample {
+                    heading: p.heading,
+                    surge: f64::NAN,
+                    sway: f64::NAN,
+                    yaw_rate: f64::NAN,
+                    tau1: f64::NAN,
+                    tau2: f64::NAN,
+                    thrust_left: f64::NAN,
+                    thrust_right: f64::NAN,
+                }));
         }
     }
     traj
@@ -325,7 +337,12 @@ pub fn start_world(rec: &Recording, world: &World) -> Result<World> {
         return Err(Error::invalid(
             &rec.path,
             "robots",
-            format!("the log has {} robots; the world {} has {}", rec.robots, world.file.name, world.len()),
+            format!(
+                "the log has {} robots; the world {} has {}",
+                rec.robots,
+                world.file.name,
+                world.len()
+            ),
         ));
     }
     let mut file = world.file.clone();

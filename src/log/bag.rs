@@ -96,13 +96,20 @@ fn kind_of(schema: &str) -> Option<Kind> {
 /// Decode a CDR payload (encapsulation header, then the data) as `T`.
 fn decode<'a, T: Deserialize<'a>>(data: &'a [u8]) -> std::result::Result<T, String> {
     if data.len() < 4 {
-        return Err(format!("{} bytes: shorter than the CDR encapsulation header", data.len()));
+        return Err(format!(
+            "{} bytes: shorter than the CDR encapsulation header",
+            data.len()
+        ));
     }
     let body = &data[4..];
     let r = match (data[0], data[1]) {
         (0, 0) => cdr_encoding::from_bytes::<T, byteorder::BigEndian>(body),
         (0, 1) => cdr_encoding::from_bytes::<T, byteorder::LittleEndian>(body),
-        (a, b) => return Err(format!("encapsulation {a:#04x}{b:02x} is not plain CDR (big or little endian)")),
+        (a, b) => {
+            return Err(format!(
+                "encapsulation {a:#04x}{b:02x} is not plain CDR (big or little endian)"
+            ))
+        }
     };
     r.map(|(v, _)| v).map_err(|e| format!("CDR: {e}"))
 }
@@ -129,7 +136,11 @@ impl Bodies {
         let b = match self.index.get(name) {
             Some(&b) => b,
             None if n >= MAX_BODIES => {
-                return Err(Error::invalid(path, whr, format!("more than {MAX_BODIES} rigid bodies")));
+                return Err(Error::invalid(
+                    path,
+                    whr,
+                    format!("more than {MAX_BODIES} rigid bodies"),
+                ));
             }
             None => {
                 self.index.insert(name.to_string(), n);
@@ -176,7 +187,15 @@ fn stamped(t_ns: i64, p: &Vec3, q: &Quat) -> std::result::Result<Stamped, String
 }
 
 /// One message of a known kind into `acc`.
-fn message(acc: &mut Bodies, kind: Kind, topic: &str, idx: usize, log_time: u64, data: &[u8], path: &Path) -> Result<()> {
+fn message(
+    acc: &mut Bodies,
+    kind: Kind,
+    topic: &str,
+    idx: usize,
+    log_time: u64,
+    data: &[u8],
+    path: &Path,
+) -> Result<()> {
     let whr = format!("{topic}:{idx}");
     let bad = |m: String| Error::invalid(path, &whr, m);
     match kind {
@@ -203,27 +222,34 @@ fn message(acc: &mut Bodies, kind: Kind, topic: &str, idx: usize, log_time: u64,
             }
             acc.count(path, &whr)?;
             let name = body_of_topic(topic, "omega");
-            acc.omega.entry(name).or_default().push((log_time.min(i64::MAX as u64) as i64, v));
+            acc.omega
+                .entry(name)
+                .or_default()
+                .push((log_time.min(i64::MAX as u64) as i64, v));
             Ok(())
         }
     }
 }
 
 fn transform(acc: &mut Bodies, t: &TransformStamped, log_time: u64, path: &Path, whr: &str) -> Result<()> {
-    let s = stamped(stamp_ns(&t.header, log_time), &t.transform.translation, &t.transform.rotation)
-        .map_err(|m| Error::invalid(path, whr, format!("{}: {m}", t.child_frame_id)))?;
+    let s = stamped(
+        stamp_ns(&t.header, log_time),
+        &t.transform.translation,
+        &t.transform.rotation,
+    )
+    .map_err(|m| Error::invalid(path, whr, format!("{}: {m}", t.child_frame_id)))?;
     acc.push(t.child_frame_id.trim_matches('/'), s, path, whr)
 }
 
 /// Read the bag in `bytes`.
 pub(crate) fn read(bytes: &[u8], path: &Path) -> Result<Series> {
-    let stream = mcap::MessageStream::new(bytes).map_err(|e| Error::invalid(path, "mcap", format!("not a readable MCAP file: {e}")))?;
+    let stream = mcap::MessageStream::new(bytes)
+        .map_err(|e| Error::invalid(path, "mcap", format!("not a readable MCAP file: {e}")))?;
     let mut acc = Bodies::default();
     let mut per_topic: BTreeMap<String, usize> = BTreeMap::new();
     let mut skipped: BTreeMap<String, String> = BTreeMap::new();
-    let mut read = 0usize;
     let mut last = String::from("the start");
-    for m in stream {
+    for (read, m) in stream.enumerate() {
         let m = m.map_err(|e| {
             Error::invalid(
                 path,
@@ -235,7 +261,6 @@ pub(crate) fn read(bytes: &[u8], path: &Path) -> Result<Series> {
         let idx = per_topic.entry(topic.clone()).or_insert(0);
         let i = *idx;
         *idx += 1;
-        read += 1;
         last = format!("{topic}:{i}");
         let schema = m.channel.schema.as_ref().map_or("(none)", |s| s.name.as_str());
         let kind = kind_of(schema).filter(|_| topic != "/tf_static");
@@ -247,7 +272,10 @@ pub(crate) fn read(bytes: &[u8], path: &Path) -> Result<Series> {
             return Err(Error::invalid(
                 path,
                 format!("{topic}:{i}"),
-                format!("message encoding `{}`: a ROS 2 bag's {schema} is CDR", m.channel.message_encoding),
+                format!(
+                    "message encoding `{}`: a ROS 2 bag's {schema} is CDR",
+                    m.channel.message_encoding
+                ),
             ));
         }
         message(&mut acc, kind, topic, i, m.log_time, &m.data, path)?;
@@ -274,7 +302,10 @@ fn finish(acc: Bodies, skipped: BTreeMap<String, String>, path: &Path) -> Result
     let mut samples = acc.samples;
     let series: Vec<Vec<Stamped>> = names.iter().map(|(_, b)| std::mem::take(&mut samples[*b])).collect();
     let mut omega_map = acc.omega;
-    let omega: Vec<Vec<(i64, f64)>> = names.iter().map(|(n, _)| omega_map.remove(n).unwrap_or_default()).collect();
+    let omega: Vec<Vec<(i64, f64)>> = names
+        .iter()
+        .map(|(n, _)| omega_map.remove(n).unwrap_or_default())
+        .collect();
     let mut warnings = Vec::new();
     if !skipped.is_empty() {
         let topics: Vec<String> = skipped.iter().take(20).map(|(t, s)| format!("{t} ({s})")).collect();

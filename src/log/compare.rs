@@ -46,13 +46,20 @@ pub fn compare(rec: &Recording, times: &[f64], pos: &[Vec<[f64; 3]>], dim: usize
         return Err(Error::invalid(
             &rec.path,
             "robots",
-            format!("the log has {n} robots; the run has {}", pos.first().map_or(0, |p| p.len())),
+            format!(
+                "the log has {n} robots; the run has {}",
+                pos.first().map_or(0, |p| p.len())
+            ),
         ));
     }
     if !(after_s.is_finite() && after_s >= 0.0) {
         return Err(Error::invalid(&rec.path, "--after", format!("{after_s}: a time ≥ 0 s")));
     }
-    let end = times.last().copied().unwrap_or(0.0).min(*rec.times.last().unwrap_or(&0.0));
+    let end = times
+        .last()
+        .copied()
+        .unwrap_or(0.0)
+        .min(*rec.times.last().unwrap_or(&0.0));
     let mut sum = vec![0.0; n];
     let mut out: Vec<VesselDifference> = (0..n)
         .map(|i| VesselDifference {

@@ -40,7 +40,11 @@ struct Body {
 
 /// The header's `key,value` pairs.
 fn header_value<'a>(cells: &'a [&'a str], key: &str) -> Option<&'a str> {
-    cells.iter().position(|c| c.trim() == key).and_then(|i| cells.get(i + 1)).map(|s| s.trim())
+    cells
+        .iter()
+        .position(|c| c.trim() == key)
+        .and_then(|i| cells.get(i + 1))
+        .map(|s| s.trim())
 }
 
 /// Rotation kind: None for quaternions, else the Euler order.
@@ -68,7 +72,12 @@ fn unit(v: &str, path: &Path) -> Result<f64> {
         "meters" | "metres" | "m" => Ok(1.0),
         "centimeters" | "centimetres" | "cm" => Ok(0.01),
         "millimeters" | "millimetres" | "mm" => Ok(0.001),
-        _ => Err(perr(path, 1, 1, format!("`Length Units` {v}: expected Meters, Centimeters or Millimeters"))),
+        _ => Err(perr(
+            path,
+            1,
+            1,
+            format!("`Length Units` {v}: expected Meters, Centimeters or Millimeters"),
+        )),
     }
 }
 
@@ -92,7 +101,12 @@ fn bodies(rows: &[Vec<&str>], at: &[usize], path: &Path) -> Result<Vec<Body>> {
             Some(i) => &mut out[i],
             None => {
                 if out.len() >= MAX_BODIES {
-                    return Err(perr(path, at[name], c + 1, format!("more than {MAX_BODIES} rigid bodies")));
+                    return Err(perr(
+                        path,
+                        at[name],
+                        c + 1,
+                        format!("more than {MAX_BODIES} rigid bodies"),
+                    ));
                 }
                 out.push(Body {
                     name: nm,
@@ -110,7 +124,12 @@ fn bodies(rows: &[Vec<&str>], at: &[usize], path: &Path) -> Result<Vec<Body>> {
         }
     }
     if out.is_empty() {
-        return Err(perr(path, at[ty], 1, "no `Rigid Body` columns: export the rigid bodies"));
+        return Err(perr(
+            path,
+            at[ty],
+            1,
+            "no `Rigid Body` columns: export the rigid bodies",
+        ));
     }
     for b in &out {
         if b.pos.iter().any(|p| p.is_none()) || b.rot.len() < 3 {
@@ -145,11 +164,21 @@ pub(crate) fn read(text: &str, path: &Path, up: char) -> Result<Series> {
             break;
         }
         if head.len() > 10 {
-            return Err(perr(path, n, 1, "no `Frame,Time (Seconds),…` row within the header block"));
+            return Err(perr(
+                path,
+                n,
+                1,
+                "no `Frame,Time (Seconds),…` row within the header block",
+            ));
         }
     }
     if head.last().is_none_or(|r| !r[0].starts_with("Frame")) {
-        return Err(perr(path, at.last().copied().unwrap_or(1), 1, "the header block ends before its `Frame` row"));
+        return Err(perr(
+            path,
+            at.last().copied().unwrap_or(1),
+            1,
+            "the header block ends before its `Frame` row",
+        ));
     }
     let bs = bodies(&head, &at, path)?;
     let mut samples: Vec<Vec<Stamped>> = vec![Vec::new(); bs.len()];
@@ -162,7 +191,12 @@ pub(crate) fn read(text: &str, path: &Path, up: char) -> Result<Series> {
         cells.clear();
         cells.extend(l.split(','));
         let t: f64 = cells.get(1).map_or("", |s| s.trim()).parse().map_err(|_| {
-            perr(path, n, 2, format!("`Time (Seconds)`: `{}` is not a number", cells.get(1).unwrap_or(&"")))
+            perr(
+                path,
+                n,
+                2,
+                format!("`Time (Seconds)`: `{}` is not a number", cells.get(1).unwrap_or(&"")),
+            )
         })?;
         if !(t.is_finite() && t.abs() <= 1e9) {
             return Err(perr(path, n, 2, format!("`Time (Seconds)`: {t} is not a time")));
@@ -171,7 +205,12 @@ pub(crate) fn read(text: &str, path: &Path, up: char) -> Result<Series> {
             if let Some(s) = sample(&cells, body, rot, scale, up, path, n)? {
                 total += 1;
                 if total > MAX_SAMPLES {
-                    return Err(perr(path, n, 1, format!("more than {MAX_SAMPLES} rigid-body poses: split the take")));
+                    return Err(perr(
+                        path,
+                        n,
+                        1,
+                        format!("more than {MAX_SAMPLES} rigid-body poses: split the take"),
+                    ));
                 }
                 samples[b].push(Stamped {
                     t_ns: (t * 1e9).round() as i64,
@@ -210,28 +249,58 @@ fn sample(
     line: usize,
 ) -> Result<Option<Stamped>> {
     let get = |c: usize| cells.get(c).map_or("", |s| s.trim());
-    let cols: Vec<usize> = b.pos.iter().flatten().copied().chain(b.rot.iter().map(|r| r.1)).collect();
+    let cols: Vec<usize> = b
+        .pos
+        .iter()
+        .flatten()
+        .copied()
+        .chain(b.rot.iter().map(|r| r.1))
+        .collect();
     if cols.iter().all(|&c| get(c).is_empty()) {
         return Ok(None);
     }
     let num = |c: usize| -> Result<f64> {
-        get(c)
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| perr(path, line, c + 1, format!("`{}` is not a finite number (rigid body `{}`)", get(c), b.name)))
+        get(c).parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+            perr(
+                path,
+                line,
+                c + 1,
+                format!("`{}` is not a finite number (rigid body `{}`)", get(c), b.name),
+            )
+        })
     };
-    let p = [num(b.pos[0].unwrap_or(0))?, num(b.pos[1].unwrap_or(0))?, num(b.pos[2].unwrap_or(0))?].map(|v| v * scale);
+    let p = [
+        num(b.pos[0].unwrap_or(0))?,
+        num(b.pos[1].unwrap_or(0))?,
+        num(b.pos[2].unwrap_or(0))?,
+    ]
+    .map(|v| v * scale);
     let comp = |a: char| b.rot.iter().find(|r| r.0 == a).map(|r| r.1);
     let q_m = match rot {
         None => {
-            let c = |a: char| comp(a).ok_or_else(|| perr(path, line, 1, format!("rigid body `{}` has no Rotation {a} column", b.name)));
+            let c = |a: char| {
+                comp(a).ok_or_else(|| {
+                    perr(
+                        path,
+                        line,
+                        1,
+                        format!("rigid body `{}` has no Rotation {a} column", b.name),
+                    )
+                })
+            };
             [num(c('W')?)?, num(c('X')?)?, num(c('Y')?)?, num(c('Z')?)?]
         }
         Some(order) => {
             let mut q = [1.0, 0.0, 0.0, 0.0];
             for a in order {
-                let c = comp(a).ok_or_else(|| perr(path, line, 1, format!("rigid body `{}` has no Rotation {a} column", b.name)))?;
+                let c = comp(a).ok_or_else(|| {
+                    perr(
+                        path,
+                        line,
+                        1,
+                        format!("rigid body `{}` has no Rotation {a} column", b.name),
+                    )
+                })?;
                 let h = 0.5 * num(c)?.to_radians();
                 let (s, co) = h.sin_cos();
                 let e = match a {
@@ -249,7 +318,14 @@ fn sample(
         'z' => (p, q_m),
         _ => ([p[0], -p[2], p[1]], [q_m[0], q_m[1], -q_m[3], q_m[2]]),
     };
-    let q = check_pose(x, q).map_err(|m| perr(path, line, b.pos[0].unwrap_or(0) + 1, format!("rigid body `{}`: {m}", b.name)))?;
+    let q = check_pose(x, q).map_err(|m| {
+        perr(
+            path,
+            line,
+            b.pos[0].unwrap_or(0) + 1,
+            format!("rigid body `{}`: {m}", b.name),
+        )
+    })?;
     Ok(Some(Stamped {
         t_ns: 0,
         x,

@@ -119,7 +119,9 @@ pub(crate) fn read(text: &str, path: &Path) -> Result<Series> {
                 path,
                 line,
                 1,
-                format!("more than {MAX_SAMPLES} pose rows: split the log (a longer log would not fit the memory bound)"),
+                format!(
+                    "more than {MAX_SAMPLES} pose rows: split the log (a longer log would not fit the memory bound)"
+                ),
             ));
         }
         let (id, s) = row(&rec, c, path, line)?;

@@ -83,7 +83,12 @@ fn write_compare(o: &mut String, c: &Comparison, log: &Summary, run: &serde_json
         x => x.to_string(),
     };
     for k in ["path_convergence", "common_speed", "gaps_in_band", "no_overlap"] {
-        writeln!(o, "{k:<22}{:>14}{:>14}", show(&lj["claims"][k]), show(&run["claims"][k]))?;
+        writeln!(
+            o,
+            "{k:<22}{:>14}{:>14}",
+            show(&lj["claims"][k]),
+            show(&run["claims"][k])
+        )?;
     }
     for k in ["platoon", "convergence_time_s", "ordering"] {
         writeln!(o, "{k:<22}{:>14}{:>14}", show(&lj[k]), show(&run[k]))?;

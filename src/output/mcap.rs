@@ -222,14 +222,22 @@ fn samples(o: &mut Out, d: &RunData, k: usize, t: f64, ch: (&[u16], u16, u16, u1
     let mut frames = Vec::with_capacity(n);
     for i in 0..n {
         let p = pose(d, k, i);
-        o.put(robot[i], t, &json!({"timestamp": stamp(t), "frame_id": "world", "pose": p}))?;
+        o.put(
+            robot[i],
+            t,
+            &json!({"timestamp": stamp(t), "frame_id": "world", "pose": p}),
+        )?;
         frames.push(json!({
             "timestamp": stamp(t), "parent_frame_id": "world", "child_frame_id": format!("robot{}", i + 1),
             "translation": p["position"], "rotation": p["orientation"],
         }));
         all.push(p);
     }
-    o.put(poses, t, &json!({"timestamp": stamp(t), "frame_id": "world", "poses": all}))?;
+    o.put(
+        poses,
+        t,
+        &json!({"timestamp": stamp(t), "frame_id": "world", "poses": all}),
+    )?;
     o.put(tf, t, &json!({ "transforms": frames }))?;
     o.put(
         omega,
@@ -279,12 +287,28 @@ fn scene_update(d: &RunData) -> Value {
             json!({"x": f[0], "y": f[1], "z": f[2]})
         })
         .collect();
-    let mut entities = vec![entity(t0, "world", "path", vec![line(0, pts, [0.2, 0.4, 1.0, 1.0])], false)];
+    let mut entities = vec![entity(
+        t0,
+        "world",
+        "path",
+        vec![line(0, pts, [0.2, 0.4, 1.0, 1.0])],
+        false,
+    )];
     if let Some(sf) = &d.world.safety {
         for i in 0..d.robots {
-            let pts: Vec<Value> = sf.outline.iter().map(|p| json!({"x": p[0], "y": p[1], "z": 0.0})).collect();
+            let pts: Vec<Value> = sf
+                .outline
+                .iter()
+                .map(|p| json!({"x": p[0], "y": p[1], "z": 0.0}))
+                .collect();
             let fr = format!("robot{}", i + 1);
-            entities.push(entity(t0, &fr, &format!("hull{}", i + 1), vec![line(1, pts, [1.0, 0.5, 0.0, 1.0])], true));
+            entities.push(entity(
+                t0,
+                &fr,
+                &format!("hull{}", i + 1),
+                vec![line(1, pts, [1.0, 0.5, 0.0, 1.0])],
+                true,
+            ));
         }
     }
     json!({"deletions": [], "entities": entities})

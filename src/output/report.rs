@@ -333,8 +333,16 @@ fn write_unjudged(o: &mut String, world: &World, s: &Summary, src: &crate::log::
     writeln!(o, "  2 common speed      not judged")?;
     writeln!(o, "  3 gaps in band      not judged")?;
     writeln!(o, "  4 no overlap        not judged")?;
-    writeln!(o, "not judged: {} ({})", src.not_judged.join(", "), src.not_judged_reason)?;
-    writeln!(o, "spontaneous-ordering platoon: not judged; ordering and gaps: not judged")
+    writeln!(
+        o,
+        "not judged: {} ({})",
+        src.not_judged.join(", "),
+        src.not_judged_reason
+    )?;
+    writeln!(
+        o,
+        "spontaneous-ordering platoon: not judged; ordering and gaps: not judged"
+    )
 }
 
 fn yes(b: bool) -> &'static str {
