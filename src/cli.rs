@@ -224,7 +224,8 @@ pub struct AssessArgs {
     /// Print the summary as one JSON object instead of the readable report
     #[arg(long)]
     pub json: bool,
-    /// No progress output
+    /// No progress output (as `run --quiet`; assess shows no progress bar, so the
+    /// report is printed either way)
     #[arg(long, short)]
     pub quiet: bool,
     /// Write trajectory.csv, summary.json, world.ron, contacts.csv into this directory
@@ -778,9 +779,7 @@ fn cmd_assess(a: AssessArgs) -> Result<i32> {
     if a.json {
         say(&(crate::output::report::to_json(&s) + "\n"));
     } else {
-        if !a.quiet {
-            say(&crate::output::report::log_text(&w, &s));
-        }
+        say(&crate::output::report::log_text(&w, &s));
         if let Some(dir) = &a.out {
             say(&format!("outputs in {}\n", dir.display()));
         }

@@ -500,3 +500,63 @@ fn a_vanishing_rigid_body_in_a_bag_is_a_warning_and_ends_the_judged_span() {
     );
     assert_eq!(rec.times.len(), 61);
 }
+
+/// tf2_msgs/msg/TFMessage with one TransformStamped per body, encoded here.
+fn tf_cdr(ns: u64, bodies: &[(&str, [f64; 3], [f64; 4])]) -> Vec<u8> {
+    let mut body: Vec<u8> = Vec::new();
+    let align = |b: &mut Vec<u8>, n: usize| {
+        while !b.len().is_multiple_of(n) {
+            b.push(0);
+        }
+    };
+    body.extend((bodies.len() as u32).to_le_bytes());
+    for (name, p, q) in bodies {
+        align(&mut body, 4);
+        body.extend(((ns / 1_000_000_000) as i32).to_le_bytes());
+        body.extend(((ns % 1_000_000_000) as u32).to_le_bytes());
+        for s in ["world", name] {
+            align(&mut body, 4);
+            body.extend(((s.len() + 1) as u32).to_le_bytes());
+            body.extend(s.as_bytes());
+            body.push(0);
+        }
+        align(&mut body, 8);
+        for v in p.iter().chain(q) {
+            body.extend(v.to_le_bytes());
+        }
+    }
+    let mut b = vec![0u8, 1, 0, 0];
+    b.extend(body);
+    b
+}
+
+#[test]
+fn tf_messages_give_one_body_per_child_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("tf.mcap");
+    let psi: f64 = 0.3;
+    let (s, c) = (psi / 2.0).sin_cos();
+    let msgs: Vec<_> = (0..20u64)
+        .map(|k| {
+            let ns = k * 10_000_000;
+            let t = k as f64 * 0.01;
+            let data = tf_cdr(
+                ns,
+                &[
+                    ("boat_b", [t, 1.0, 0.0], [0.0, 0.0, s, c]),
+                    ("boat_a", [0.0, -t, 0.5], [0.0, 0.0, 0.0, 1.0]),
+                ],
+            );
+            ("/tf", "tf2_msgs/msg/TFMessage", ns, data)
+        })
+        .collect();
+    bag(&p, &msgs);
+    let rec = read(&p, &ReadOptions::default()).unwrap();
+    assert_eq!(rec.names, ["boat_a", "boat_b"]);
+    assert!(!rec.has_omega);
+    assert_eq!(rec.times.len(), 20);
+    let k = 7;
+    assert_eq!(rec.at(k)[0].x, [0.0, -0.07, 0.5]);
+    assert_eq!(rec.at(k)[1].x, [0.07, 1.0, 0.0]);
+    assert!((rec.at(k)[1].heading - psi).abs() < 1e-12);
+}
