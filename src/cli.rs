@@ -255,6 +255,9 @@ pub struct CompareArgs {
     /// Write compare.csv (t, robot, distance_m) here
     #[arg(long, value_name = "FILE.csv")]
     pub csv: Option<PathBuf>,
+    /// Write compare.csv, compare.json and the overlay figures into this directory
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
     /// How the log is read.
     #[command(flatten)]
     pub read: LogArgs,
@@ -802,10 +805,18 @@ fn cmd_compare(a: CompareArgs) -> Result<i32> {
         out_not_over_input(f, &a.log, "log")?;
         crate::output::write_atomic(f, &crate::output::compare_csv(&c))?;
     }
+    let log: serde_json::Value = serde_json::from_str(&crate::output::report::to_json(&s)).unwrap_or_default();
+    let text = json_text(&serde_json::json!({"comparison": c, "log": log, "run": d.summary}))? + "\n";
+    if let Some(dir) = &a.out {
+        out_not_over_input(dir, &a.log, "log")?;
+        out_not_over_input(dir, &a.run_dir.join("trajectory.csv"), "run directory's trajectory")?;
+        let n = crate::output::write_compare(dir, &d, &rec, &c, &text)?;
+        if !a.json {
+            say(&format!("outputs in {} ({n} figures)\n", dir.display()));
+        }
+    }
     if a.json {
-        let log: serde_json::Value = serde_json::from_str(&crate::output::report::to_json(&s)).unwrap_or_default();
-        let v = serde_json::json!({"comparison": c, "log": log, "run": d.summary});
-        say(&(json_text(&v)? + "\n"));
+        say(&text);
     } else {
         say(&crate::output::compare_text(&c, &s, &d.summary));
     }

@@ -84,6 +84,22 @@ fn a_runs_trajectory_is_judged_as_the_run() {
         assert_eq!(v["rms_m"], 0.0);
         assert_eq!(v["max_m"], 0.0);
     }
+    // compare --out: the CSV (every instant of every vessel, all zero), the JSON, figures
+    let cdir = dir.path().join("cmp");
+    let o = platoon(&["compare", log.to_str().unwrap(), os, "--out", cdir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(cdir.join("compare.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 3 * 6001);
+    assert!(csv.lines().skip(1).all(|l| l.ends_with(",0.0")));
+    for f in [
+        "compare.json",
+        "overlay.svg",
+        "overlay.png",
+        "difference.svg",
+        "difference.png",
+    ] {
+        assert!(cdir.join(f).is_file(), "{f}");
+    }
     // --start-from its own log: the same run, bit for bit
     let again = dir.path().join("again");
     let r2 = json(&[

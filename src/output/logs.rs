@@ -56,11 +56,11 @@ pub fn write_assess(dir: &Path, world: &World, a: &Assessed, s: &Summary, plot: 
 pub fn compare_text(c: &Comparison, log: &Summary, run: &serde_json::Value) -> String {
     let mut o = String::new();
     // writing into a String cannot fail
-    let _ = write_compare(&mut o, c, log, run);
+    let _ = write_comparison(&mut o, c, log, run);
     o
 }
 
-fn write_compare(o: &mut String, c: &Comparison, log: &Summary, run: &serde_json::Value) -> std::fmt::Result {
+fn write_comparison(o: &mut String, c: &Comparison, log: &Summary, run: &serde_json::Value) -> std::fmt::Result {
     writeln!(
         o,
         "position difference log − run over [{:.3}, {:.3}] s (from --after {} s; log times from its first pose):",
@@ -112,4 +112,28 @@ pub fn compare_csv(c: &Comparison) -> String {
         );
     }
     o
+}
+
+/// Write `compare --out DIR`: compare.csv, compare.json (`json`, what `--json` prints)
+/// and, with the `plot` feature, the figures `overlay` and `difference`; returns the
+/// figure files.
+pub fn write_compare(
+    dir: &Path,
+    d: &crate::output::rundir::RunData,
+    rec: &crate::log::Recording,
+    c: &Comparison,
+    json: &str,
+) -> Result<usize> {
+    let mut st = crate::output::outdir::Staging::new(dir, "compare")?;
+    st.write("compare.csv", "compare", compare_csv(c).as_bytes())?;
+    st.write("compare.json", "compare", json.as_bytes())?;
+    #[cfg(feature = "plot")]
+    let figures = crate::output::plot::render_compare(d, rec, c, &mut st)?.len();
+    #[cfg(not(feature = "plot"))]
+    let figures = {
+        let _ = (d, rec);
+        0
+    };
+    st.commit()?;
+    Ok(figures)
 }

@@ -24,10 +24,10 @@ pub use trial_files::{trial_csv, trial_json, write_trial, TRIAL_CSV_HEADER};
 #[cfg(feature = "plot")]
 pub use trial_plot::render_trial;
 
-pub use logs::{assess_summary, compare_csv, compare_text, write_assess};
+pub use logs::{assess_summary, compare_csv, compare_text, write_assess, write_compare};
 pub use mcap::{export_mcap, ExportStats, CHANNELS};
 pub use outdir::{install_signal_cleanup, verify, write_atomic, write_atomic_bytes, Manifest, Staging};
 #[cfg(feature = "plot")]
-pub use plot::{plot_run, plot_sweep, render_run};
+pub use plot::{plot_run, plot_sweep, render_compare, render_run};
 pub use report::{check_text, contacts_csv, log_text, summary, text, to_json, trajectory_csv, write_outputs, Summary};
 pub use rundir::{ContactRow, RunData, VehicleRow};

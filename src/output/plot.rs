@@ -935,3 +935,48 @@ fn threshold_chart<DB: DrawingBackend>(
     legend_box(&mut chart)?;
     Ok(())
 }
+
+/// The figures of `compare --out`: `overlay` (each vessel's logged and simulated track
+/// in the plane) and `difference` (|Δp|(t) per vessel), into the staging directory.
+pub fn render_compare(
+    d: &RunData,
+    rec: &crate::log::Recording,
+    c: &crate::log::Comparison,
+    st: &mut crate::output::outdir::Staging,
+) -> Result<Vec<String>> {
+    fonts();
+    let mut out = Vec::new();
+    let mut tracks: Vec<Series> = Vec::with_capacity(2 * d.robots);
+    for i in 0..d.robots {
+        let run: Polyline = d.pos.iter().map(|p| (p[i][0], p[i][1])).collect();
+        let log: Polyline = (0..rec.times.len())
+            .map(|k| (rec.at(k)[i].x[0], rec.at(k)[i].x[1]))
+            .collect();
+        tracks.push((format!("vessel {} run", i + 1), run, color(i)));
+        tracks.push((format!("vessel {} log", i + 1), log, color(i + d.robots)));
+    }
+    let title = d.title();
+    render!(st, "overlay", out, |root| series(
+        &root,
+        &format!("{title}: log and run, top view (x → m)"),
+        "y (m)",
+        &tracks,
+        &[],
+        &[]
+    ));
+    let diff: Vec<Series> = (0..d.robots)
+        .map(|i| {
+            let v: Polyline = c.series.iter().filter(|s| s.1 == i + 1).map(|s| (s.0, s.2)).collect();
+            (format!("vessel {}", i + 1), v, color(i))
+        })
+        .collect();
+    render!(st, "difference", out, |root| series(
+        &root,
+        &format!("{title}: |p_log − p_run|"),
+        "|Δp| (m)",
+        &diff,
+        &[],
+        &[]
+    ));
+    Ok(out)
+}
