@@ -946,23 +946,19 @@ pub fn render_compare(
 ) -> Result<Vec<String>> {
     fonts();
     let mut out = Vec::new();
-    let mut tracks: Vec<Series> = Vec::with_capacity(2 * d.robots);
+    let mut tracks: Vec<(Polyline, Polyline)> = Vec::with_capacity(d.robots);
     for i in 0..d.robots {
         let run: Polyline = d.pos.iter().map(|p| (p[i][0], p[i][1])).collect();
         let log: Polyline = (0..rec.times.len())
             .map(|k| (rec.at(k)[i].x[0], rec.at(k)[i].x[1]))
             .collect();
-        tracks.push((format!("vessel {} run", i + 1), run, color(i)));
-        tracks.push((format!("vessel {} log", i + 1), log, color(i + d.robots)));
+        tracks.push((run, log));
     }
     let title = d.title();
-    render!(st, "overlay", out, |root| series(
+    render!(st, "overlay", out, |root| overlay_chart(
         &root,
-        &format!("{title}: log and run, top view (x → m)"),
-        "y (m)",
-        &tracks,
-        &[],
-        &[]
+        &format!("{title}: run (wide, light) and log (thin), top view"),
+        &tracks
     ));
     let diff: Vec<Series> = (0..d.robots)
         .map(|i| {
@@ -979,4 +975,54 @@ pub fn render_compare(
         &[]
     ));
     Ok(out)
+}
+
+/// Each vessel's run track (wide, light) under its logged track (thin), x against y
+/// with equal scales.
+fn overlay_chart<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    tracks: &[(Polyline, Polyline)],
+) -> DResult<DB> {
+    let pts = tracks
+        .iter()
+        .flat_map(|(a, b)| a.iter().chain(b))
+        .filter(|p| p.0.is_finite() && p.1.is_finite());
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in pts {
+        lo = [lo[0].min(p.0), lo[1].min(p.1)];
+        hi = [hi[0].max(p.0), hi[1].max(p.1)];
+    }
+    if !(lo[0].is_finite() && hi[0].is_finite()) {
+        (lo, hi) = ([0.0; 2], [1.0; 2]);
+    }
+    // equal scales: the plot area is W × H less the label areas
+    let (cx, cy) = (0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]));
+    let aspect = (W as f64 - 100.0) / (H as f64 - 90.0);
+    let half_y = (0.5 * (hi[1] - lo[1])).max(0.5 * (hi[0] - lo[0]) / aspect).max(1e-3) * 1.05;
+    let half_x = half_y * aspect;
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d((cx - half_x)..(cx + half_x), (cy - half_y)..(cy + half_y))?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    for (i, (run, log)) in tracks.iter().enumerate() {
+        let c = color(i);
+        chart
+            .draw_series(LineSeries::new(run.iter().copied(), c.mix(0.35).stroke_width(6)))?
+            .label(format!("vessel {} run", i + 1))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.mix(0.35).stroke_width(6)));
+        chart
+            .draw_series(LineSeries::new(log.iter().copied(), c.stroke_width(1)))?
+            .label(format!("vessel {} log", i + 1))
+            .legend(key(c, 1));
+    }
+    legend_box(&mut chart)
 }
