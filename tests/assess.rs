@@ -455,6 +455,22 @@ fn hostile_bags_give_clear_errors() {
     assert!(e.contains("truncated or corrupt"), "{e}");
     let w = format!("{ROOT}/worlds/si-circle.ron");
     refused(&["assess", cut.to_str().unwrap(), "--world", &w]);
+    // a chunk that claims 2⁶² uncompressed bytes: an error, not an allocation
+    let mut bomb = bytes.clone();
+    let mut i = 8;
+    while i + 9 <= bomb.len() {
+        let len = u64::from_le_bytes(bomb[i + 1..i + 9].try_into().unwrap()) as usize;
+        if bomb[i] == 0x06 {
+            // after the opcode and length: start time, end time, then uncompressed_size
+            bomb[i + 25..i + 33].copy_from_slice(&(1u64 << 62).to_le_bytes());
+            break;
+        }
+        i += 9 + len;
+    }
+    let bp = dir.path().join("bomb.mcap");
+    std::fs::write(&bp, &bomb).unwrap();
+    let e = read(&bp, &ReadOptions::default()).err().unwrap().to_string();
+    assert!(e.contains("truncated or corrupt"), "{e}");
     // the wrong schema: only strings
     let s = dir.path().join("strings.mcap");
     bag(
