@@ -1,7 +1,7 @@
 //! Per-body series onto one time grid (see the module doc of `log`): bodies mapped to
 //! robots, each body's samples sorted with duplicated stamps dropped, the grid made of
-//! every body's stamps (stamps within 1 ms, or half the typical spacing, are one
-//! instant), each body interpolated at an instant only between samples at most
+//! every body's stamps (stamps closer than the smaller of 1 ms and half the typical
+//! spacing are one instant), each body interpolated at an instant only between samples at most
 //! `max_gap_s` apart, instants where a body cannot be had dropped, and every such event
 //! counted in a warning.
 

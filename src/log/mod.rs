@@ -37,9 +37,10 @@ pub use compare::{compare, Comparison, VesselDifference};
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 
-/// Most pose samples (instants × bodies) a log may hold: 10⁷ rows of a CSV are refused
+/// Most pose samples (rows, messages) a log may hold, and half the poses its common
+/// grid may hold (about 180 bytes each, read and judged): 10⁷ rows of a CSV are refused
 /// at the first row beyond, before they are stored.
-pub const MAX_SAMPLES: usize = 5_000_000;
+pub const MAX_SAMPLES: usize = 2_000_000;
 /// Largest |coordinate| of a logged position (m): beyond it the numbers are another
 /// frame or unit.
 pub const MAX_POSITION_M: f64 = 1e4;
