@@ -12,7 +12,9 @@
 //! The CDR payload (4-byte encapsulation header, little or big endian) is decoded by the
 //! `cdr-encoding` crate (RustDDS's, kept) through serde structs of the fixed layouts; it
 //! reads strings and sequences from the payload slice without allocating their claimed
-//! length, so a hostile length is an error, not an allocation. Other topics are listed
+//! length, so a hostile length is an error, not an allocation (the `cdr` crate, 0.2.4,
+//! allocates a string's or sequence's claimed length before checking it against the
+//! input, so a 4 GB length in one message would be a 4 GB allocation). Other topics are listed
 //! in a warning and skipped. Errors name `topic:message-index` (0-based, per topic).
 
 use super::{check_pose, Format, Series, Stamped, MAX_BODIES, MAX_SAMPLES};
