@@ -29,6 +29,7 @@ pub mod config;
 pub mod engine;
 pub mod error;
 pub mod guidance;
+pub mod log;
 pub mod number;
 pub mod output;
 pub mod path;
