@@ -10,7 +10,13 @@ if ! command -v chromium >/dev/null 2>&1 && ! command -v chromium-browser >/dev/
     $SUDO apt-get update -qq
     DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq chromium >/dev/null
 fi
-cargo test --release "$@"
+# One build for everything: the library, its tests and benches, and the Python
+# extension (python/, a cdylib), all in one cargo invocation so that they share one
+# resolution of features. maturin's own cargo call resolves the extension alone, which
+# changed the features of serde, bitflags and others and rebuilt every dependency a
+# second time (8 minutes here); the extension built here is the same module.
+cargo build --release --workspace --lib --bins --tests
+cargo test --release --workspace "$@"
 # the layout's promises: no import cycle between the stage modules, and a library
 # that builds without the command line, figures and parallel sweeps
 python3 scripts/module_cycles.py >/dev/null
@@ -32,6 +38,9 @@ if [ ! -x .venv/bin/python ]; then
     fi
 fi
 .venv/bin/pip install -q --disable-pip-version-check maturin numpy pytest gymnasium pandas jsonschema pettingzoo mypy mcap mcap-ros2-support
-(cd python && VIRTUAL_ENV="$PWD/../.venv" ../.venv/bin/maturin develop --release -q)
+# the extension the workspace build made, put beside the package's Python sources
+# (`maturin develop --release` in python/ builds and installs the same for local work)
+cp target/release/lib_platoon.so python/platoon/_platoon.abi3.so
+export PYTHONPATH="$PWD/python${PYTHONPATH:+:$PYTHONPATH}"
 (cd python && ../.venv/bin/python -m mypy.stubtest platoon)
 .venv/bin/python -m pytest -q python/tests
