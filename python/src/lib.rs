@@ -503,24 +503,15 @@ fn trajectory_columns<'py>(py: Python<'py>, tr: &platoon::Trajectory) -> PyResul
         }
     }
     if !tr.vehicles.is_empty() {
-        let names = [
-            "roll",
-            "pitch",
-            "yaw",
-            "surge",
-            "sway",
-            "heave",
-            "roll_rate",
-            "pitch_rate",
-            "yaw_rate",
-        ];
-        for (j, name) in names.iter().enumerate() {
+        // attitude and body velocities: the first nine of trajectory.csv's tank columns
+        let names = platoon::output::TANK_COLUMNS.trim_start_matches(',').split(',').take(9);
+        for (j, name) in names.enumerate() {
             let col = tr
                 .vehicles
                 .iter()
                 .map(|v| if j < 3 { v.attitude[j] } else { v.nu[j - 3] })
                 .collect();
-            d_out.set_item(*name, fcol(py, col))?;
+            d_out.set_item(name, fcol(py, col))?;
         }
         d_out.set_item(
             "thrust_total",

@@ -29,5 +29,7 @@ pub use mcap::{export_mcap, ExportStats, CHANNELS};
 pub use outdir::{install_signal_cleanup, verify, write_atomic, write_atomic_bytes, Manifest, Staging};
 #[cfg(feature = "plot")]
 pub use plot::{plot_run, plot_sweep, render_compare, render_run};
-pub use report::{check_text, contacts_csv, log_text, summary, text, to_json, trajectory_csv, write_outputs, Summary};
+pub use report::{
+    check_text, contacts_csv, log_text, summary, text, to_json, trajectory_csv, write_outputs, Summary, TANK_COLUMNS,
+};
 pub use rundir::{BarrierRow, ContactRow, RunData, VehicleRow};

@@ -71,20 +71,11 @@ pub struct VehicleRow {
     pub saturated: bool,
 }
 
-/// The tank columns in the order [`VehicleRow`] holds them (the last is `saturated`).
-const TANK_NAMES: [&str; 11] = [
-    "roll",
-    "pitch",
-    "yaw",
-    "surge",
-    "sway",
-    "heave",
-    "roll_rate",
-    "pitch_rate",
-    "yaw_rate",
-    "thrust_total",
-    "saturated",
-];
+/// The tank columns in the order [`VehicleRow`] holds them (the last is `saturated`):
+/// those trajectory.csv's writer appends ([`super::report::TANK_COLUMNS`]).
+fn tank_names() -> impl Iterator<Item = &'static str> {
+    super::report::TANK_COLUMNS.trim_start_matches(',').split(',')
+}
 
 /// One row of `contacts.csv` (the columns figures use).
 #[derive(Clone, Debug)]
@@ -113,7 +104,7 @@ struct Columns {
     omega_dot: usize,
     phis: Vec<usize>,
     heading: Option<usize>,
-    /// The tank columns (all or none), as [`TANK_NAMES`].
+    /// The tank columns (all or none), as [`tank_names`].
     tank: Option<[usize; 11]>,
 }
 
@@ -144,9 +135,9 @@ impl Columns {
         // a tank run has all its columns; some without the others is a damaged file
         // (surge, sway and yaw_rate are the pool's too)
         let only_tank = |n: &str| !matches!(n, "surge" | "sway" | "yaw_rate");
-        let tank = if TANK_NAMES.iter().any(|n| only_tank(n) && col(n).is_some()) {
+        let tank = if tank_names().any(|n| only_tank(n) && col(n).is_some()) {
             let mut t = [0; 11];
-            for (k, name) in TANK_NAMES.iter().enumerate() {
+            for (k, name) in tank_names().enumerate() {
                 t[k] = need(name)?;
             }
             Some(t)
