@@ -210,8 +210,9 @@ class PlatoonVectorEnv(gym.vector.VectorEnv):
     """``num_envs`` :class:`PlatoonEnv` stepped together in Rust.
 
     Each ``step`` releases the GIL and steps every environment on a thread pool
-    (``threads``: its size, default one thread per core; 1 steps on the calling
-    thread), writing observations, rewards, terminations and truncations into
+    (``threads``: the calling thread and ``threads - 1`` workers, each stepping the
+    same contiguous share of the environments every step; default one per core; 1
+    steps them all on the calling thread), writing observations, rewards, terminations and truncations into
     preallocated numpy buffers (returned as copies unless ``copy=False``: then the
     same buffers come back every step, overwritten by the next).
 

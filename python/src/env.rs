@@ -11,7 +11,6 @@ use platoon::{Command, State, World};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rayon::prelude::*;
 use std::sync::{Arc, Mutex};
 
 /// Observation features per robot: position (3), velocity (3), ω, ω̇, |φ|.
@@ -439,14 +438,98 @@ pub(crate) struct PyVecEnv {
     envs: Mutex<Vec<EnvCore>>,
     /// Environments to reset at the next step (next-step autoreset).
     pending: Mutex<Vec<bool>>,
+    /// `threads` − 1 workers beside the calling thread; None for one thread.
     pool: Option<rayon::ThreadPool>,
 }
 
 impl PyVecEnv {
-    fn run<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+    /// Threads that step: the workers and the calling thread.
+    fn threads(&self) -> usize {
+        self.pool.as_ref().map_or(1, |p| p.current_num_threads() + 1)
+    }
+
+    /// Run `f` on every share: the first on the calling thread, share k + 1 on worker
+    /// k. Each worker takes the same contiguous share every step, so an environment's
+    /// physics stays in one core's cache (rayon's work stealing moved environments
+    /// between cores and gave 1.4–1.5× on two cores), and the calling thread works
+    /// instead of waiting, so no idle worker competes with Python between steps.
+    fn on_shares<T: Send>(&self, shares: &[Mutex<T>], f: impl Fn(&mut T) + Sync) {
+        let one = |m: &Mutex<T>| f(&mut m.lock().unwrap_or_else(|p| p.into_inner()));
         match &self.pool {
-            Some(p) => p.install(f),
-            None => f(),
+            None => shares.iter().for_each(one),
+            Some(pool) => pool.in_place_scope(|s| {
+                s.spawn_broadcast(|_, ctx| {
+                    if let Some(m) = shares.get(ctx.index() + 1) {
+                        one(m)
+                    }
+                });
+                if let Some(m) = shares.first() {
+                    one(m)
+                }
+            }),
+        }
+    }
+}
+
+/// One thread's contiguous share of a vector step: its environments, their slices of
+/// the batch buffers, and the first error among them.
+struct Share<'a> {
+    envs: &'a mut [EnvCore],
+    pending: &'a mut [bool],
+    actions: &'a [f64],
+    obs: &'a mut [f64],
+    rew: &'a mut [f64],
+    term: &'a mut [bool],
+    trunc: &'a mut [bool],
+    t: &'a mut [f64],
+    err: Option<platoon::Error>,
+}
+
+impl Share<'_> {
+    /// Step (or, after an ending, reset) each environment of the share. A failed
+    /// environment ends; the batch raises.
+    fn step(&mut self, width: usize, per: usize) {
+        for (k, env) in self.envs.iter_mut().enumerate() {
+            let out = if self.pending[k] {
+                env.reset(None).map(|_| Outcome::default())
+            } else {
+                env.step(&self.actions[k * width..(k + 1) * width])
+            };
+            let res = out.unwrap_or_else(|e| {
+                self.err.get_or_insert(e);
+                Outcome {
+                    reward: 0.0,
+                    terminated: true,
+                    truncated: false,
+                }
+            });
+            env.observe(&mut self.obs[k * per..(k + 1) * per]);
+            self.t[k] = env.buf.t;
+            self.rew[k] = res.reward;
+            self.term[k] = res.terminated;
+            self.trunc[k] = res.truncated;
+            self.pending[k] = res.terminated || res.truncated;
+        }
+    }
+}
+
+/// One thread's share of a vector reset.
+struct ResetShare<'a> {
+    envs: &'a mut [EnvCore],
+    seeds: &'a [Option<u64>],
+    obs: &'a mut [f64],
+    t: &'a mut [f64],
+    err: Option<platoon::Error>,
+}
+
+impl ResetShare<'_> {
+    fn reset(&mut self, per: usize) {
+        for (k, env) in self.envs.iter_mut().enumerate() {
+            if let Err(e) = env.reset(self.seeds[k]) {
+                self.err.get_or_insert(e);
+            }
+            env.observe(&mut self.obs[k * per..(k + 1) * per]);
+            self.t[k] = env.buf.t;
         }
     }
 }
@@ -468,8 +551,9 @@ fn slice_mut<'a, T: numpy::Element>(
     Ok(s)
 }
 
-fn first_error(errs: Vec<Option<platoon::Error>>) -> PyResult<()> {
-    match errs.into_iter().flatten().next() {
+/// The first error in environment order.
+fn first_error(errs: impl Iterator<Item = Option<platoon::Error>>) -> PyResult<()> {
+    match errs.flatten().next() {
         Some(e) => Err(py_err(e)),
         None => Ok(()),
     }
@@ -494,12 +578,16 @@ impl PyVecEnv {
             return Err(PyValueError::new_err("num_envs must be at least 1"));
         }
         let spec = Arc::new(Spec::new(world, controlled, kind, low, high, max_steps)?);
+        let threads = match threads {
+            Some(0) => return Err(PyValueError::new_err("threads must be at least 1")),
+            Some(n) => n,
+            None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        };
         let pool = match threads {
-            // 1: step on the calling thread
-            Some(1) => None,
-            t => Some(
+            1 => None,
+            n => Some(
                 rayon::ThreadPoolBuilder::new()
-                    .num_threads(t.unwrap_or(0))
+                    .num_threads(n - 1)
                     .build()
                     .map_err(|e| PyValueError::new_err(e.to_string()))?,
             ),
@@ -531,24 +619,24 @@ impl PyVecEnv {
         let per = envs[0].robots() * OBS_FEATURES;
         let obs = slice_mut(&mut obs, e * per, "obs")?;
         let t = slice_mut(&mut t, e, "t")?;
-        let envs: &mut Vec<EnvCore> = &mut envs;
-        let errs: Vec<Option<platoon::Error>> = py.detach(|| {
-            self.run(|| {
-                envs.par_iter_mut()
-                    .zip(obs.par_chunks_mut(per))
-                    .zip(t.par_iter_mut())
-                    .zip(seeds.par_iter())
-                    .map(|(((env, o), t), &seed)| {
-                        let r = env.reset(seed);
-                        env.observe(o);
-                        *t = env.buf.t;
-                        r.err()
-                    })
-                    .collect()
+        let chunk = e.div_ceil(self.threads());
+        let shares: Vec<Mutex<ResetShare<'_>>> = envs
+            .chunks_mut(chunk)
+            .zip(seeds.chunks(chunk))
+            .zip(obs.chunks_mut(chunk * per).zip(t.chunks_mut(chunk)))
+            .map(|((envs, seeds), (obs, t))| {
+                Mutex::new(ResetShare {
+                    envs,
+                    seeds,
+                    obs,
+                    t,
+                    err: None,
+                })
             })
-        });
+            .collect();
+        py.detach(|| self.on_shares(&shares, |s| s.reset(per)));
         pending.iter_mut().for_each(|p| *p = false);
-        first_error(errs)
+        first_error(shares.into_iter().map(|s| s.into_inner().ok()?.err))
     }
     /// Step every environment with `actions` (num_envs × controlled × width) into the
     /// buffers; an environment that ended at the previous step is reset instead
@@ -584,46 +672,30 @@ impl PyVecEnv {
         let term = slice_mut(&mut terminated, e, "terminated")?;
         let trunc = slice_mut(&mut truncated, e, "truncated")?;
         let t = slice_mut(&mut t, e, "t")?;
-        let envs: &mut Vec<EnvCore> = &mut envs;
-        let pending: &mut Vec<bool> = &mut pending;
-        let errs: Vec<Option<platoon::Error>> = py.detach(|| {
-            self.run(|| {
-                envs.par_iter_mut()
-                    .zip(pending.par_iter_mut())
-                    .zip(a.par_chunks(width))
-                    .zip(obs.par_chunks_mut(per))
-                    .zip(rew.par_iter_mut().zip(term.par_iter_mut()).zip(trunc.par_iter_mut()))
-                    .zip(t.par_iter_mut())
-                    .map(|(((((env, pend), a), o), ((r, te), tr)), t)| {
-                        let out = if *pend {
-                            env.reset(None).map(|_| Outcome::default())
-                        } else {
-                            env.step(a)
-                        };
-                        let (res, err) = match out {
-                            Ok(x) => (x, None),
-                            // the failed environment ends; the batch raises
-                            Err(e) => (
-                                Outcome {
-                                    reward: 0.0,
-                                    terminated: true,
-                                    truncated: false,
-                                },
-                                Some(e),
-                            ),
-                        };
-                        env.observe(o);
-                        *t = env.buf.t;
-                        *r = res.reward;
-                        *te = res.terminated;
-                        *tr = res.truncated;
-                        *pend = res.terminated || res.truncated;
-                        err
-                    })
-                    .collect()
+        let chunk = e.div_ceil(self.threads());
+        let shares: Vec<Mutex<Share<'_>>> = envs
+            .chunks_mut(chunk)
+            .zip(pending.chunks_mut(chunk))
+            .zip(a.chunks(chunk * width))
+            .zip(obs.chunks_mut(chunk * per))
+            .zip(rew.chunks_mut(chunk).zip(term.chunks_mut(chunk)))
+            .zip(trunc.chunks_mut(chunk).zip(t.chunks_mut(chunk)))
+            .map(|(((((envs, pending), actions), obs), (rew, term)), (trunc, t))| {
+                Mutex::new(Share {
+                    envs,
+                    pending,
+                    actions,
+                    obs,
+                    rew,
+                    term,
+                    trunc,
+                    t,
+                    err: None,
+                })
             })
-        });
-        first_error(errs)
+            .collect();
+        py.detach(|| self.on_shares(&shares, |s| s.step(width, per)));
+        first_error(shares.into_iter().map(|s| s.into_inner().ok()?.err))
     }
     /// Number of environments.
     #[getter]

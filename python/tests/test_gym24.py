@@ -163,15 +163,20 @@ def test_vector_env_refuses_a_python_reward():
 
 def test_vector_env_thread_count_changes_nothing_and_errors_raise():
     w, kw = "worlds/pool-circle.ron", dict(controlled=[0, 1], max_steps=30)
-    one, two = make_vec(w, 5, threads=1, **kw), make_vec(w, 5, threads=2, **kw)
+    # 5 environments in shares of 5, 3 + 2, 2 + 2 + 1 and 1 each
+    one, *more = [make_vec(w, 5, threads=k, **kw) for k in (1, 2, 3, 8)]
     o1, _ = one.reset(seed=2)
-    o2, _ = two.reset(seed=2)
-    assert np.array_equal(o1, o2)
+    for other in more:
+        assert np.array_equal(o1, other.reset(seed=2)[0])
     rng = np.random.default_rng(3)
     for _ in range(70):
         a = rng.uniform(-1, 1, size=one.action_space.shape)
-        for x, y in zip(one.step(a)[:4], two.step(a)[:4]):
-            assert np.array_equal(x, y)
+        ref = one.step(a)[:4]
+        for other in more:
+            for x, y in zip(ref, other.step(a)[:4]):
+                assert np.array_equal(x, y)
+    with pytest.raises(ValueError, match="threads must be at least 1"):
+        make_vec(w, 2, threads=0)
     bad = np.zeros(one.action_space.shape)
     bad[3, 0, 0] = np.nan
     with pytest.raises(platoon.CommandError, match="robot 0: action.0. is NaN"):
