@@ -3,7 +3,8 @@
 # and compare their outputs byte for byte.
 #   scripts/same_outputs.sh BASE_BINARY NEW_BINARY [WORK_DIR]
 # Worlds: summary.json, trajectory.csv, contacts.csv; sweeps: results.csv,
-# thresholds.csv, table.txt. Exit 1 on the first difference listed at the end.
+# thresholds.csv, table.txt (SWEEPS=0 skips the sweeps, which take minutes each).
+# Exit 1 on the first difference listed at the end.
 set -uo pipefail
 base=$1; new=$2; work=${3:-$(mktemp -d)}
 cd "$(dirname "$0")/.."
@@ -27,6 +28,7 @@ for w in worlds/*.ron; do
     echo "checked $name"
 done
 for s in worlds/sweep-*.ron; do
+    [ "${SWEEPS:-1}" = 0 ] && break
     name=$(basename "$s" .ron)
     for b in base new; do
         bin=$base; [ "$b" = new ] && bin=$new
