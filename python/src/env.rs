@@ -456,8 +456,8 @@ impl PyVecEnv {
     fn on_shares<T: Send>(&self, shares: &[Mutex<T>], f: impl Fn(&mut T) + Sync) {
         let one = |m: &Mutex<T>| f(&mut m.lock().unwrap_or_else(|p| p.into_inner()));
         match &self.pool {
-            None => shares.iter().for_each(one),
-            Some(pool) => pool.in_place_scope(|s| {
+            // one share (one thread, or one environment): no worker to wake
+            Some(pool) if shares.len() > 1 => pool.in_place_scope(|s| {
                 s.spawn_broadcast(|_, ctx| {
                     if let Some(m) = shares.get(ctx.index() + 1) {
                         one(m)
@@ -467,6 +467,7 @@ impl PyVecEnv {
                     one(m)
                 }
             }),
+            _ => shares.iter().for_each(one),
         }
     }
 }
