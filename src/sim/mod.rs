@@ -26,7 +26,9 @@
 //! # Ok::<(), platoon::Error>(())
 //! ```
 
+pub(crate) mod mocap;
 pub(crate) mod onboard;
+pub(crate) mod physics;
 pub(crate) mod pool;
 pub(crate) mod recorder;
 pub(crate) mod shield;
@@ -199,61 +201,6 @@ pub(crate) trait Stepper {
     fn finish(&self) -> (Stats, Vec<f64>);
 }
 
-/// The phases of one physics step of a plant stepped at a fixed rate (pool vessels,
-/// tank vehicles): [`physics_tick`] runs them in the loop's order.
-pub(crate) trait PhysicsPhases {
-    /// Physics step (s), physics steps per guidance tick, and in the whole run.
-    fn steps(&self) -> (f64, usize, usize);
-    /// The current step's index, advanced by the loop.
-    fn step_index(&mut self) -> &mut usize;
-    /// Set when the run has ended.
-    fn done_flag(&mut self) -> &mut bool;
-    /// Commands for the next tick and those held during the tick under way.
-    fn commands(&mut self) -> (&mut Vec<Option<Command>>, &mut Vec<Option<Command>>);
-    /// Motion capture records the bodies at this step.
-    fn sense(&mut self);
-    /// Breakdowns due at time t.
-    fn apply_events(&mut self, rec: &mut Recorder, t: f64);
-    /// The guidance tick; false when the run stops at the safety radius.
-    fn guidance_tick(&mut self, rec: &mut Recorder, t: f64) -> Result<bool>;
-    /// Hull check and recording at time t.
-    fn observe(&mut self, rec: &mut Recorder, t: f64);
-    /// Trackers, actuators and one physics step from time t.
-    fn actuate(&mut self, t: f64) -> Result<()>;
-}
-
-/// One guidance tick of a [`PhysicsPhases`] plant: sense → (guidance at the tick's
-/// first step) → safety and record → actuate and step, from this tick's first physics
-/// step to the next tick's (the last step, at t_end, is only observed).
-pub(crate) fn physics_tick<P: PhysicsPhases>(p: &mut P, rec: &mut Recorder) -> Result<()> {
-    let (dt, ge, total) = p.steps();
-    let (pending, held) = p.commands();
-    std::mem::swap(held, pending);
-    pending.iter_mut().for_each(|c| *c = None);
-    while !*p.done_flag() {
-        let step = *p.step_index();
-        let t = step as f64 * dt;
-        p.sense();
-        p.apply_events(rec, t);
-        if step.is_multiple_of(ge) && step < total && !p.guidance_tick(rec, t)? {
-            *p.done_flag() = true;
-            break;
-        }
-        p.observe(rec, t);
-        if step == total {
-            *p.done_flag() = true;
-            break;
-        }
-        p.actuate(t)?;
-        *p.step_index() += 1;
-        let next = *p.step_index();
-        if next.is_multiple_of(ge) && next < total {
-            break;
-        }
-    }
-    Ok(())
-}
-
 /// A command refused unless every number in it is finite.
 pub(crate) fn finite_command(robot: usize, cmd: Command) -> Result<Command> {
     let finite = match cmd {
@@ -272,14 +219,6 @@ pub(crate) fn finite_command(robot: usize, cmd: Command) -> Result<Command> {
     } else {
         Err(Error::Command(format!("robot {}: {cmd:?} is not finite", robot + 1)))
     }
-}
-
-/// Per body, the fraction of its working physics steps with a clipped actuator command.
-pub(crate) fn saturated_fraction(sat: &[u64], alive_steps: &[u64]) -> Vec<f64> {
-    sat.iter()
-        .zip(alive_steps)
-        .map(|(&s, &a)| if a > 0 { s as f64 / a as f64 } else { 0.0 })
-        .collect()
 }
 
 /// A world being simulated, one guidance tick at a time. [`run`] and the sweeps use
@@ -302,8 +241,14 @@ impl<'w> Simulation<'w> {
         let mut rec = Recorder::new(world, layout, has_est, times, traj);
         let plant: Box<dyn Stepper + Send + 'w> = match &world.plant {
             crate::world::Plant::SingleIntegrator => Box::new(single::SingleIntegrators::new(world, &mut rec)?),
-            crate::world::Plant::Pool(p) => Box::new(pool::PoolVessels::new(world, p, &mut rec)?),
-            crate::world::Plant::Tank(t) => Box::new(tank::TankVehicles::new(world, t, &mut rec)?),
+            crate::world::Plant::Pool(p) => {
+                let plant = pool::PoolVessels::new(world, p, &mut rec)?;
+                Box::new(physics::Physics::new(world, plant, p.rates, &p.mocap, &mut rec))
+            }
+            crate::world::Plant::Tank(t) => {
+                let plant = tank::TankVehicles::new(world, t, &mut rec)?;
+                Box::new(physics::Physics::new(world, plant, t.rates, &t.mocap, &mut rec))
+            }
         };
         Ok(Simulation { world, rec, plant })
     }

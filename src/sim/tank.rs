@@ -1,25 +1,25 @@
-//! Underwater vehicles in a basin: each guidance tick senses the vehicles by motion
-//! capture (position and yaw, with latency and noise; roll and pitch from the onboard
-//! attitude sensor), runs the 3D DGVF on their virtual coordinates and turns it into a
-//! held world-velocity reference with a yaw-rate feedforward (the USV law on the
-//! horizontal part); then the physics steps of the tick run the onboard tracker
-//! (surge, sway, heave, yaw), thrust allocation and motor lag, checking hulls and
-//! recording at every step.
+//! Underwater vehicles in a basin, the phases a
+//! [`PhysicsDriver`](crate::sim::physics::PhysicsDriver) runs: what motion capture sees
+//! of a vehicle (position and yaw; roll and pitch come from the onboard attitude
+//! sensor), the held world-velocity reference with a yaw-rate feedforward (the USV law
+//! on the horizontal part) from each tick's 3D DGVF velocity, the onboard tracker
+//! (surge, sway, heave, yaw), thrust allocation and motor lag at every physics step,
+//! the rapier3d step, and the vehicle columns of trajectory.csv.
 
-use crate::engine::integrator::Stats;
 use crate::engine::tank3d::{euler_zyx, qrot, qrot_t, TankPhysics};
 use crate::error::{Error, Result};
-use crate::guidance::{path_following, path_turn, usv_reference, PathTurn, UsvReference};
+use crate::guidance::{path_turn, usv_reference, PathTurn, UsvReference};
 use crate::safety::{HullPose, Rotation};
+use crate::sim::mocap::Fix;
 use crate::sim::onboard::Onboard;
+use crate::sim::physics::{Actuated, Filtered, Guided, PhysicsPhases};
 use crate::sim::recorder::Recorder;
+use crate::sim::shield::Shield;
 use crate::sim::trajectory::VehicleSample;
-use crate::sim::{finite_command, physics_tick, saturated_fraction, Command, PhysicsPhases, State, Stepper};
+use crate::sim::{Command, State};
 use crate::vessel::rov::rov_track;
 use crate::vessel::wrap;
 use crate::world::{Tank, World};
-use rand::{Rng, SeedableRng};
-use std::collections::VecDeque;
 
 /// Largest speed over ground a tank run accepts (m/s).
 const MAX_TANK_SPEED: f64 = 150.0;
@@ -44,25 +44,13 @@ struct HeldTurn {
     started: bool,
 }
 
-/// The tank plant of a world, ready to step.
+/// The tank plant of a world: its rapier3d world and what each vehicle holds onboard.
 pub(crate) struct TankVehicles<'w> {
     world: &'w World,
     tank: &'w Tank,
     phys: TankPhysics,
-    /// The vehicles' onboard virtual coordinates.
-    ob: Onboard<'w>,
-    total: usize,
-    step: usize,
-    /// Per physics step and vehicle: x, y, z, yaw, and the velocity through the water
-    /// (world frame, 3).
-    history: VecDeque<Vec<[f64; 7]>>,
-    keep: usize,
-    lag: usize,
-    rng: rand_chacha::ChaCha8Rng,
     /// Held world-velocity reference (3) and its yaw-rate feedforward.
     refs: Vec<([f64; 3], f64)>,
-    /// Each vehicle's velocity for the tick and whether it is held still (a command).
-    nominal: Vec<([f64; 3], bool)>,
     held_turn: Vec<HeldTurn>,
     /// The reference at the current physics step: world velocity and yaw-rate feedforward.
     now_ref: Vec<([f64; 3], f64)>,
@@ -72,30 +60,21 @@ pub(crate) struct TankVehicles<'w> {
     thrust: Vec<Vec<f64>>,
     cmd: Vec<f64>,
     wrench: Vec<[f64; 6]>,
-    sat: Vec<u64>,
     /// Whether the last physics step's allocation clipped, per vehicle (recorded).
     clipped: Vec<bool>,
-    alive_steps: Vec<u64>,
-    done: bool,
-    pending: Vec<Option<Command>>,
-    held: Vec<Option<Command>>,
 }
 
 impl<'w> TankVehicles<'w> {
     pub(crate) fn new(world: &'w World, tank: &'w Tank, rec: &mut Recorder<'w>) -> Result<Self> {
         let n = world.len();
-        let dt = tank.rates.physics_dt;
         let starts: Vec<_> = (0..n)
             .map(|i| {
                 let p = world.positions[i];
                 (tank.vehicle.clone(), [p[0], p[1], p[2], tank.headings[i]])
             })
             .collect();
-        let phys = TankPhysics::new(tank.size, tank.center, dt, tank.currents.clone(), starts)?;
+        let phys = TankPhysics::new(tank.size, tank.center, tank.rates.physics_dt, tank.currents.clone(), starts)?;
         rec.traj.vehicles.reserve(rec.times.len() * n);
-        let ob = Onboard::new(world, rec);
-        let lag = tank.rates.delay_steps(tank.mocap.latency_s);
-        let keep = lag + tank.rates.guidance_every + 1;
         let m = tank.vehicle.thrusters.len();
         let (v, g) = (&tank.vehicle, &tank.vehicle.file.tracker);
         // a cap above what the thrusters hold steady only saturates them (`check` warns)
@@ -108,208 +87,29 @@ impl<'w> TankVehicles<'w> {
             world,
             tank,
             phys,
-            ob,
-            total: (world.time.t_end / dt).round() as usize,
-            step: 0,
-            history: VecDeque::with_capacity(keep + 1),
-            keep,
-            lag,
-            rng: rand_chacha::ChaCha8Rng::seed_from_u64(world.seed ^ 0x7461_6e6b_0000_0001),
             refs: vec![([0.0; 3], 0.0); n],
-            nominal: vec![([0.0; 3], false); n],
             held_turn: vec![HeldTurn::default(); n],
             now_ref: vec![([0.0; 3], 0.0); n],
             caps,
             thrust: vec![vec![0.0; m]; n],
             cmd: vec![0.0; m],
             wrench: vec![[0.0; 6]; n],
-            sat: vec![0; n],
             clipped: vec![false; n],
-            alive_steps: vec![0; n],
-            done: false,
-            pending: vec![None; n],
-            held: vec![None; n],
         })
-    }
-
-    fn gaussian(&mut self) -> f64 {
-        let u1: f64 = self.rng.random::<f64>().max(1e-300);
-        let u2: f64 = self.rng.random::<f64>();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    }
-
-    /// Record the vehicles' poses at this physics step (reusing the oldest buffer).
-    fn sense_bodies(&mut self) {
-        let n = self.phys.len();
-        let mut poses = if self.history.len() >= self.keep {
-            self.history.pop_front().unwrap_or_default()
-        } else {
-            vec![[0.0; 7]; n]
-        };
-        for (i, p) in poses.iter_mut().enumerate() {
-            let s = self.phys.state(i);
-            let vr = qrot(s.quat, [s.nu[0] - s.nu_c[0], s.nu[1] - s.nu_c[1], s.nu[2] - s.nu_c[2]]);
-            *p = [s.pos[0], s.pos[1], s.pos[2], yaw(s.quat), vr[0], vr[1], vr[2]];
-        }
-        self.history.push_back(poses);
-    }
-
-    fn events(&mut self, rec: &mut Recorder, t: f64) {
-        self.ob.events(rec, t, self.tank.rates.physics_dt);
-    }
-
-    /// The guidance tick at time t; false when the run stops at the safety radius.
-    fn guide_tick(&mut self, rec: &mut Recorder, t: f64) -> Result<bool> {
-        let (world, tank, n) = (self.world, self.tank, self.world.len());
-        let l = self.ob.guide.layout;
-        let meas_at = self.history.len().saturating_sub(1 + self.lag);
-        for i in 0..n {
-            if !self.ob.guide.alive[i] {
-                continue;
-            }
-            let meas = self.history[meas_at][i];
-            let sd = tank.mocap.position_noise_m;
-            let p = [
-                meas[0] + sd * self.gaussian(),
-                meas[1] + sd * self.gaussian(),
-                meas[2] + sd * self.gaussian(),
-            ];
-            self.ob.guide.set_position(&mut self.ob.y, i, &p);
-        }
-        self.ob.rates(t)?;
-        for i in 0..n {
-            rec.wdot[i] = self.ob.f[l.w(i)];
-            if self.ob.guide.alive[i] {
-                self.nominal[i] = self.nominal_velocity(i, meas_at);
-            }
-        }
-        if let Some(sh) = &mut rec.shield {
-            self.shield_inputs(sh, meas_at);
-            sh.apply(t);
-            for i in 0..n {
-                if sh.changed[i] {
-                    // a filtered velocity is held still over the tick, as a command is
-                    self.nominal[i] = (sh.u[i], true);
-                }
-            }
-        }
-        for i in 0..n {
-            if self.ob.guide.alive[i] {
-                let (u, hold) = self.nominal[i];
-                self.vehicle_reference(i, meas_at, u, hold);
-            }
-        }
-        let t_next = (t + tank.rates.tick_period()).min(world.time.t_end);
-        if !self.ob.integrate(rec, t, t_next)? {
-            let y = std::mem::take(&mut self.ob.y);
-            self.record(rec, &y, t);
-            self.ob.y = y;
-            return Ok(false);
-        }
-        Ok(true)
-    }
-
-    /// Vehicle i's reference for the tick: 3D DGVF from its fix, the observer's
-    /// estimate subtracted, the USV law on the horizontal part (or a command).
-    /// The barrier filter's view of the tick: fixes, velocities over ground, |φ|, and
-    /// which vehicles it steers (working, on DGVF or a velocity command).
-    fn shield_inputs(&self, sh: &mut crate::sim::shield::Shield, meas_at: usize) {
-        let l = self.ob.guide.layout;
-        let y = &self.ob.y;
-        for i in 0..self.world.len() {
-            let s = self.phys.state(i);
-            sh.positions[i] = [y[l.x(i)], y[l.x(i) + 1], y[l.x(i) + 2]];
-            sh.velocities[i] = s.vel;
-            sh.headings[i] = self.history[meas_at][i][3];
-            let f = self.world.path.eval(y[l.w(i)]).f;
-            let d = [y[l.x(i)] - f[0], y[l.x(i) + 1] - f[1], y[l.x(i) + 2] - f[2]];
-            sh.phi[i] = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            sh.controlled[i] = self.ob.guide.alive[i]
-                && !matches!(
-                    self.held[i],
-                    Some(Command::SurgeYawRate { .. } | Command::Wrench { .. } | Command::BodyVelocity { .. })
-                );
-            sh.u[i] = self.nominal[i].0;
-        }
-    }
-
-    /// Vehicle i's velocity for the tick: DGVF from its fix with the observer's
-    /// estimate subtracted, or the command given from outside (then true).
-    fn nominal_velocity(&mut self, i: usize, meas_at: usize) -> ([f64; 3], bool) {
-        let (world, tank) = (self.world, self.tank);
-        let l = self.ob.guide.layout;
-        let y = &self.ob.y;
-        let p = world.path.eval(y[l.w(i)]);
-        let pf = path_following(&p, &y[l.x(i)..l.x(i) + 3], &world.gains(), world.direction, 3);
-        let mut u = pf.u;
-        if let Some(obs) = &mut self.ob.eso {
-            let (cur, ge, dt) = (meas_at, tank.rates.guidance_every, tank.rates.physics_dt);
-            let moved = (cur >= ge).then(|| {
-                let mut m = [0.0; 3];
-                for e in self.history.range(cur + 1 - ge..=cur) {
-                    for j in 0..3 {
-                        m[j] += dt * e[i][4 + j];
-                    }
-                }
-                m
-            });
-            let d = obs.update(i, &y[l.x(i)..l.x(i) + 3], moved.as_ref().map(|m| &m[..]));
-            for j in 0..3 {
-                u[j] -= d[j];
-            }
-        }
-        match self.held[i] {
-            Some(Command::Velocity(v)) => (v, true),
-            _ => (u, false),
-        }
-    }
-
-    /// Vehicle i's references for the tick from its velocity `u`; `commanded`: u is held
-    /// still over the tick (a command, or the filter's).
-    fn vehicle_reference(&mut self, i: usize, meas_at: usize, u: [f64; 3], commanded: bool) {
-        let (world, tank) = (self.world, self.tank);
-        let l = self.ob.guide.layout;
-        let p = world.path.eval(self.ob.y[l.w(i)]);
-        let psi_meas = self.history[meas_at][i][3] + tank.mocap.heading_noise_rad * self.gaussian();
-        let s = self.phys.state(i);
-        let r: UsvReference = usv_reference(
-            [u[0], u[1]],
-            &p,
-            self.ob.f[l.w(i)],
-            [s.vel[0], s.vel[1]],
-            &world.gains(),
-            world.direction,
-            psi_meas,
-            yaw(s.quat),
-        );
-        self.refs[i] = (
-            [r.velocity[0], r.velocity[1], u[2]],
-            if commanded { 0.0 } else { r.turn_rate },
-        );
-        let w = self.ob.y[l.w(i)];
-        self.held_turn[i] = HeldTurn {
-            at_tick: (!commanded).then(|| {
-                (
-                    path_turn(&world.path, w, self.ob.f[l.w(i)]),
-                    p.df[2] * self.ob.f[l.w(i)],
-                )
-            }),
-            ..HeldTurn::default()
-        };
     }
 
     /// Vehicle i's reference at time t within the tick (docs/model.md, "Underwater
     /// vehicles"): the held velocity's horizontal part turned by the angle its turn rate
     /// has swept since the tick, turn rate and horizontal speed moved on by the path's
     /// change at the onboard ω, the vertical part by the change of f′_z ω̇ there.
-    fn turn_reference(&mut self, i: usize, t: f64) -> ([f64; 3], f64) {
+    fn turn_reference(&mut self, i: usize, ob: &Onboard, t: f64) -> ([f64; 3], f64) {
         let (v, r_ff) = self.refs[i];
         let h = &mut self.held_turn[i];
         let Some((p0, vz0)) = h.at_tick else {
             return (v, r_ff);
         };
-        let q = self.ob.guide.layout.w(i);
-        let (w, wd) = (self.ob.at(q, self.ob.weight(t)), self.ob.f[q]);
+        let q = ob.guide.layout.w(i);
+        let (w, wd) = (ob.at(q, ob.weight(t)), ob.f[q]);
         let now = path_turn(&self.world.path, w, wd);
         let rate = r_ff + now.turn_rate - p0.turn_rate;
         if h.started {
@@ -331,38 +131,8 @@ impl<'w> TankVehicles<'w> {
         )
     }
 
-    /// Hull check and recording at time t.
-    fn check_and_record(&mut self, rec: &mut Recorder, t: f64) {
-        let n = self.world.len();
-        let l = self.ob.guide.layout;
-        let a = self.ob.weight(t);
-        if rec.safety.is_some() {
-            rec.poses.clear();
-            rec.omegas.clear();
-            rec.xdot.clear();
-            for i in 0..n {
-                let s = self.phys.state(i);
-                let q = Rotation::from_xyzw(s.quat[0], s.quat[1], s.quat[2], s.quat[3]);
-                rec.poses.push(HullPose { p: s.pos, q });
-                rec.xdot.push(s.vel);
-                let k = l.w(i);
-                rec.omegas.push(self.ob.at(k, a));
-            }
-            if let Some(m) = &mut rec.safety {
-                m.tick(t, &rec.poses, &rec.xdot, &rec.omegas);
-            }
-        }
-        if rec.next < rec.times.len() && t >= rec.times[rec.next] - 0.5 * self.tank.rates.physics_dt {
-            self.ob.interpolate(a);
-            let y = std::mem::take(&mut self.ob.y_rec);
-            self.record(rec, &y, t);
-            self.ob.y_rec = y;
-            rec.next += 1;
-        }
-    }
-
     /// One sample: true positions with the virtual coordinates, and the vehicle states.
-    fn record(&self, rec: &mut Recorder, y: &[f64], t: f64) {
+    fn record_sample(&self, rec: &mut Recorder, y: &[f64], t: f64) {
         let l = rec.l;
         let mut buf = std::mem::take(&mut rec.buf);
         buf.copy_from_slice(y);
@@ -389,14 +159,14 @@ impl<'w> TankVehicles<'w> {
     }
 
     /// Vehicle i's generalised force from its tracker (or a command).
-    fn tracker(&self, i: usize) -> [f64; 6] {
+    fn tracker(&self, i: usize, held: Option<Command>) -> [f64; 6] {
         let veh = self.phys.vehicle(i);
         let g = &veh.file.tracker;
         let (max_speed, max_yaw_rate) = self.caps;
         let s = self.phys.state(i);
         let up = qrot_t(s.quat, [0.0, 0.0, 1.0]);
         let psi = yaw(s.quat);
-        let (ud, rd) = match self.held[i] {
+        let (ud, rd) = match held {
             Some(Command::Wrench { tau1, tau2 }) => return [tau1, 0.0, 0.0, 0.0, 0.0, tau2],
             Some(Command::SurgeYawRate { surge, yaw_rate }) => ([surge, 0.0, 0.0], yaw_rate),
             Some(Command::BodyVelocity {
@@ -424,36 +194,6 @@ impl<'w> TankVehicles<'w> {
             }
         };
         rov_track(veh, &s.nu, [ud[0], ud[1], ud[2], rd], s.nu_c, [0.0; 3], up)
-    }
-
-    /// Trackers, allocation, motor lag, then one physics step from time t.
-    fn drive(&mut self, t: f64) -> Result<()> {
-        let dt = self.tank.rates.physics_dt;
-        for i in 0..self.world.len() {
-            let veh = self.phys.vehicle(i);
-            let tm = veh.file.limits.time_constant;
-            if self.ob.guide.alive[i] {
-                self.now_ref[i] = self.turn_reference(i, t);
-                let tau = self.tracker(i);
-                let veh = self.phys.vehicle(i);
-                let clipped = veh.allocate(&tau, &mut self.cmd);
-                self.alive_steps[i] += 1;
-                self.sat[i] += u64::from(clipped);
-                self.clipped[i] = clipped;
-                // first-order motor lag, exact over the step for a held command
-                let k = if tm > 0.0 { 1.0 - (-dt / tm).exp() } else { 1.0 };
-                for (f, c) in self.thrust[i].iter_mut().zip(&self.cmd) {
-                    *f += k * (c - *f);
-                }
-            } else {
-                // a broken vehicle's thrusters stop: it drifts and rises or sinks
-                self.thrust[i].iter_mut().for_each(|f| *f = 0.0);
-                self.clipped[i] = false;
-            }
-            self.wrench[i] = self.phys.vehicle(i).wrench(&self.thrust[i]);
-        }
-        self.phys.step(&self.wrench);
-        self.plausible(t + dt)
     }
 
     /// Stop a run whose physics left the range where its numbers mean anything.
@@ -486,85 +226,121 @@ impl<'w> TankVehicles<'w> {
 }
 
 impl PhysicsPhases for TankVehicles<'_> {
-    fn steps(&self) -> (f64, usize, usize) {
-        (self.tank.rates.physics_dt, self.tank.rates.guidance_every, self.total)
-    }
-    fn step_index(&mut self) -> &mut usize {
-        &mut self.step
-    }
-    fn done_flag(&mut self) -> &mut bool {
-        &mut self.done
-    }
-    fn commands(&mut self) -> (&mut Vec<Option<Command>>, &mut Vec<Option<Command>>) {
-        (&mut self.pending, &mut self.held)
-    }
-    fn sense(&mut self) {
-        self.sense_bodies();
-    }
-    fn apply_events(&mut self, rec: &mut Recorder, t: f64) {
-        self.events(rec, t);
-    }
-    fn guidance_tick(&mut self, rec: &mut Recorder, t: f64) -> Result<bool> {
-        self.guide_tick(rec, t)
-    }
-    fn observe(&mut self, rec: &mut Recorder, t: f64) {
-        self.check_and_record(rec, t);
-    }
-    fn actuate(&mut self, t: f64) -> Result<()> {
-        self.drive(t)
-    }
-}
+    const DIM: usize = 3;
+    const MOCAP_SALT: u64 = 0x7461_6e6b_0000_0001;
 
-impl Stepper for TankVehicles<'_> {
-    fn time(&self) -> f64 {
-        self.step.min(self.total) as f64 * self.tank.rates.physics_dt
+    fn len(&self) -> usize {
+        self.phys.len()
     }
 
-    fn done(&self) -> bool {
-        self.done
-    }
-
-    fn tick(&mut self, rec: &mut Recorder) -> Result<()> {
-        physics_tick(self, rec)
-    }
-
-    fn state(&self, _rec: &Recorder, out: &mut State) {
-        let n = self.world.len();
-        let t = self.time();
-        out.clear(t, n);
-        for i in 0..n {
-            let s = self.phys.state(i);
-            let (omega, wdot, hat) = self.ob.virtual_state(i, t);
-            let p = self.world.path.eval(omega);
-            out.positions.push(s.pos);
-            out.velocities.push(s.vel);
-            out.headings.push(yaw(s.quat));
-            out.attitude.push(euler_zyx(s.quat));
-            out.omega.push(omega);
-            out.omega_dot.push(wdot);
-            out.omega_hat.push(hat);
-            out.phi.push([s.pos[0] - p.f[0], s.pos[1] - p.f[1], s.pos[2] - p.f[2]]);
-            out.alive.push(self.ob.guide.alive[i]);
-            out.body_velocity
-                .push([s.nu[0] - s.nu_c[0], s.nu[1] - s.nu_c[1], s.nu[5]]);
-            let q = Rotation::from_xyzw(s.quat[0], s.quat[1], s.quat[2], s.quat[3]);
-            out.poses.push(HullPose { p: s.pos, q });
+    /// x, y, z, yaw, and the velocity through the water (world frame).
+    fn fix(&self, i: usize) -> Fix {
+        let s = self.phys.state(i);
+        let vr = qrot(s.quat, [s.nu[0] - s.nu_c[0], s.nu[1] - s.nu_c[1], s.nu[2] - s.nu_c[2]]);
+        Fix {
+            position: s.pos,
+            yaw: yaw(s.quat),
+            water_velocity: vr,
         }
     }
 
-    fn command(&mut self, robot: usize, cmd: Command) -> Result<()> {
-        self.pending[robot] = Some(finite_command(robot, cmd)?);
-        Ok(())
+    /// The vehicle's fix itself and its velocity over ground.
+    fn shield_view(&self, i: usize, ob: &Onboard, _fix: &Fix, _ell: f64) -> ([f64; 3], [f64; 3], f64) {
+        let l = ob.guide.layout;
+        let y = &ob.y;
+        let s = self.phys.state(i);
+        let f = self.world.path.eval(y[l.w(i)]).f;
+        let d = [y[l.x(i)] - f[0], y[l.x(i) + 1] - f[1], y[l.x(i) + 2] - f[2]];
+        (
+            [y[l.x(i)], y[l.x(i) + 1], y[l.x(i) + 2]],
+            s.vel,
+            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt(),
+        )
     }
 
-    fn close(&mut self, rec: &mut Recorder) {
-        if !self.done {
-            let t = self.time();
-            self.check_and_record(rec, t);
-        }
+    /// A filtered velocity is held still over the tick, as a command is.
+    fn filtered(&self, sh: &Shield, i: usize) -> Filtered {
+        Filtered::Velocity(sh.u[i])
     }
 
-    fn finish(&self) -> (Stats, Vec<f64>) {
-        (self.ob.ode.stats, saturated_fraction(&self.sat, &self.alive_steps))
+    /// The USV law on the horizontal part of the tick's velocity, its vertical part
+    /// held; a velocity held still over the tick keeps no turn rate of the path's.
+    fn reference(&mut self, i: usize, g: Guided) {
+        let (world, ob, u) = (self.world, g.ob, g.u);
+        let l = ob.guide.layout;
+        let p = world.path.eval(ob.y[l.w(i)]);
+        let s = self.phys.state(i);
+        let r: UsvReference = usv_reference(
+            [u[0], u[1]],
+            &p,
+            ob.f[l.w(i)],
+            [s.vel[0], s.vel[1]],
+            &world.gains(),
+            world.direction,
+            g.psi_meas,
+            yaw(s.quat),
+        );
+        self.refs[i] = (
+            [r.velocity[0], r.velocity[1], u[2]],
+            if g.commanded { 0.0 } else { r.turn_rate },
+        );
+        let w = ob.y[l.w(i)];
+        self.held_turn[i] = HeldTurn {
+            at_tick: (!g.commanded).then(|| (path_turn(&world.path, w, ob.f[l.w(i)]), p.df[2] * ob.f[l.w(i)])),
+            ..HeldTurn::default()
+        };
+    }
+
+    fn hull(&self, i: usize) -> (HullPose, [f64; 3]) {
+        let s = self.phys.state(i);
+        let q = Rotation::from_xyzw(s.quat[0], s.quat[1], s.quat[2], s.quat[3]);
+        (HullPose { p: s.pos, q }, s.vel)
+    }
+
+    fn record(&self, rec: &mut Recorder, y: &[f64], t: f64) {
+        self.record_sample(rec, y, t);
+    }
+
+    /// The tracker's wrench (or a command's) through allocation and the motors' lag; a
+    /// broken vehicle's thrusters stop (it drifts and rises or sinks).
+    fn actuate(&mut self, i: usize, a: Actuated, t: f64) -> bool {
+        let dt = self.tank.rates.physics_dt;
+        let tm = self.phys.vehicle(i).file.limits.time_constant;
+        let clipped = if a.alive {
+            self.now_ref[i] = self.turn_reference(i, a.ob, t);
+            let tau = self.tracker(i, a.held);
+            let clipped = self.phys.vehicle(i).allocate(&tau, &mut self.cmd);
+            // first-order motor lag, exact over the step for a held command
+            let k = if tm > 0.0 { 1.0 - (-dt / tm).exp() } else { 1.0 };
+            for (f, c) in self.thrust[i].iter_mut().zip(&self.cmd) {
+                *f += k * (c - *f);
+            }
+            clipped
+        } else {
+            self.thrust[i].iter_mut().for_each(|f| *f = 0.0);
+            false
+        };
+        self.clipped[i] = clipped;
+        self.wrench[i] = self.phys.vehicle(i).wrench(&self.thrust[i]);
+        clipped
+    }
+
+    /// One rapier3d step.
+    fn advance(&mut self, t: f64) -> Result<()> {
+        self.phys.step(&self.wrench);
+        self.plausible(t + self.tank.rates.physics_dt)
+    }
+
+    fn body_state(&self, i: usize, f: [f64; 3], out: &mut State) {
+        let s = self.phys.state(i);
+        out.positions.push(s.pos);
+        out.velocities.push(s.vel);
+        out.headings.push(yaw(s.quat));
+        out.attitude.push(euler_zyx(s.quat));
+        out.phi.push([s.pos[0] - f[0], s.pos[1] - f[1], s.pos[2] - f[2]]);
+        out.body_velocity
+            .push([s.nu[0] - s.nu_c[0], s.nu[1] - s.nu_c[1], s.nu[5]]);
+        let q = Rotation::from_xyzw(s.quat[0], s.quat[1], s.quat[2], s.quat[3]);
+        out.poses.push(HullPose { p: s.pos, q });
     }
 }
