@@ -222,7 +222,9 @@ impl<'w> PhysicsDriver<'w> {
         if let Some(obs) = &mut self.ob.eso {
             // disturbance observer: the body's own motion through the water (its
             // onboard log and heading) is the known input, so d̂ is the current's drift
-            let moved = self.mocap.moved(i, self.rates.guidance_every, self.rates.physics_dt, dim);
+            let moved = self
+                .mocap
+                .moved(i, self.rates.guidance_every, self.rates.physics_dt, dim);
             let d = obs.update(i, &y[l.x(i)..l.x(i) + dim], moved.as_ref().map(|m| &m[..dim]));
             for j in 0..dim {
                 u[j] -= d[j];

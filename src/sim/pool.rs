@@ -59,7 +59,13 @@ impl<'w> PoolVessels<'w> {
                 )
             })
             .collect();
-        let phys = PoolPhysics::try_new(pool.size, pool.center, pool.rates.physics_dt, pool.currents.clone(), starts)?;
+        let phys = PoolPhysics::try_new(
+            pool.size,
+            pool.center,
+            pool.rates.physics_dt,
+            pool.currents.clone(),
+            starts,
+        )?;
         rec.traj.vessels.reserve(rec.times.len() * n);
         Ok(PoolVessels {
             world,
@@ -128,7 +134,6 @@ impl<'w> PoolVessels<'w> {
         }
     }
 }
-
 
 impl PhysicsPhases for PoolVessels<'_> {
     const DIM: usize = 2;

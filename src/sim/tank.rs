@@ -73,7 +73,13 @@ impl<'w> TankVehicles<'w> {
                 (tank.vehicle.clone(), [p[0], p[1], p[2], tank.headings[i]])
             })
             .collect();
-        let phys = TankPhysics::new(tank.size, tank.center, tank.rates.physics_dt, tank.currents.clone(), starts)?;
+        let phys = TankPhysics::new(
+            tank.size,
+            tank.center,
+            tank.rates.physics_dt,
+            tank.currents.clone(),
+            starts,
+        )?;
         rec.traj.vehicles.reserve(rec.times.len() * n);
         let m = tank.vehicle.thrusters.len();
         let (v, g) = (&tank.vehicle, &tank.vehicle.file.tracker);
