@@ -10,6 +10,14 @@
 //! Covered: stepping, sensing, recording, the Claim 4 gap monitor. Not covered: the
 //! laws (`guidance`), the engines (`engine`), the metrics of a finished run (`analysis`).
 //!
+//! The plants: `single.rs` steps single integrators (one ODE of plant and guidance).
+//! The physics-stepped plants share one driver, `physics.rs` (step counters, commands,
+//! the onboard virtual coordinates of `onboard.rs`, the motion capture of `mocap.rs`,
+//! guidance, hull checks, recording); `pool.rs` and `tank.rs` are only their phases
+//! (what motion capture sees, reference law, actuators, physics step, recorded columns).
+//! A new physics-stepped plant is one such file. `recorder.rs` turns plant steps into
+//! samples, `shield.rs` is the barrier filter in the loop, `trajectory.rs` the samples.
+//!
 //! ```
 //! use platoon::{Command, Simulation};
 //! let world = platoon::load_world(std::path::Path::new("worlds/si-circle.ron"), None)?;
@@ -181,8 +189,10 @@ impl State {
     }
 }
 
-/// What the loop asks of a plant. A plant owns its engine and its sensing; it hands
-/// every plant step to the [`Recorder`] (safety, samples).
+/// What the loop asks of a plant: single integrators implement it themselves, the
+/// physics-stepped plants through their one driver, [`physics::Physics`]. A plant owns
+/// its engine and its sensing; it hands every plant step to the [`Recorder`] (safety,
+/// samples).
 pub(crate) trait Stepper {
     /// Current time (s).
     fn time(&self) -> f64;

@@ -190,16 +190,13 @@ impl<'w> PhysicsDriver<'w> {
                 let q = l.x(i);
                 let psi_meas = self.mocap.heading(i, &self.ob.y[q..q + P::DIM]);
                 let (u, commanded) = self.nominal[i];
-                let ob = &self.ob;
-                plant.reference(
-                    i,
-                    Guided {
-                        ob,
-                        psi_meas,
-                        u,
-                        commanded,
-                    },
-                );
+                let g = Guided {
+                    ob: &self.ob,
+                    psi_meas,
+                    u,
+                    commanded,
+                };
+                plant.reference(i, g);
             }
         }
         let t_next = (t + self.rates.tick_period()).min(self.world.time.t_end);
