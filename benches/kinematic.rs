@@ -19,7 +19,7 @@
 use criterion::{BenchmarkId, Criterion, Throughput};
 use platoon::engine::Kinematic;
 use platoon::engine::Stats;
-use platoon::{parse_unchecked, run_kinematic, World};
+use platoon::{run_kinematic, LoadOptions, World};
 use std::cell::OnceCell;
 use std::hint::black_box;
 use std::path::Path;
@@ -66,7 +66,9 @@ fn circle_world_text(n: usize) -> String {
 
 fn circle_world(n: usize) -> World {
     let text = circle_world_text(n);
-    parse_unchecked(&text, Path::new(&format!("<bench-circle-{n}>")), None)
+    LoadOptions::new()
+        .check(false)
+        .parse(&text, Path::new(&format!("<bench-circle-{n}>")))
         .unwrap_or_else(|e| panic!("bench world for N = {n}: {e}"))
 }
 

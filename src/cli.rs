@@ -512,7 +512,10 @@ fn cmd_run(a: RunArgs) -> Result<i32> {
     if let Some(out) = &a.out {
         out_not_over_input(out, &a.world, "world file")?;
     }
-    let mut w = crate::world::load_with_limits(&a.world, a.seed, &a.limits)?;
+    let mut w = crate::world::LoadOptions::new()
+        .seed(a.seed)
+        .limits(a.limits)
+        .load(&a.world)?;
     if a.safety_filter {
         w = crate::world::with_safety_filter(&w)?;
     }
@@ -847,7 +850,12 @@ fn cmd_check(
     json: bool,
     limits: &crate::config::WorkLimits,
 ) -> Result<i32> {
-    let w = match crate::world::load_unchecked_with_limits(world, seed, limits) {
+    let w = match crate::world::LoadOptions::new()
+        .seed(seed)
+        .limits(*limits)
+        .check(false)
+        .load(world)
+    {
         Ok(w) => w,
         Err(e) => {
             eprintln!("error: {e}");

@@ -48,7 +48,7 @@ pub use path::{Path, PathPoint};
 pub use sim::{run, run_kinematic, Command, Run, Simulation, State};
 pub use sim::{RobotSample, Trajectory};
 pub use world::{assess, Assessment, Verdict};
-pub use world::{load as load_world, load_unchecked, parse_unchecked, World, WorldFile};
+pub use world::{load as load_world, LoadOptions, World, WorldFile};
 
 #[doc = include_str!("../README.md")]
 #[cfg(doctest)]

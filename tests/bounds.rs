@@ -415,14 +415,14 @@ fn check_prints_no_inf_or_nan_at_extreme_accepted_gains() {
 
 #[test]
 fn work_limits_refuse_past_the_defaults_and_can_be_raised() {
-    use platoon::{world::load_with_limits, WorkLimits};
+    use platoon::{LoadOptions, WorkLimits};
     let p = Path::new(ROOT).join("worlds/pool-circle.ron");
-    assert!(load_with_limits(&p, None, &WorkLimits::default()).is_ok());
+    assert!(LoadOptions::new().load(&p).is_ok());
     let small = WorkLimits {
         max_steps: 1000,
         ..WorkLimits::default()
     };
-    let e = load_with_limits(&p, None, &small).unwrap_err().to_string();
+    let e = LoadOptions::new().limits(small).load(&p).unwrap_err().to_string();
     // 60 s at 200 Hz for 3 vessels = 36,000 body steps
     assert!(
         e.contains("plant.Pool.physics_hz") && e.contains("36000") && e.contains("--max-steps"),
@@ -432,30 +432,28 @@ fn work_limits_refuse_past_the_defaults_and_can_be_raised() {
         max_memory_bytes: 1000,
         ..WorkLimits::default()
     };
-    let e = load_with_limits(&p, None, &small).unwrap_err().to_string();
+    let e = LoadOptions::new().limits(small).load(&p).unwrap_err().to_string();
     assert!(e.contains("time.sample_rate_hz") && e.contains("--max-memory"), "{e}");
     // a memory estimate independent of the program: 60 s × 20 Hz + 2 samples, 3 robots
     let raised = WorkLimits {
         max_memory_bytes: 1202 * 3 * 600,
         ..WorkLimits::default()
     };
-    assert!(load_with_limits(&p, None, &raised).is_ok());
+    assert!(LoadOptions::new().limits(raised).load(&p).is_ok());
 }
 
 #[test]
 fn the_solver_step_budget_stops_a_run() {
-    use platoon::{world::load_with_limits, WorkLimits};
+    use platoon::{LoadOptions, WorkLimits};
     let p = Path::new(ROOT).join("worlds/si-circle.ron");
     // si-circle takes about 2,100 integrator steps for 3 robots
-    let w = load_with_limits(
-        &p,
-        None,
-        &WorkLimits {
+    let w = LoadOptions::new()
+        .limits(WorkLimits {
             max_steps: 3 * 500,
             ..WorkLimits::default()
-        },
-    )
-    .unwrap();
+        })
+        .load(&p)
+        .unwrap();
     let e = platoon::run(&w, &mut |_| {})
         .expect_err("the budget must stop the run")
         .to_string();

@@ -7,7 +7,7 @@
 #[path = "common/rect.rs"]
 mod rect;
 
-use platoon::{parse_unchecked, run};
+use platoon::{run, LoadOptions};
 use rect::distance;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -29,7 +29,7 @@ fn world_at_physics_rate(name: &str) -> platoon::World {
         &text[..i],
         &text[i + "time: (".len()..]
     );
-    parse_unchecked(&text, Path::new(&path), None).unwrap()
+    LoadOptions::new().check(false).parse(&text, Path::new(&path)).unwrap()
 }
 
 struct Check {

@@ -298,7 +298,10 @@ fn a_tank_world_at_rate_1_is_flagged_and_the_shipped_rate_passes() {
         .iter()
         .any(|m| m.contains("asks for more than BlueROV2 Heavy")));
     // the same computation through the library
-    let w = platoon::load_unchecked(&Path::new(ROOT).join("worlds/tank-lissajous3d.ron"), None).unwrap();
+    let w = platoon::LoadOptions::new()
+        .check(false)
+        .load(&Path::new(ROOT).join("worlds/tank-lissajous3d.ron"))
+        .unwrap();
     let Plant::Tank(t) = &w.plant else { panic!() };
     let veh: &Vehicle = &t.vehicle;
     assert!((veh.max_steady_surge() - u_max).abs() < 1e-3 * u_max);

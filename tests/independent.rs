@@ -4,7 +4,7 @@
 
 use platoon::engine::Kinematic;
 use platoon::engine::StiffSystem;
-use platoon::{evaluate, parse_unchecked, run_kinematic};
+use platoon::{evaluate, run_kinematic, LoadOptions};
 use std::path::Path;
 
 const RHO: f64 = 0.8;
@@ -103,7 +103,10 @@ fn matches_a_direct_rk4_integration_with_estimator_and_disturbance() {
         ROBOTS,
         "disturbances: [(robots: All, kind: Constant([0.05, -0.08]))],",
     );
-    let w = parse_unchecked(&text, Path::new("x.ron"), None).unwrap();
+    let w = LoadOptions::new()
+        .check(false)
+        .parse(&text, Path::new("x.ron"))
+        .unwrap();
     let run = run_kinematic(&w, &mut |_| {}).unwrap();
     let tr = &run.trajectory;
     let y0: Vec<f64> = vec![
@@ -153,7 +156,10 @@ fn estimator_error_decays_at_the_rate_of_its_slowest_eigenvalue() {
         "",
     )
     .replace("sample_rate_hz: 10.0", "sample_rate_hz: 200.0");
-    let w = parse_unchecked(&text, Path::new("x.ron"), None).unwrap();
+    let w = LoadOptions::new()
+        .check(false)
+        .parse(&text, Path::new("x.ron"))
+        .unwrap();
     let run = run_kinematic(&w, &mut |_| {}).unwrap();
     let tr = &run.trajectory;
     // envelope: largest |ω̂ᵢ − ω*| over a window longer than the oscillation period
@@ -193,7 +199,10 @@ fn on_the_path_the_field_reduces_to_s_times_f_prime() {
         let text = format!(
             "World(name: \"x\", path: {path}, robots: Explicit([{robots}]), controller: Dgvf(k: {k}, c: 2.0, sensing_radius: 1.0, safety_radius: 0.7), time: (t_end: 10.0))"
         );
-        let w = parse_unchecked(&text, Path::new("x.ron"), None).unwrap();
+        let w = LoadOptions::new()
+            .check(false)
+            .parse(&text, Path::new("x.ron"))
+            .unwrap();
         let mut sys = Kinematic::new(&w);
         let y = sys.initial_state();
         let mut dy = vec![0.0; y.len()];
@@ -217,7 +226,7 @@ fn on_the_path_the_field_reduces_to_s_times_f_prime() {
 fn expression_paths_have_the_hand_derived_derivatives() {
     // x = 0.8 cos w / D, y = 0.8 sin w cos w / D, D = 1 + 0.3 sin² w
     let text = "World(name: \"x\", path: Expression(x: \"s*cos(w)/(1 + a*sin(w)^2)\", y: \"s*sin(w)*cos(w)/(1+a*sin(w)^2)\", period: 6.283185307179586, params: {\"s\": 0.8, \"a\": 0.3}), robots: Explicit([(position: [0.0, 0.0], omega: 0.0)]), controller: Dgvf(k: [1.0, 1.0], c: 1.0, sensing_radius: 1.0, safety_radius: 0.5), time: (t_end: 10.0))";
-    let w = parse_unchecked(text, Path::new("x.ron"), None).unwrap();
+    let w = LoadOptions::new().check(false).parse(text, Path::new("x.ron")).unwrap();
     for k in 0..50 {
         let t = -3.0 + 0.13 * k as f64;
         let (s, c) = t.sin_cos();
@@ -250,7 +259,10 @@ fn a_squeezed_platoon_never_steps_through_r() {
     let text = world_text("Exact", robots, "")
         .replace("c: 2.0", "c: 2000.0")
         .replace("rtol: 1e-8, atol: 1e-10", "rtol: 1e-5, atol: 1e-6");
-    let w = parse_unchecked(&text, Path::new("x.ron"), None).unwrap();
+    let w = LoadOptions::new()
+        .check(false)
+        .parse(&text, Path::new("x.ron"))
+        .unwrap();
     let run = run_kinematic(&w, &mut |_| {}).unwrap();
     let m = evaluate(&run.trajectory, &w.metrics, w.safety_radius, w.sensing_radius);
     assert!(run

@@ -24,7 +24,9 @@ fn world_with(path: &str) -> String {
 /// The error of parsing `path` in a world named bad.ron, and how long it took.
 fn refused(path: &str) -> (String, Duration) {
     let t = Instant::now();
-    let e = platoon::parse_unchecked(&world_with(path), std::path::Path::new("bad.ron"), None)
+    let e = platoon::LoadOptions::new()
+        .check(false)
+        .parse(&world_with(path), std::path::Path::new("bad.ron"))
         .err()
         .unwrap_or_else(|| panic!("accepted: {}", &path[..path.len().min(200)]))
         .to_string();
@@ -43,7 +45,9 @@ fn assert_refused(path: &str, field: &str, parts: &[&str]) {
 
 fn accepted(path: &str) -> platoon::World {
     let t = Instant::now();
-    let w = platoon::parse_unchecked(&world_with(path), std::path::Path::new("ok.ron"), None)
+    let w = platoon::LoadOptions::new()
+        .check(false)
+        .parse(&world_with(path), std::path::Path::new("ok.ron"))
         .unwrap_or_else(|e| panic!("{path}: {e}"));
     assert!(t.elapsed() < Duration::from_secs(2), "{path}: took {:?}", t.elapsed());
     w

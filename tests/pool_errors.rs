@@ -10,7 +10,7 @@
 mod common;
 use common::platoon;
 
-use platoon::{load_unchecked, load_world, Error};
+use platoon::{load_world, Error, LoadOptions};
 use std::path::{Path, PathBuf};
 
 /// A valid pool world (as worlds/pool-circle.ron) whose vessel is `vessel.ron` next to it.
@@ -150,14 +150,16 @@ fn assert_has(msg: &str, parts: &[&str]) {
     assert!(!msg.contains("panicked"), "the message looks like a panic:\n  {msg}");
 }
 
-/// Loading the case's world must fail; `load_world` and `load_unchecked` must agree.
+/// Loading the case's world must fail; `load_world` and an unchecked load must agree.
 fn load_err(c: &Case) -> Error {
     let err = load_world(&c.world, None)
         .err()
         .unwrap_or_else(|| panic!("expected an error, the world was accepted"));
-    let unchecked = load_unchecked(&c.world, None)
+    let unchecked = LoadOptions::new()
+        .check(false)
+        .load(&c.world)
         .err()
-        .unwrap_or_else(|| panic!("load_unchecked accepted what load_world refused: {err}"));
+        .unwrap_or_else(|| panic!("the unchecked load accepted what load_world refused: {err}"));
     assert_eq!(err.to_string(), unchecked.to_string());
     println!("{err}");
     err

@@ -1,6 +1,6 @@
 //! SPEC §4 pool rows with the default vessel (vessels/huster-0.3.ron) on rapier2d.
 
-use platoon::{evaluate, load_world, parse_unchecked, run, Metrics, Trajectory, World};
+use platoon::{evaluate, load_world, run, LoadOptions, Metrics, Trajectory, World};
 use std::path::Path;
 
 fn go(w: &World) -> (Trajectory, Metrics, Vec<f64>) {
@@ -133,7 +133,10 @@ fn halving_the_physics_step_does_not_change_the_result() {
     let text = std::fs::read_to_string("worlds/pool-circle.ron")
         .unwrap()
         .replace("physics_hz: 200.0", "physics_hz: 400.0");
-    let w2 = parse_unchecked(&text, Path::new("worlds/pool-circle.ron"), None).unwrap();
+    let w2 = LoadOptions::new()
+        .check(false)
+        .parse(&text, Path::new("worlds/pool-circle.ron"))
+        .unwrap();
     let (a, ma, _) = go(&w);
     let (b, mb, _) = go(&w2);
     assert_eq!(a.len(), b.len());

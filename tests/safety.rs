@@ -3,7 +3,7 @@
 
 use platoon::safety::{guaranteed_clearance, hull_distance, HullPose, HullShape};
 use platoon::vessel::Hull;
-use platoon::{evaluate, load_world, parse_unchecked, run, Path};
+use platoon::{evaluate, load_world, run, LoadOptions, Path};
 use std::path::Path as FsPath;
 use std::process::Command;
 
@@ -110,7 +110,10 @@ fn a_world_built_to_be_safe_has_no_contact() {
         "    time: (t_end: 60.0),",
         "    time: (t_end: 60.0),\n    safety: (hull: Vessel(\"../vessels/huster-0.3.ron\"), margin: 0.05),",
     );
-    let w = parse_unchecked(&text, FsPath::new("worlds/si-circle.ron"), None).unwrap();
+    let w = LoadOptions::new()
+        .check(false)
+        .parse(&text, FsPath::new("worlds/si-circle.ron"))
+        .unwrap();
     let r = run(&w, &mut |_| {}).unwrap();
     let s = r.safety.unwrap();
     assert_eq!(s.hull_contacts, 0);

@@ -2,12 +2,15 @@
 //! as `run`; commands from outside move the robots as their own closed forms say.
 
 use platoon::output::{contacts_csv, trajectory_csv};
-use platoon::{parse_unchecked, run, Command, Error, Simulation, World};
+use platoon::{run, Command, Error, LoadOptions, Simulation, World};
 use std::path::Path;
 
 fn world(file: &str, edit: impl Fn(String) -> String) -> World {
     let text = std::fs::read_to_string(file).unwrap();
-    parse_unchecked(&edit(text), Path::new(file), None).unwrap()
+    LoadOptions::new()
+        .check(false)
+        .parse(&edit(text), Path::new(file))
+        .unwrap()
 }
 
 fn short(t_end: f64) -> impl Fn(String) -> String {

@@ -6,7 +6,7 @@
 use platoon::engine::TankPhysics;
 use platoon::sweep::Sweep;
 use platoon::vessel::{Current, CurrentSpec, Grid, Vehicle};
-use platoon::{load_world, parse_unchecked};
+use platoon::{load_world, LoadOptions};
 use std::path::Path;
 
 fn spec(s: &str) -> Current {
@@ -194,22 +194,28 @@ fn three_d_currents_are_for_tanks_and_errors_name_the_field() {
         "Uniform(velocity: (0.1, 0.0), vertical: 0.1)",
         "DepthShear(base: (0.1, 0.0), per_metre: (0.01, 0.0))",
     ] {
-        let e = parse_unchecked(&with(&pool, c), Path::new("worlds/p.ron"), None)
+        let e = LoadOptions::new()
+            .check(false)
+            .parse(&with(&pool, c), Path::new("worlds/p.ron"))
             .unwrap_err()
             .to_string();
         assert!(
             e.contains("plant.Pool.currents[0]") && e.contains("needs a tank"),
             "{e}"
         );
-        assert!(parse_unchecked(&with(&tank, c), Path::new("worlds/t.ron"), None).is_ok());
+        assert!(LoadOptions::new()
+            .check(false)
+            .parse(&with(&tank, c), Path::new("worlds/t.ron"))
+            .is_ok());
     }
-    let e = parse_unchecked(
-        &with(&tank, "DepthShear(base: (0.1, 0.0), per_metre: (30.0, 0.0))"),
-        Path::new("worlds/t.ron"),
-        None,
-    )
-    .unwrap_err()
-    .to_string();
+    let e = LoadOptions::new()
+        .check(false)
+        .parse(
+            &with(&tank, "DepthShear(base: (0.1, 0.0), per_metre: (30.0, 0.0))"),
+            Path::new("worlds/t.ron"),
+        )
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("plant.Tank.currents[0]") && e.contains("speed over the basin"),
         "{e}"

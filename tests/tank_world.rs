@@ -2,7 +2,7 @@
 //! at a slowed target (target.rate), breakdowns, and the world's own checks.
 
 use platoon::output::trajectory_csv;
-use platoon::{evaluate, parse_unchecked, run, Trajectory, World};
+use platoon::{evaluate, run, LoadOptions, Trajectory, World};
 use std::path::Path;
 
 /// A shipped tank world recorded at its physics rate (200 Hz), every step a sample.
@@ -12,7 +12,7 @@ fn at_physics_rate(name: &str) -> World {
     let from = "time: (t_end: 200.0)";
     assert!(text.contains(from), "{path}");
     let text = text.replace(from, "time: (t_end: 200.0, sample_rate_hz: 200.0)");
-    parse_unchecked(&text, Path::new(&path), None).unwrap()
+    LoadOptions::new().check(false).parse(&text, Path::new(&path)).unwrap()
 }
 
 /// Largest tilt of a working vehicle (deg) and the fraction of working samples above
@@ -215,7 +215,9 @@ fn bad_tank_worlds_are_refused_naming_the_field() {
     ];
     for (from, to, field) in cases {
         assert!(text.contains(from), "{from}");
-        let e = parse_unchecked(&text.replace(from, to), Path::new("worlds/t.ron"), None)
+        let e = LoadOptions::new()
+            .check(false)
+            .parse(&text.replace(from, to), Path::new("worlds/t.ron"))
             .unwrap_err()
             .to_string();
         assert!(e.contains(field), "{to}: {e}");
@@ -253,7 +255,11 @@ fn sampling_faster_than_the_physics_is_refused() {
     let from = "time: (t_end: 200.0)";
     assert!(text.contains(from), "{path}");
     let text = text.replace(from, "time: (t_end: 200.0, sample_rate_hz: 400.0)");
-    let e = parse_unchecked(&text, Path::new(path), None).unwrap_err().to_string();
+    let e = LoadOptions::new()
+        .check(false)
+        .parse(&text, Path::new(path))
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("time.sample_rate_hz") && e.contains("a tank world records at most once per physics step"),
         "{e}"

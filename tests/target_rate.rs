@@ -2,7 +2,7 @@
 //! path at ν times the paper's speed; ν = 1 is the paper's world exactly.
 
 use platoon::output::trajectory_csv;
-use platoon::{evaluate, parse_unchecked, run};
+use platoon::{evaluate, run, LoadOptions};
 use std::path::Path;
 
 fn si_circle(edit: &str) -> String {
@@ -20,7 +20,10 @@ fn a_slower_target_gives_a_slower_platoon() {
             "metrics: (min_speed: 0.125, final_window_s: 5.0,",
         )
         .replace("t_end: 60.0", "t_end: 120.0");
-    let w = parse_unchecked(&text, Path::new("worlds/si-circle.ron"), None).unwrap();
+    let w = LoadOptions::new()
+        .check(false)
+        .parse(&text, Path::new("worlds/si-circle.ron"))
+        .unwrap();
     let r = run(&w, &mut |_| {}).unwrap();
     let m = evaluate(&r.trajectory, &w.metrics, w.safety_radius, w.sensing_radius);
     assert!(m.platoon, "{m:?}");
@@ -42,18 +45,17 @@ fn a_slower_target_gives_a_slower_platoon() {
 
 #[test]
 fn the_papers_rate_is_the_paper_exactly() {
-    let a = parse_unchecked(
-        &si_circle("target: (omega0: 0.0),"),
-        Path::new("worlds/si-circle.ron"),
-        None,
-    )
-    .unwrap();
-    let b = parse_unchecked(
-        &si_circle("target: (omega0: 0.0, rate: 1.0),"),
-        Path::new("worlds/si-circle.ron"),
-        None,
-    )
-    .unwrap();
+    let a = LoadOptions::new()
+        .check(false)
+        .parse(&si_circle("target: (omega0: 0.0),"), Path::new("worlds/si-circle.ron"))
+        .unwrap();
+    let b = LoadOptions::new()
+        .check(false)
+        .parse(
+            &si_circle("target: (omega0: 0.0, rate: 1.0),"),
+            Path::new("worlds/si-circle.ron"),
+        )
+        .unwrap();
     let (ra, rb) = (run(&a, &mut |_| {}).unwrap(), run(&b, &mut |_| {}).unwrap());
     assert_eq!(trajectory_csv(&ra.trajectory), trajectory_csv(&rb.trajectory));
     assert_eq!(platoon::world::to_ron(&a.file), platoon::world::to_ron(&b.file));
@@ -61,20 +63,16 @@ fn the_papers_rate_is_the_paper_exactly() {
 
 #[test]
 fn a_rate_claim_2_cannot_meet_is_refused() {
-    let e = parse_unchecked(
-        &si_circle("target: (omega0: 0.0, rate: 0.2),"),
-        Path::new("w.ron"),
-        None,
-    )
-    .unwrap_err()
-    .to_string();
+    let e = LoadOptions::new()
+        .check(false)
+        .parse(&si_circle("target: (omega0: 0.0, rate: 0.2),"), Path::new("w.ron"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("metrics.min_speed") && e.contains("target.rate"), "{e}");
-    let e = parse_unchecked(
-        &si_circle("target: (omega0: 0.0, rate: 0.0),"),
-        Path::new("w.ron"),
-        None,
-    )
-    .unwrap_err()
-    .to_string();
+    let e = LoadOptions::new()
+        .check(false)
+        .parse(&si_circle("target: (omega0: 0.0, rate: 0.0),"), Path::new("w.ron"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("target.rate") && e.contains("ν"), "{e}");
 }

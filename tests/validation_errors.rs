@@ -2,14 +2,14 @@
 //! the field (or line and column) and, where relevant, what is allowed.
 //!
 //! Each bad world is [`BASE`] (a valid 2D circle with three robots) with exactly one
-//! change. Structural errors go through `parse_unchecked` with the file name `bad.ron`;
-//! the paper's conditions (C1, C3, C4) through `load_world` on a real temporary file and
+//! change. Structural errors go through `LoadOptions::parse` with `check(false)` and
+//! the file name `bad.ron`; the paper's conditions (C1, C3, C4) through `load_world` on a real temporary file and
 //! through `assess(&world).require()`. The CLI is exercised end to end at the bottom.
 
 mod common;
 use common::platoon;
 
-use platoon::{assess, load_unchecked, load_world, parse_unchecked, Error};
+use platoon::{assess, load_world, Error, LoadOptions};
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
@@ -63,7 +63,9 @@ fn assert_has(msg: &str, parts: &[&str]) {
 /// starting "bad.ron: field: " and containing every part of `also`.
 fn invalid(from: &str, to: &str, field: &str, also: &[&str]) -> String {
     let text = mutate(from, to);
-    let err = parse_unchecked(&text, Path::new(BAD), None)
+    let err = LoadOptions::new()
+        .check(false)
+        .parse(&text, Path::new(BAD))
         .err()
         .unwrap_or_else(|| panic!("expected an error, the world was accepted:\n{text}"));
     let msg = err.to_string();
@@ -86,7 +88,9 @@ fn invalid(from: &str, to: &str, field: &str, also: &[&str]) -> String {
 /// on line `line`, containing every part of `also`.
 fn parse_fails(from: &str, to: &str, line: usize, also: &[&str]) -> String {
     let text = mutate(from, to);
-    let err = parse_unchecked(&text, Path::new(BAD), None)
+    let err = LoadOptions::new()
+        .check(false)
+        .parse(&text, Path::new(BAD))
         .err()
         .unwrap_or_else(|| panic!("expected an error, the world was accepted:\n{text}"));
     let msg = err.to_string();
@@ -119,7 +123,10 @@ fn temp_world(text: &str) -> (tempfile::TempDir, PathBuf) {
 fn condition_fails(from: &str, to: &str, name: &str, field: &str, also: &[&str]) -> String {
     let text = mutate(from, to);
     let (_dir, path) = temp_world(&text);
-    let world = load_unchecked(&path, None).expect("the world itself is well-formed");
+    let world = LoadOptions::new()
+        .check(false)
+        .load(&path)
+        .expect("the world itself is well-formed");
     let a = assess(&world);
     assert!(!a.ok(), "assess accepted the world:\n{text}");
     let v = a.verdicts.iter().find(|v| !v.ok).expect("a failed verdict");
@@ -149,7 +156,10 @@ fn condition_fails(from: &str, to: &str, name: &str, field: &str, also: &[&str])
 
 #[test]
 fn base_world_is_valid() {
-    let w = parse_unchecked(BASE, Path::new(BAD), None).expect("BASE parses");
+    let w = LoadOptions::new()
+        .check(false)
+        .parse(BASE, Path::new(BAD))
+        .expect("BASE parses");
     assert_eq!(w.len(), 3);
     assert_eq!(w.dim, 2);
     assert!(assess(&w).ok());
@@ -392,7 +402,10 @@ const EXPR_CIRCLE: &str = r#"Expression(x: "0.8 * cos(w)", y: "0.8 * sin(w)", pe
 #[test]
 fn expression_circle_is_valid() {
     let text = mutate("Circle(radius: 0.8)", EXPR_CIRCLE);
-    let w = parse_unchecked(&text, Path::new(BAD), None).expect("expression circle parses");
+    let w = LoadOptions::new()
+        .check(false)
+        .parse(&text, Path::new(BAD))
+        .expect("expression circle parses");
     assert!(assess(&w).ok());
 }
 
@@ -850,7 +863,10 @@ fn missing_file_names_the_path() {
     let msg = err.to_string();
     assert!(matches!(err, Error::Read { .. }), "{err:?}");
     assert!(msg.starts_with(&format!("{}: cannot read: ", path.display())), "{msg}");
-    let err = load_unchecked(&path, None).expect_err("a missing file must be an error");
+    let err = LoadOptions::new()
+        .check(false)
+        .load(&path)
+        .expect_err("a missing file must be an error");
     assert!(err.to_string().contains("no-such-world.ron"), "{err}");
 }
 
@@ -1013,7 +1029,10 @@ fn explicit_block() -> String {
 #[test]
 fn random_robots_are_valid() {
     let text = mutate(&explicit_block(), RANDOM);
-    let w = parse_unchecked(&text, Path::new(BAD), None).expect("random start parses");
+    let w = LoadOptions::new()
+        .check(false)
+        .parse(&text, Path::new(BAD))
+        .expect("random start parses");
     assert_eq!(w.len(), 3);
     assert!(assess(&w).ok());
 }
@@ -1115,8 +1134,10 @@ fn sample_rate_zero() {
 fn sample_count_beyond_memory() {
     // 60 s at 1 GHz asks for 6·10¹⁰ samples (trajectory times alone: 480 GB).
     let text = mutate("t_end: 60.0", "t_end: 60.0, sample_rate_hz: 1e9");
-    let err =
-        parse_unchecked(&text, Path::new(BAD), None).expect_err("a world asking for 6e10 samples must be rejected");
+    let err = LoadOptions::new()
+        .check(false)
+        .parse(&text, Path::new(BAD))
+        .expect_err("a world asking for 6e10 samples must be rejected");
     let msg = err.to_string();
     match &err {
         Error::Invalid { field, .. } => assert!(field.starts_with("time."), "{msg}"),

@@ -1,5 +1,5 @@
-//! World text through the library: parse and validate (`parse_unchecked`), then the
-//! conditions C1–C5 (`assess`), as `platoon check` does. Relative references resolve
+//! World text through the library: parse and validate (`LoadOptions::parse` with
+//! `check(false)`), then the conditions C1–C5 (`assess`), as `platoon check` does. Relative references resolve
 //! against the crate's worlds/ directory, so a fuzzed world can name the shipped vessel.
 #![no_main]
 
@@ -11,7 +11,7 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../worlds/fuzz-input.ron"));
-    if let Ok(world) = platoon::parse_unchecked(text, path, None) {
+    if let Ok(world) = platoon::LoadOptions::new().check(false).parse(text, path) {
         let _ = platoon::assess(&world);
     }
 });

@@ -147,13 +147,11 @@ pub(crate) fn load_core(
     checked: bool,
     filter: bool,
 ) -> platoon::Result<platoon::World> {
+    let options = platoon::LoadOptions::new().seed(seed).check(checked);
     let mut w = match origin {
-        Origin::File(p) => platoon::load_unchecked(p, seed),
-        Origin::Text(t, p) => platoon::parse_unchecked(t, p, seed),
+        Origin::File(p) => options.load(p),
+        Origin::Text(t, p) => options.parse(t, p),
     }?;
-    if checked {
-        platoon::assess(&w).require()?;
-    }
     if filter && w.barrier.is_none() {
         w = platoon::world::with_safety_filter(&w)?;
     }

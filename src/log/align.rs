@@ -244,13 +244,56 @@ fn finish(
         ));
     }
     let gap = (opt.max_gap_s * 1e9).round() as i64;
+    let om_sep = separate_omega(&s, &of_robot, &names, &mut warnings);
+    let Sampled {
+        times,
+        mut poses,
+        dropped,
+        interpolated,
+    } = sample_on_grid(&g, &ts, &used, om_sep.as_deref(), gap);
+    report_dropped(&mut warnings, &names, &ts, &dropped, &g, gap, opt, interpolated);
+    if times.len() < 2 {
+        return Err(Error::invalid(
+            path,
+            "log",
+            format!(
+                "fewer than two instants at which every body has a pose (within {} s): nothing to judge",
+                opt.max_gap_s
+            ),
+        ));
+    }
+    unwrap_headings(&mut poses, robots);
+    let has_omega = s.has_omega_column || om_sep.is_some();
+    Ok(Recording {
+        path: path.to_path_buf(),
+        format: s.format,
+        robots,
+        names,
+        times,
+        poses,
+        has_omega,
+        has_heading: s.has_heading,
+        has_z: s.has_z,
+        frame_note: s.frame_note,
+        warnings,
+    })
+}
+
+/// Each used body's separately logged ω series, if every body has one; a log with ω
+/// for only some bodies is judged as one without ω, with a warning naming them.
+fn separate_omega<'a>(
+    s: &'a Series,
+    of_robot: &[usize],
+    names: &[String],
+    warnings: &mut Vec<String>,
+) -> Option<Vec<&'a [(i64, f64)]>> {
     let om_sep: Vec<&[(i64, f64)]> = of_robot
         .iter()
         .map(|&b| s.omega.get(b).map_or(&[][..], |v| &v[..]))
         .collect();
     let sep_omega = om_sep.iter().all(|v| !v.is_empty());
     if !sep_omega && om_sep.iter().any(|v| !v.is_empty()) {
-        let with: Vec<&str> = (0..robots)
+        let with: Vec<&str> = (0..om_sep.len())
             .filter(|&r| !om_sep[r].is_empty())
             .map(|r| names[r].as_str())
             .collect();
@@ -259,7 +302,35 @@ fn finish(
             with.join(", ")
         ));
     }
-    let om_ts: Vec<Vec<i64>> = om_sep.iter().map(|v| v.iter().map(|p| p.0).collect()).collect();
+    sep_omega.then_some(om_sep)
+}
+
+/// The poses on the common grid: times from the grid's first instant (s), poses
+/// instant by instant, and per body the instants dropped because it had no pose (or
+/// ω) within `gap` ns, with the count of poses interpolated.
+struct Sampled {
+    times: Vec<f64>,
+    poses: Vec<LogPose>,
+    dropped: Vec<usize>,
+    interpolated: usize,
+}
+
+/// Every body's pose (and ω, when logged apart) at each instant of the grid `g`,
+/// interpolated between its stamps `ts`; an instant where one body has none within
+/// `gap` ns is left out for all, so every kept instant is a whole platoon.
+fn sample_on_grid(
+    g: &[i64],
+    ts: &[Vec<i64>],
+    used: &[&Vec<Stamped>],
+    om_sep: Option<&[&[(i64, f64)]]>,
+    gap: i64,
+) -> Sampled {
+    let robots = ts.len();
+    let om_ts: Vec<Vec<i64>> = om_sep
+        .unwrap_or(&[])
+        .iter()
+        .map(|v| v.iter().map(|p| p.0).collect())
+        .collect();
     let mut cur = vec![0usize; robots];
     let mut ocur = vec![0usize; robots];
     let mut times = Vec::with_capacity(g.len());
@@ -268,7 +339,7 @@ fn finish(
     let mut dropped = vec![0usize; robots];
     let mut interpolated = 0usize;
     let t0 = g[0];
-    'instants: for &t in &g {
+    'instants: for &t in g {
         for r in 0..robots {
             let Some(at) = locate(&ts[r], t, gap, &mut cur[r]) else {
                 dropped[r] += 1;
@@ -278,7 +349,7 @@ fn finish(
                 interpolated += 1;
             }
             row[r] = pose_at(used[r], at);
-            if sep_omega {
+            if let Some(om_sep) = om_sep {
                 let Some((j, w)) = locate(&om_ts[r], t, gap, &mut ocur[r]) else {
                     dropped[r] += 1;
                     continue 'instants;
@@ -294,32 +365,12 @@ fn finish(
         times.push((t - t0) as f64 / 1e9);
         poses.extend_from_slice(&row);
     }
-    report_dropped(&mut warnings, &names, &ts, &dropped, &g, gap, opt, interpolated);
-    if times.len() < 2 {
-        return Err(Error::invalid(
-            path,
-            "log",
-            format!(
-                "fewer than two instants at which every body has a pose (within {} s): nothing to judge",
-                opt.max_gap_s
-            ),
-        ));
-    }
-    unwrap_headings(&mut poses, robots);
-    let has_omega = s.has_omega_column || sep_omega;
-    Ok(Recording {
-        path: path.to_path_buf(),
-        format: s.format,
-        robots,
-        names,
+    Sampled {
         times,
         poses,
-        has_omega,
-        has_heading: s.has_heading,
-        has_z: s.has_z,
-        frame_note: s.frame_note,
-        warnings,
-    })
+        dropped,
+        interpolated,
+    }
 }
 
 /// Warnings for dropped instants, vanished bodies and interpolations.

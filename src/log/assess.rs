@@ -359,9 +359,10 @@ pub fn start_world(rec: &Recording, world: &World) -> Result<World> {
             })
             .collect(),
     );
-    let w = crate::world::from_file_with_limits(file, &world.source, Some(world.seed), &world.limits)?;
-    crate::world::conditions::assess(&w).require()?;
-    Ok(w)
+    crate::world::LoadOptions::new()
+        .seed(world.seed)
+        .limits(world.limits)
+        .from_file(file, &world.source)
 }
 
 impl Format {

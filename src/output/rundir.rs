@@ -174,11 +174,10 @@ impl RunData {
     /// Load run files without a manifest (a directory being staged).
     pub fn load_unverified(dir: &Path) -> Result<RunData> {
         // the world already ran: the limits of its run (perhaps raised) are not re-judged
-        let world = crate::world::load_unchecked_with_limits(
-            &dir.join("world.ron"),
-            None,
-            &crate::config::WorkLimits::unlimited(),
-        )?;
+        let world = crate::world::LoadOptions::new()
+            .limits(crate::config::WorkLimits::unlimited())
+            .check(false)
+            .load(&dir.join("world.ron"))?;
         let sp = dir.join("summary.json");
         let summary: serde_json::Value = serde_json::from_str(&read(&sp)?).map_err(|e| Error::Parse {
             path: sp.clone(),

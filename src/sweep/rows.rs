@@ -187,8 +187,25 @@ pub fn table(sweep: &Sweep, res: &Results) -> String {
     o
 }
 
-/// The text of [`table`] into `o`.
+/// The text of [`table`] into `o`: success by cell, then the paired comparisons of
+/// variants, then the threshold speeds (the last two only when the sweep has them).
 fn write_table(o: &mut String, sweep: &Sweep, res: &Results) -> std::fmt::Result {
+    // the variant column fits the longest name, at least 8 characters
+    let width = sweep
+        .variants
+        .iter()
+        .map(|v| v.name().chars().count())
+        .max()
+        .unwrap_or(8)
+        .max(8);
+    write_success(o, sweep, res, width)?;
+    write_comparisons(o, sweep, res)?;
+    write_thresholds(o, sweep, res, width)
+}
+
+/// One line per cell (variant × current speed): the success rate with its Wilson
+/// interval and the rate of each claim, in one block per current kind.
+fn write_success(o: &mut String, sweep: &Sweep, res: &Results, width: usize) -> std::fmt::Result {
     use super::report;
     use super::stats::{wilson, Z95};
     let f = &sweep.file;
@@ -198,13 +215,6 @@ fn write_table(o: &mut String, sweep: &Sweep, res: &Results) -> std::fmt::Result
         "success ({}) by variant and current speed (m/s), with Wilson 95 % intervals; per-claim rates:",
         crit.join(" + ")
     )?;
-    let width = sweep
-        .variants
-        .iter()
-        .map(|v| v.name().chars().count())
-        .max()
-        .unwrap_or(8)
-        .max(8);
     let v = report::verdicts(sweep, res);
     let multi_kind = f.current_kind.len() > 1;
     let mut last_kind = usize::MAX;
@@ -244,7 +254,15 @@ fn write_table(o: &mut String, sweep: &Sweep, res: &Results) -> std::fmt::Result
             pc(nc)
         )?;
     }
-    let cmp = report::comparisons(sweep, res);
+    Ok(())
+}
+
+/// The paired comparisons of variants on the same cases, with Holm's correction
+/// marked, so a difference is read against its chance of being noise.
+fn write_comparisons(o: &mut String, sweep: &Sweep, res: &Results) -> std::fmt::Result {
+    let f = &sweep.file;
+    let multi_kind = f.current_kind.len() > 1;
+    let cmp = super::report::comparisons(sweep, res);
     if !cmp.is_empty() {
         writeln!(
             o,
@@ -283,6 +301,13 @@ fn write_table(o: &mut String, sweep: &Sweep, res: &Results) -> std::fmt::Result
             )?;
         }
     }
+    Ok(())
+}
+
+/// The threshold current speed of each variant from its bisections: mean and median
+/// with bootstrap intervals, spread and range.
+fn write_thresholds(o: &mut String, sweep: &Sweep, res: &Results, width: usize) -> std::fmt::Result {
+    use super::report;
     if !res.thresholds.is_empty() {
         writeln!(
             o,

@@ -182,7 +182,10 @@ impl Sweep {
             PlantSpec::Tank(t) => self.add_current(&mut t.currents, [t.center.0, t.center.1], kind, speed, (s, c)),
             PlantSpec::SingleIntegrator => self.add_si_drift(&mut f, speed, s, c),
         }
-        let w = crate::world::from_file(f.clone(), &self.base_path, None).map_err(|e| self.blame(e, &j))?;
+        let w = crate::world::LoadOptions::new()
+            .check(false)
+            .from_file(f.clone(), &self.base_path)
+            .map_err(|e| self.blame(e, &j))?;
         match (&self.file.start_jitter, &f.robots) {
             (Some(jit), crate::world::RobotsSpec::Explicit(list)) => self.jittered(f.clone(), list, jit, w, seed),
             _ => Ok(w),
@@ -219,7 +222,10 @@ impl Sweep {
                     })
                     .collect(),
             );
-            match crate::world::from_file(g, &self.base_path, None) {
+            match crate::world::LoadOptions::new()
+                .check(false)
+                .from_file(g, &self.base_path)
+            {
                 Ok(w) if closest_omega_pair(&w.omegas) >= min_gap => return Ok(w),
                 Ok(_) => last = format!("two ω closer than {}", text(min_gap, Style::SWEEP_MESSAGE)),
                 Err(e) => last = e.to_string(),

@@ -297,47 +297,8 @@ fn push_row(log: &mut Log, rec: &csv::StringRecord, c: &Columns, path: &Path, li
     if log.t.len() >= MAX_ROWS {
         return Err(perr(path, line, 1, format!("more than {MAX_ROWS} rows")));
     }
-    let mut v = [0.0; 6];
-    for (j, &col) in c.need.iter().enumerate() {
-        v[j] = cell(rec, col, c, path, line)?;
-        let (most, unit) = match j {
-            1 | 2 => (MAX_POSITION_M, "m"),
-            3 => (MAX_HEADING_RAD, "rad"),
-            4 | 5 => (MAX_FORCE, "N or N·m"),
-            _ => continue,
-        };
-        if v[j].abs() > most {
-            return Err(perr(
-                path,
-                line,
-                col + 1,
-                format!(
-                    "column {} (`{}`): {} is beyond ±{} {unit}, not a vessel's",
-                    col + 1,
-                    c.names[col],
-                    crate::error::num(v[j]),
-                    crate::error::num(most)
-                ),
-            ));
-        }
-    }
-    for &col in &c.checked {
-        let x = cell(rec, col, c, path, line)?;
-        if x.abs() > MAX_FORCE {
-            return Err(perr(
-                path,
-                line,
-                col + 1,
-                format!(
-                    "column {} (`{}`): {} N is beyond ±{} N, not a motor's",
-                    col + 1,
-                    c.names[col],
-                    crate::error::num(x),
-                    crate::error::num(MAX_FORCE)
-                ),
-            ));
-        }
-    }
+    let v = required_cells(rec, c, path, line)?;
+    check_motor_cells(rec, c, path, line)?;
     if let Some(&prev) = log.t.last() {
         if !(v[0] > prev) {
             return Err(perr(
@@ -362,6 +323,67 @@ fn push_row(log: &mut Log, rec: &csv::StringRecord, c: &Columns, path: &Path, li
     log.tau1.push(v[4]);
     log.tau2.push(v[5]);
     log.lines.push(line);
+    push_optional_cells(log, rec, c, path, line)
+}
+
+/// The row's required cells t, x, y, heading, τ₁, τ₂, each refused beyond what a
+/// vessel in a pool can show, so a wrong column or unit is named at its cell.
+fn required_cells(rec: &csv::StringRecord, c: &Columns, path: &Path, line: usize) -> Result<[f64; 6]> {
+    let mut v = [0.0; 6];
+    for (j, &col) in c.need.iter().enumerate() {
+        v[j] = cell(rec, col, c, path, line)?;
+        let (most, unit) = match j {
+            1 | 2 => (MAX_POSITION_M, "m"),
+            3 => (MAX_HEADING_RAD, "rad"),
+            4 | 5 => (MAX_FORCE, "N or N·m"),
+            _ => continue,
+        };
+        if v[j].abs() > most {
+            return Err(perr(
+                path,
+                line,
+                col + 1,
+                format!(
+                    "column {} (`{}`): {} is beyond ±{} {unit}, not a vessel's",
+                    col + 1,
+                    c.names[col],
+                    crate::error::num(v[j]),
+                    crate::error::num(most)
+                ),
+            ));
+        }
+    }
+    Ok(v)
+}
+
+/// The row's other force columns (per-motor thrusts), read only to refuse values
+/// no motor gives.
+fn check_motor_cells(rec: &csv::StringRecord, c: &Columns, path: &Path, line: usize) -> Result<()> {
+    for &col in &c.checked {
+        let x = cell(rec, col, c, path, line)?;
+        if x.abs() > MAX_FORCE {
+            return Err(perr(
+                path,
+                line,
+                col + 1,
+                format!(
+                    "column {} (`{}`): {} N is beyond ±{} N, not a motor's",
+                    col + 1,
+                    c.names[col],
+                    crate::error::num(x),
+                    crate::error::num(MAX_FORCE)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The row's optional cells (surge, sway, yaw rate, vx, vy): the first row decides
+/// whether a column is given, and every later row must agree, so each series is
+/// either whole or absent.
+fn push_optional_cells(log: &mut Log, rec: &csv::StringRecord, c: &Columns, path: &Path, line: usize) -> Result<()> {
+    let first = log.t.len() == 1;
     let slots = [
         &mut log.surge,
         &mut log.sway,
@@ -372,7 +394,6 @@ fn push_row(log: &mut Log, rec: &csv::StringRecord, c: &Columns, path: &Path, li
     for (slot, col) in slots.into_iter().zip(c.opt) {
         let Some(col) = col else { continue };
         let s = rec.get(col).unwrap_or("").trim();
-        let first = log.t.len() == 1;
         if s.is_empty() {
             if first || slot.is_none() {
                 *slot = None;

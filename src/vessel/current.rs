@@ -436,37 +436,38 @@ impl Current {
 
     /// Validate a spec; `world` names the file in messages, `field` the entry.
     pub fn from_spec(spec: &CurrentSpec, world: &Path, field: &str) -> Result<Current> {
-        let bad = |f: &str, m: String| Error::invalid(world, format!("{field}.{f}"), m);
-        let within = |f: &str, x: f64, b: &Bound| b.check(world, &format!("{field}.{f}"), x);
-        let fin = |f: &str, x: f64| within(f, x, &VELOCITY);
+        let e = Entry { world, field };
         Ok(match spec {
             CurrentSpec::Uniform { velocity, vertical } => {
                 let v = [
-                    fin("Uniform.velocity.0", velocity.0)?,
-                    fin("Uniform.velocity.1", velocity.1)?,
+                    e.velocity("Uniform.velocity.0", velocity.0)?,
+                    e.velocity("Uniform.velocity.1", velocity.1)?,
                 ];
-                match fin("Uniform.vertical", *vertical)? {
+                match e.velocity("Uniform.vertical", *vertical)? {
                     0.0 => Current::Uniform(v),
                     w => Current::Uniform3([v[0], v[1], w]),
                 }
             }
             CurrentSpec::DepthShear { base, per_metre } => Current::DepthShear {
-                base: [fin("DepthShear.base.0", base.0)?, fin("DepthShear.base.1", base.1)?],
+                base: [
+                    e.velocity("DepthShear.base.0", base.0)?,
+                    e.velocity("DepthShear.base.1", base.1)?,
+                ],
                 dz: [
-                    within("DepthShear.per_metre.0", per_metre.0, &GRADIENT)?,
-                    within("DepthShear.per_metre.1", per_metre.1, &GRADIENT)?,
+                    e.within("DepthShear.per_metre.0", per_metre.0, &GRADIENT)?,
+                    e.within("DepthShear.per_metre.1", per_metre.1, &GRADIENT)?,
                 ],
             },
             CurrentSpec::Shear { base, gradient } => Current::Shear {
-                base: [fin("Shear.base.0", base.0)?, fin("Shear.base.1", base.1)?],
+                base: [e.velocity("Shear.base.0", base.0)?, e.velocity("Shear.base.1", base.1)?],
                 g: [
                     [
-                        within("Shear.gradient.0.0", gradient.0 .0, &GRADIENT)?,
-                        within("Shear.gradient.0.1", gradient.0 .1, &GRADIENT)?,
+                        e.within("Shear.gradient.0.0", gradient.0 .0, &GRADIENT)?,
+                        e.within("Shear.gradient.0.1", gradient.0 .1, &GRADIENT)?,
                     ],
                     [
-                        within("Shear.gradient.1.0", gradient.1 .0, &GRADIENT)?,
-                        within("Shear.gradient.1.1", gradient.1 .1, &GRADIENT)?,
+                        e.within("Shear.gradient.1.0", gradient.1 .0, &GRADIENT)?,
+                        e.within("Shear.gradient.1.1", gradient.1 .1, &GRADIENT)?,
                     ],
                 ],
             },
@@ -474,55 +475,13 @@ impl Current {
                 center,
                 circulation,
                 core_radius,
-            } => {
-                let rc = sign_then_range(
-                    world,
-                    &format!("{field}.Vortex.core_radius"),
-                    *core_radius,
-                    true,
-                    &CORE_RADIUS,
-                )?;
-                let gamma = within("Vortex.circulation", *circulation, &CIRCULATION)?;
-                // peak of Γ/(2πρ)(1 − e^{−ρ²/ρc²}) is 0.6382·Γ/(2πρc), at ρ = 1.1209 ρc
-                let peak = 0.6382 * gamma.abs() / (2.0 * std::f64::consts::PI * rc);
-                if let Some(m) = SPEED.complaint(peak) {
-                    return Err(bad(
-                        "Vortex.circulation",
-                        format!("the vortex's peak speed 0.64·Γ/(2πρ_c): {m}"),
-                    ));
-                }
-                Current::Vortex {
-                    c: [
-                        within("Vortex.center.0", center.0, &GRID_COORD.named("center"))?,
-                        within("Vortex.center.1", center.1, &GRID_COORD.named("center"))?,
-                    ],
-                    gamma,
-                    rc,
-                }
-            }
+            } => e.vortex(*center, *circulation, *core_radius)?,
             CurrentSpec::Gust {
                 base,
                 amplitude,
                 frequency_hz,
                 phase,
-            } => {
-                let f = sign_then_range(
-                    world,
-                    &format!("{field}.Gust.frequency_hz"),
-                    *frequency_hz,
-                    false,
-                    &FREQUENCY,
-                )?;
-                Current::Gust {
-                    base: [fin("Gust.base.0", base.0)?, fin("Gust.base.1", base.1)?],
-                    amp: [
-                        fin("Gust.amplitude.0", amplitude.0)?,
-                        fin("Gust.amplitude.1", amplitude.1)?,
-                    ],
-                    w: 2.0 * std::f64::consts::PI * f,
-                    phase: within("Gust.phase", *phase, &PHASE)?,
-                }
-            }
+            } => e.gust(*base, *amplitude, *frequency_hz, *phase)?,
             CurrentSpec::Grid { file } => {
                 let p = world.parent().unwrap_or(Path::new(".")).join(file);
                 Current::Grid(Grid::load(&p)?)
@@ -532,15 +491,93 @@ impl Current {
                 correlation_time_s,
                 seed,
             } => {
-                let tau = within("Turbulence.correlation_time_s", *correlation_time_s, &CORRELATION_TIME)?;
+                let tau = e.within("Turbulence.correlation_time_s", *correlation_time_s, &CORRELATION_TIME)?;
                 Current::Turbulence(Turbulence {
-                    sigma: within("Turbulence.intensity", *intensity, &TURBULENCE_INTENSITY)?,
+                    sigma: e.within("Turbulence.intensity", *intensity, &TURBULENCE_INTENSITY)?,
                     tau,
                     seed: *seed,
                     h: tau / TURBULENCE_SAMPLES_PER_TAU,
                     series: Vec::new(),
                 })
             }
+        })
+    }
+}
+
+/// One current entry being validated: `world` names the file in messages and `field`
+/// the entry (e.g. `plant.Pool.currents[0]`), to which each check adds its own field.
+struct Entry<'a> {
+    world: &'a Path,
+    field: &'a str,
+}
+
+impl Entry<'_> {
+    /// The full field path of `f` in this entry.
+    fn name(&self, f: &str) -> String {
+        format!("{}.{f}", self.field)
+    }
+
+    /// `x` checked against the bound `b`, named as field `f`.
+    fn within(&self, f: &str, x: f64, b: &Bound) -> Result<f64> {
+        b.check(self.world, &self.name(f), x)
+    }
+
+    /// A water velocity component (m/s), within [`VELOCITY`].
+    fn velocity(&self, f: &str, x: f64) -> Result<f64> {
+        self.within(f, x, &VELOCITY)
+    }
+
+    /// A Lamb–Oseen vortex; besides each field's range, its peak speed, which a small
+    /// core with a large circulation would push beyond any water's.
+    fn vortex(&self, center: (f64, f64), circulation: f64, core_radius: f64) -> Result<Current> {
+        let rc = sign_then_range(
+            self.world,
+            &self.name("Vortex.core_radius"),
+            core_radius,
+            true,
+            &CORE_RADIUS,
+        )?;
+        let gamma = self.within("Vortex.circulation", circulation, &CIRCULATION)?;
+        // peak of Γ/(2πρ)(1 − e^{−ρ²/ρc²}) is 0.6382·Γ/(2πρc), at ρ = 1.1209 ρc
+        let peak = 0.6382 * gamma.abs() / (2.0 * std::f64::consts::PI * rc);
+        if let Some(m) = SPEED.complaint(peak) {
+            return Err(Error::invalid(
+                self.world,
+                self.name("Vortex.circulation"),
+                format!("the vortex's peak speed 0.64·Γ/(2πρ_c): {m}"),
+            ));
+        }
+        Ok(Current::Vortex {
+            c: [
+                self.within("Vortex.center.0", center.0, &GRID_COORD.named("center"))?,
+                self.within("Vortex.center.1", center.1, &GRID_COORD.named("center"))?,
+            ],
+            gamma,
+            rc,
+        })
+    }
+
+    /// A sinusoidal gust base + amplitude · sin(2π f t + phase); the frequency's sign
+    /// is refused before its range.
+    fn gust(&self, base: (f64, f64), amplitude: (f64, f64), frequency_hz: f64, phase: f64) -> Result<Current> {
+        let f = sign_then_range(
+            self.world,
+            &self.name("Gust.frequency_hz"),
+            frequency_hz,
+            false,
+            &FREQUENCY,
+        )?;
+        Ok(Current::Gust {
+            base: [
+                self.velocity("Gust.base.0", base.0)?,
+                self.velocity("Gust.base.1", base.1)?,
+            ],
+            amp: [
+                self.velocity("Gust.amplitude.0", amplitude.0)?,
+                self.velocity("Gust.amplitude.1", amplitude.1)?,
+            ],
+            w: 2.0 * std::f64::consts::PI * f,
+            phase: self.within("Gust.phase", phase, &PHASE)?,
         })
     }
 }

@@ -193,6 +193,112 @@ fn flu(frame: BodyFrame, v: [f64; 3]) -> [f64; 3] {
     }
 }
 
+/// `v` within [lo, hi] (in `unit`), else an error naming the vehicle file's `field`.
+fn check_range(path: &Path, field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            path,
+            field,
+            format!(
+                "{} is out of range; allowed {} ≤ {field} ≤ {} ({unit})",
+                crate::error::num(v),
+                crate::error::num(lo),
+                crate::error::num(hi)
+            ),
+        ))
+    }
+}
+
+/// The vehicle's body, motor limits and tracker gains, each within a range no real
+/// vehicle leaves, checked in the order of the file.
+fn check_body(file: &VehicleFile, path: &Path) -> Result<()> {
+    let range = |field: &str, v: f64, lo: f64, hi: f64, unit: &str| check_range(path, field, v, lo, hi, unit);
+    range("mass", file.mass, 1e-3, 1e5, "kg")?;
+    range("volume", file.volume, 1e-6, 1e3, "m³")?;
+    range("water_density", file.water_density, 1.0, 1e4, "kg/m³")?;
+    range("gravity", file.gravity, 0.0, 100.0, "m/s²")?;
+    for (k, h) in file.hull.iter().enumerate() {
+        range(&format!("hull[{k}]"), *h, 1e-3, 100.0, "m")?;
+    }
+    for (k, i) in file.inertia.iter().enumerate() {
+        range(&format!("inertia[{k}]"), *i, 1e-6, 1e6, "kg·m²")?;
+    }
+    for (name, v, hi) in [
+        ("added_mass", &file.added_mass, 1e5),
+        ("linear_damping", &file.linear_damping, 1e6),
+        ("quadratic_damping", &file.quadratic_damping, 1e6),
+    ] {
+        for (k, x) in v.iter().enumerate() {
+            range(&format!("{name}[{k}]"), *x, 0.0, hi, "SI, ≥ 0")?;
+        }
+    }
+    for (k, x) in file.center_of_buoyancy.iter().enumerate() {
+        range(&format!("center_of_buoyancy[{k}]"), *x, -10.0, 10.0, "m")?;
+    }
+    range("limits.max_forward", file.limits.max_forward, 1e-6, 1e5, "N")?;
+    range("limits.max_reverse", file.limits.max_reverse, 0.0, 1e5, "N")?;
+    range("limits.time_constant", file.limits.time_constant, 0.0, 10.0, "s")?;
+    let g = &file.tracker;
+    range("tracker.velocity_rate", g.velocity_rate, 1e-3, 100.0, "1/s")?;
+    range("tracker.yaw_rate_rate", g.yaw_rate_rate, 1e-3, 100.0, "1/s")?;
+    range("tracker.heading_gain", g.heading_gain, 0.0, 100.0, "1/s")?;
+    range("tracker.max_speed", g.max_speed, 1e-3, 100.0, "m/s")?;
+    range("tracker.max_yaw_rate", g.max_yaw_rate, 1e-3, 100.0, "rad/s")?;
+    range("tracker.level_rate", g.level_rate, 0.0, 100.0, "1/s")
+}
+
+/// Each thruster's position and unit direction in the body frame (FLU), and the
+/// configuration matrix of their rows (direction, moment arm × direction).
+#[allow(clippy::type_complexity)]
+fn thruster_layout(file: &VehicleFile, path: &Path) -> Result<(Vec<([f64; 3], [f64; 3])>, Vec<[f64; 6]>)> {
+    if file.thrusters.is_empty() || file.thrusters.len() > 32 {
+        return Err(Error::invalid(
+            path,
+            "thrusters",
+            format!("{} thrusters; allowed 1 to 32", file.thrusters.len()),
+        ));
+    }
+    let mut thrusters = Vec::with_capacity(file.thrusters.len());
+    let mut config = Vec::with_capacity(file.thrusters.len());
+    for (k, t) in file.thrusters.iter().enumerate() {
+        for j in 0..3 {
+            check_range(
+                path,
+                &format!("thrusters[{k}].position[{j}]"),
+                t.position[j],
+                -100.0,
+                100.0,
+                "m",
+            )?;
+            check_range(
+                path,
+                &format!("thrusters[{k}].direction[{j}]"),
+                t.direction[j],
+                -1e3,
+                1e3,
+                "–",
+            )?;
+        }
+        let d = flu(file.frame, t.direction);
+        let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        if !(n > 1e-9) {
+            return Err(Error::invalid(
+                path,
+                format!("thrusters[{k}].direction"),
+                "must not be zero",
+            ));
+        }
+        let d = [d[0] / n, d[1] / n, d[2] / n];
+        let p = flu(file.frame, t.position);
+        let m = cross(p, d);
+        config.push([d[0], d[1], d[2], m[0], m[1], m[2]]);
+        thrusters.push((p, d));
+    }
+    Ok((thrusters, config))
+}
+
 impl Vehicle {
     /// Read and validate a vehicle file; errors name the file and field.
     pub fn load(path: &Path) -> Result<Vehicle> {
@@ -200,96 +306,16 @@ impl Vehicle {
         Vehicle::from_file(file, path)
     }
 
-    /// Validate a vehicle file already read.
+    /// Validate a vehicle file already read: the body's numbers, then the thruster
+    /// layout, which must be able to steer surge, sway, heave and yaw.
     pub fn from_file(file: VehicleFile, path: &Path) -> Result<Vehicle> {
-        let bad = |field: &str, msg: String| Error::invalid(path, field, msg);
-        let range = |field: &str, v: f64, lo: f64, hi: f64, unit: &str| -> Result<()> {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(bad(
-                    field,
-                    format!(
-                        "{} is out of range; allowed {} ≤ {field} ≤ {} ({unit})",
-                        crate::error::num(v),
-                        crate::error::num(lo),
-                        crate::error::num(hi)
-                    ),
-                ))
-            }
-        };
-        range("mass", file.mass, 1e-3, 1e5, "kg")?;
-        range("volume", file.volume, 1e-6, 1e3, "m³")?;
-        range("water_density", file.water_density, 1.0, 1e4, "kg/m³")?;
-        range("gravity", file.gravity, 0.0, 100.0, "m/s²")?;
-        for (k, h) in file.hull.iter().enumerate() {
-            range(&format!("hull[{k}]"), *h, 1e-3, 100.0, "m")?;
-        }
-        for (k, i) in file.inertia.iter().enumerate() {
-            range(&format!("inertia[{k}]"), *i, 1e-6, 1e6, "kg·m²")?;
-        }
-        for (name, v, hi) in [
-            ("added_mass", &file.added_mass, 1e5),
-            ("linear_damping", &file.linear_damping, 1e6),
-            ("quadratic_damping", &file.quadratic_damping, 1e6),
-        ] {
-            for (k, x) in v.iter().enumerate() {
-                range(&format!("{name}[{k}]"), *x, 0.0, hi, "SI, ≥ 0")?;
-            }
-        }
-        for (k, x) in file.center_of_buoyancy.iter().enumerate() {
-            range(&format!("center_of_buoyancy[{k}]"), *x, -10.0, 10.0, "m")?;
-        }
-        range("limits.max_forward", file.limits.max_forward, 1e-6, 1e5, "N")?;
-        range("limits.max_reverse", file.limits.max_reverse, 0.0, 1e5, "N")?;
-        range("limits.time_constant", file.limits.time_constant, 0.0, 10.0, "s")?;
-        let g = &file.tracker;
-        range("tracker.velocity_rate", g.velocity_rate, 1e-3, 100.0, "1/s")?;
-        range("tracker.yaw_rate_rate", g.yaw_rate_rate, 1e-3, 100.0, "1/s")?;
-        range("tracker.heading_gain", g.heading_gain, 0.0, 100.0, "1/s")?;
-        range("tracker.max_speed", g.max_speed, 1e-3, 100.0, "m/s")?;
-        range("tracker.max_yaw_rate", g.max_yaw_rate, 1e-3, 100.0, "rad/s")?;
-        range("tracker.level_rate", g.level_rate, 0.0, 100.0, "1/s")?;
-        if file.thrusters.is_empty() || file.thrusters.len() > 32 {
-            return Err(bad(
-                "thrusters",
-                format!("{} thrusters; allowed 1 to 32", file.thrusters.len()),
-            ));
-        }
-        let mut thrusters = Vec::with_capacity(file.thrusters.len());
-        let mut config = Vec::with_capacity(file.thrusters.len());
-        for (k, t) in file.thrusters.iter().enumerate() {
-            for j in 0..3 {
-                range(
-                    &format!("thrusters[{k}].position[{j}]"),
-                    t.position[j],
-                    -100.0,
-                    100.0,
-                    "m",
-                )?;
-                range(
-                    &format!("thrusters[{k}].direction[{j}]"),
-                    t.direction[j],
-                    -1e3,
-                    1e3,
-                    "–",
-                )?;
-            }
-            let d = flu(file.frame, t.direction);
-            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            if !(n > 1e-9) {
-                return Err(bad(&format!("thrusters[{k}].direction"), "must not be zero".into()));
-            }
-            let d = [d[0] / n, d[1] / n, d[2] / n];
-            let p = flu(file.frame, t.position);
-            let m = cross(p, d);
-            config.push([d[0], d[1], d[2], m[0], m[1], m[2]]);
-            thrusters.push((p, d));
-        }
+        check_body(&file, path)?;
+        let (thrusters, config) = thruster_layout(&file, path)?;
         let allocation = pseudo_inverse(&config).ok_or_else(|| {
-            bad(
+            Error::invalid(
+                path,
                 "thrusters",
-                "the layout cannot produce surge, sway, heave and yaw independently (its configuration matrix has rank < 4 on them)".into(),
+                "the layout cannot produce surge, sway, heave and yaw independently (its configuration matrix has rank < 4 on them)",
             )
         })?;
         let m = file.mass;

@@ -3,10 +3,10 @@
 //! Covered: a world names the path, the robots' start, the controller, the estimator
 //! of ω*, disturbances, breakdown events, time and metric settings, and for pool
 //! worlds the pool, its vessel and currents (the file structures in `schema`). Loading
-//! rejects unknown fields by name, requires every number finite and within its
-//! documented range ([`world_bounds`]), and reports every rule breach as an
-//! [`Error::Invalid`] naming the file and field (the checks in `validate`); `check`
-//! adds the paper's conditions C1–C5 ([`assess`]) and, for vessels and vehicles,
+//! ([`LoadOptions`], or [`load`] for the defaults) rejects unknown fields by name,
+//! requires every number finite and within its documented range ([`world_bounds`]),
+//! and reports every rule breach as an [`Error::Invalid`] naming the file and field
+//! (the checks in `validate`); `check` adds the paper's conditions C1–C5 ([`assess`]) and, for vessels and vehicles,
 //! whether the path fits their steady envelope ([`assess_feasibility`]). The commented example
 //! `worlds/example.ron` documents every field.
 //!
@@ -16,12 +16,14 @@
 pub(crate) mod conditions;
 pub mod faults;
 pub(crate) mod feasibility;
+mod load;
 mod schema;
 mod validate;
 pub mod world_bounds;
 
 pub use conditions::{assess, Assessment, Facts, HullGuarantee, Verdict};
 pub use feasibility::{assess_feasibility, Envelope, Feasibility, WorstPoint};
+pub use load::{load, LoadOptions};
 pub use schema::{
     BarrierSpec, ControllerSpec, Direction, DisturbanceKind, DisturbanceSpec, EstimatorSpec, EventSpec, GraphSpec,
     MetricsSpec, MocapSpec, ObserverSpec, PathSpec, PlantSpec, PoolSpec, RobotSelection, RobotStart, RobotsSpec,
@@ -32,8 +34,7 @@ use crate::config::WorkLimits;
 use crate::error::Result;
 use crate::guidance::graph::Graph;
 use crate::path::Path;
-use std::path::{Path as FsPath, PathBuf};
-use validate::Validator;
+use std::path::PathBuf;
 
 // ------------------------------------------------------------ validated world
 
@@ -396,57 +397,6 @@ impl World {
         (self.limits.max_steps / self.len().max(1) as u64).max(1)
     }
 }
-/// Read and parse a world file without checking the paper's conditions C1–C5
-/// (`platoon check` reports those); `seed` overrides the file's seed. The default
-/// [`WorkLimits`] apply, as for `run`.
-pub fn load_unchecked(path: &FsPath, seed: Option<u64>) -> Result<World> {
-    load_unchecked_with_limits(path, seed, &WorkLimits::default())
-}
-
-/// [`load_unchecked`] against the given work limits.
-pub fn load_unchecked_with_limits(path: &FsPath, seed: Option<u64>, limits: &WorkLimits) -> Result<World> {
-    let text = crate::config::read_text(path)?;
-    parse_unchecked_with_limits(&text, path, seed, limits)
-}
-
-/// Parse world text; `path` is only used in messages.
-pub fn parse_unchecked(text: &str, path: &FsPath, seed: Option<u64>) -> Result<World> {
-    parse_unchecked_with_limits(text, path, seed, &WorkLimits::default())
-}
-
-/// [`parse_unchecked`] against the given work limits.
-pub fn parse_unchecked_with_limits(text: &str, path: &FsPath, seed: Option<u64>, limits: &WorkLimits) -> Result<World> {
-    let file: WorldFile = crate::config::parse_ron(text, path)?;
-    from_file_with_limits(file, path, seed, limits)
-}
-
-/// Validate a world file already in memory (`path` resolves relative files and names errors).
-pub fn from_file(file: WorldFile, path: &FsPath, seed: Option<u64>) -> Result<World> {
-    from_file_with_limits(file, path, seed, &WorkLimits::default())
-}
-
-/// [`from_file`] against the given work limits.
-pub fn from_file_with_limits(file: WorldFile, path: &FsPath, seed: Option<u64>, limits: &WorkLimits) -> Result<World> {
-    Validator {
-        path,
-        sample_rate: file.time.sample_rate_hz,
-        limits: *limits,
-    }
-    .world(file, seed)
-}
-
-/// Load a world and require the paper's conditions (the first failure is the error).
-pub fn load(path: &FsPath, seed: Option<u64>) -> Result<World> {
-    load_with_limits(path, seed, &WorkLimits::default())
-}
-
-/// [`load`] against the given work limits (`run --max-steps/--max-memory`).
-pub fn load_with_limits(path: &FsPath, seed: Option<u64>, limits: &WorkLimits) -> Result<World> {
-    let w = load_unchecked_with_limits(path, seed, limits)?;
-    crate::world::conditions::assess(&w).require()?;
-    Ok(w)
-}
-
 /// The same world with the default barrier safety filter (`safety_filter: Barrier()`),
 /// or unchanged if it has a filter already (`run --safety-filter`).
 pub fn with_safety_filter(w: &World) -> Result<World> {
@@ -455,7 +405,11 @@ pub fn with_safety_filter(w: &World) -> Result<World> {
     }
     let mut file = w.file.clone();
     file.safety_filter = Some(SafetyFilterSpec::Barrier(BarrierSpec::default()));
-    from_file_with_limits(file, &w.source, Some(w.seed), &w.limits)
+    LoadOptions::new()
+        .seed(w.seed)
+        .limits(w.limits)
+        .check(false)
+        .from_file(file, &w.source)
 }
 
 /// Serialise the resolved world file.

@@ -6,7 +6,9 @@ fn error(points: &str) -> String {
         "path: Circle(radius: 0.8),",
         &format!("path: Waypoints(points: {points}),"),
     );
-    platoon::parse_unchecked(&text, std::path::Path::new("l.ron"), None)
+    platoon::LoadOptions::new()
+        .check(false)
+        .parse(&text, std::path::Path::new("l.ron"))
         .expect_err("collinear")
         .to_string()
 }
@@ -36,5 +38,8 @@ fn a_thin_but_genuine_triangle_is_accepted() {
         "path: Circle(radius: 0.8),",
         "path: Waypoints(points: [[0.0, 0.0], [2.0, 0.0], [1.0, 0.05]]),",
     );
-    assert!(platoon::parse_unchecked(&text, std::path::Path::new("t.ron"), None).is_ok());
+    assert!(platoon::LoadOptions::new()
+        .check(false)
+        .parse(&text, std::path::Path::new("t.ron"))
+        .is_ok());
 }

@@ -8,7 +8,9 @@ fn a_point_is_not_a_path() {
         "path: Expression(x: \"1\", y: \"1\", period: 6.283185307179586),",
     );
     let t = std::time::Instant::now();
-    let e = platoon::parse_unchecked(&text, std::path::Path::new("p.ron"), None)
+    let e = platoon::LoadOptions::new()
+        .check(false)
+        .parse(&text, std::path::Path::new("p.ron"))
         .expect_err("a point")
         .to_string();
     assert!(t.elapsed().as_secs_f64() < 1.0);

@@ -7,7 +7,9 @@ fn nesting_beyond_the_limit_is_an_error_not_a_crash() {
     let text = format!(
         "World(name: \"x\", path: Expression(x: \"{deep}\", y: \"w\"), robots: Explicit([(position: [0.0, 0.0], omega: 0.0)]), controller: Dgvf(k: [1.0, 1.0], c: 1.0, sensing_radius: 1.0, safety_radius: 0.5), time: (t_end: 10.0))"
     );
-    let e = platoon::parse_unchecked(&text, std::path::Path::new("deep.ron"), None)
+    let e = platoon::LoadOptions::new()
+        .check(false)
+        .parse(&text, std::path::Path::new("deep.ron"))
         .unwrap_err()
         .to_string();
     assert!(

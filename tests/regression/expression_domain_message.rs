@@ -7,7 +7,9 @@ fn error(x: &str) -> String {
         "path: Circle(radius: 0.8),",
         &format!("path: Expression(x: \"{x}\", y: \"sin(w)\", period: 6.283185307179586),"),
     );
-    platoon::parse_unchecked(&text, std::path::Path::new("d.ron"), None)
+    platoon::LoadOptions::new()
+        .check(false)
+        .parse(&text, std::path::Path::new("d.ron"))
         .expect_err("outside its domain")
         .to_string()
 }

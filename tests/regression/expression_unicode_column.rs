@@ -7,7 +7,9 @@ fn a_non_ascii_character_is_named_at_its_character_column() {
         "path: Circle(radius: 0.8),",
         "path: Expression(x: \"cos(ω)\", y: \"sin(w)\", period: 6.283185307179586),",
     );
-    let e = platoon::parse_unchecked(&text, std::path::Path::new("u.ron"), None)
+    let e = platoon::LoadOptions::new()
+        .check(false)
+        .parse(&text, std::path::Path::new("u.ron"))
         .expect_err("ω is not a name")
         .to_string();
     assert!(e.starts_with("u.ron: path.Expression.x: "), "{e}");

@@ -8,7 +8,10 @@ fn observer_adds_no_error_without_disturbance() {
         "    time: (t_end: 60.0),",
         "    time: (t_end: 60.0),\n    observer: (bandwidth: 2.0),",
     );
-    let w = platoon::parse_unchecked(&text, std::path::Path::new("worlds/x.ron"), None).unwrap();
+    let w = platoon::LoadOptions::new()
+        .check(false)
+        .parse(&text, std::path::Path::new("worlds/x.ron"))
+        .unwrap();
     let run = platoon::run(&w, &mut |_| {}).unwrap();
     let m = platoon::evaluate(&run.trajectory, &w.metrics, w.safety_radius, w.sensing_radius);
     assert!(m.final_max_abs_phi < 1e-3, "{}", m.final_max_abs_phi);

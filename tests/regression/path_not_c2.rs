@@ -7,7 +7,9 @@ fn error(y: &str) -> String {
         "path: Circle(radius: 0.8),",
         &format!("path: Expression(x: \"cos(w)\", y: \"{y}\", period: 6.283185307179586),"),
     );
-    platoon::parse_unchecked(&text, std::path::Path::new("c.ron"), None)
+    platoon::LoadOptions::new()
+        .check(false)
+        .parse(&text, std::path::Path::new("c.ron"))
         .expect_err("not C²")
         .to_string()
 }
@@ -64,7 +66,10 @@ fn smooth_paths_with_sharp_features_pass() {
             "path: Circle(radius: 0.8),",
             &format!("path: Expression(x: \"cos(w)\", y: \"{y}\", period: 6.283185307179586),"),
         );
-        if let Err(e) = platoon::parse_unchecked(&text, std::path::Path::new("ok.ron"), None) {
+        if let Err(e) = platoon::LoadOptions::new()
+            .check(false)
+            .parse(&text, std::path::Path::new("ok.ron"))
+        {
             panic!("{y}: {e}");
         }
     }

@@ -4,7 +4,7 @@
 //! bounds the currents' summed top speed by the step (rate × dt ≤ 0.5, as for the
 //! linear rates), naming the field and the speed that fits.
 
-use platoon::parse_unchecked;
+use platoon::LoadOptions;
 use std::path::Path;
 
 fn with_current(c: &str) -> String {
@@ -19,13 +19,14 @@ fn with_current(c: &str) -> String {
 
 #[test]
 fn a_current_too_fast_for_the_physics_step_is_refused_naming_the_field() {
-    let e = parse_unchecked(
-        &with_current("Uniform(velocity: (100.0, 0.0))"),
-        Path::new("worlds/t.ron"),
-        None,
-    )
-    .unwrap_err()
-    .to_string();
+    let e = LoadOptions::new()
+        .check(false)
+        .parse(
+            &with_current("Uniform(velocity: (100.0, 0.0))"),
+            Path::new("worlds/t.ron"),
+        )
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("plant.Tank.currents") && e.contains("physics_hz") && e.contains("8.802"),
         "{e}"
@@ -34,13 +35,17 @@ fn a_current_too_fast_for_the_physics_step_is_refused_naming_the_field() {
     // 0.5 · 200 · 20.62 / 217 − 0.7 m/s (the vehicle's tracker.max_speed) = 8.802 m/s
     let fits: f64 = 0.5 * 200.0 * (13.5 + 7.12) / 217.0 - 0.7;
     assert!((fits - 8.8023).abs() < 1e-4);
-    assert!(parse_unchecked(
-        &with_current(&format!("Uniform(velocity: ({}, 0.0))", fits - 0.01)),
-        Path::new("worlds/t.ron"),
-        None
-    )
-    .is_ok());
+    assert!(LoadOptions::new()
+        .check(false)
+        .parse(
+            &with_current(&format!("Uniform(velocity: ({}, 0.0))", fits - 0.01)),
+            Path::new("worlds/t.ron")
+        )
+        .is_ok());
     // the same water is fine at a faster step
     let fast = with_current("Uniform(velocity: (12.0, 0.0))").replace("physics_hz: 200.0", "physics_hz: 400.0");
-    assert!(parse_unchecked(&fast, Path::new("worlds/t.ron"), None).is_ok());
+    assert!(LoadOptions::new()
+        .check(false)
+        .parse(&fast, Path::new("worlds/t.ron"))
+        .is_ok());
 }

@@ -24,7 +24,10 @@ fn no_circle_crosses_itself() {
 fn a_small_circle_world_has_no_crossing_warning() {
     let text = include_str!("../../worlds/si-circle.ron")
         .replace("path: Circle(radius: 0.8),", "path: Circle(radius: 0.001),");
-    let w = platoon::parse_unchecked(&text, std::path::Path::new("tiny.ron"), None).expect("valid path");
+    let w = platoon::LoadOptions::new()
+        .check(false)
+        .parse(&text, std::path::Path::new("tiny.ron"))
+        .expect("valid path");
     let a = platoon::assess(&w);
     assert!(a.facts.crossings.is_empty(), "{:?}", a.facts.crossings);
 }

@@ -57,7 +57,9 @@ fn twenty_thousand_waypoints_are_refused_at_once() {
         &format!("path: Waypoints(points: [{}]),", pts.join(", ")),
     );
     let t = std::time::Instant::now();
-    let e = platoon::parse_unchecked(&text, std::path::Path::new("many.ron"), None)
+    let e = platoon::LoadOptions::new()
+        .check(false)
+        .parse(&text, std::path::Path::new("many.ron"))
         .expect_err("too many")
         .to_string();
     assert!(t.elapsed().as_secs_f64() < 1.0);

@@ -6,7 +6,7 @@
 use super::Validator;
 use crate::error::{num, Bound, Result};
 use crate::safety::{BarrierMode, BarrierParams};
-use crate::world::{Disturbance, Plant, Safety, SafetyFilterSpec, WorldFile};
+use crate::world::{BarrierSpec, Disturbance, Plant, Safety, SafetyFilterSpec, WorldFile};
 
 const GAIN: Bound = Bound::closed(
     1e-3,
@@ -32,8 +32,26 @@ const DEFAULT_LOOK_AHEAD: f64 = 0.1;
 /// Default margin (m): a few motion-capture noise levels and the f32 plant's resolution.
 const DEFAULT_MARGIN: f64 = 0.02;
 
+/// `safety_filter.Barrier.<name>`, the field path of a filter setting in errors.
+fn field(name: &str) -> String {
+    format!("safety_filter.Barrier.{name}")
+}
+
+/// What the plant gives the filter's defaults: its guidance tick (s), the lag of its
+/// velocity tracking (s), its speed bound (m/s, none for single integrators), and the
+/// bounds of each robot's velocity error and of the difference of two robots' errors
+/// (m/s; terms alike on every robot cancel in the difference).
+struct PlantResponse {
+    tick: f64,
+    lag: f64,
+    max_speed: Option<f64>,
+    water: f64,
+    water_rel: f64,
+}
+
 impl Validator<'_> {
-    /// The barrier filter of a world, if it has one.
+    /// The barrier filter of a world, if it has one. Settings are checked in the
+    /// order of the section, so the first error names the first bad field.
     pub(super) fn barrier(
         &self,
         file: &WorldFile,
@@ -45,126 +63,29 @@ impl Validator<'_> {
         let Some(SafetyFilterSpec::Barrier(spec)) = &file.safety_filter else {
             return Ok(None);
         };
-        let f = |name: &str| format!("safety_filter.Barrier.{name}");
         let Some(safety) = safety else {
             return Err(self.err(
                 "safety_filter",
                 "the barrier filter keeps hulls apart: give the robots a hull with safety: (hull: ..)",
             ));
         };
-        let look_ahead = match plant {
-            Plant::Pool(_) => match spec.look_ahead {
-                Some(l) => self.within(&f("look_ahead"), l, &LOOK_AHEAD)?,
-                None => DEFAULT_LOOK_AHEAD,
-            },
-            _ if spec.look_ahead.is_some() => {
-                return Err(self.err(
-                    f("look_ahead"),
-                    "the look-ahead point is for surface vessels, which cannot move sideways; single integrators and tank vehicles are filtered at their centre",
-                ))
-            }
-            _ => 0.0,
-        };
-        // the disc about the filtered point that encloses the hull's outline
-        let radius = if dim == 2 {
-            safety
-                .outline
-                .iter()
-                .map(|p| (p[0] - look_ahead).hypot(p[1]))
-                .fold(0.0, f64::max)
-        } else {
-            safety.hull.radius
-        };
-        // the plant's tick, tracker lag, speed bound, and water: each robot's error bound
-        // and that of the difference of two robots' errors (terms alike on every robot
-        // cancel in the difference)
-        let (tick, lag0, max_speed, (water, water_rel)) = match plant {
-            Plant::SingleIntegrator => {
-                let d = disturbances.iter().map(|d| d.bound()).fold(0.0, f64::max);
-                let rel = disturbances
-                    .iter()
-                    .filter(|d| !d.robots.iter().all(|&on| on))
-                    .map(|d| 2.0 * d.bound())
-                    .fold(0.0, |a, b| a + b);
-                (1.0 / file.time.sample_rate_hz, 0.0, None, (d, rel.min(2.0 * d)))
-            }
-            Plant::Pool(p) => {
-                let v = &p.vessel.file;
-                let g = &v.tracker;
-                let tick = p.rates.tick_period();
-                let slowest = (1.0 / g.surge_rate).max(1.0 / g.heading_gain);
-                let lag = slowest + v.thrusters.time_constant + 0.5 * tick + p.mocap.latency_s;
-                let (lo, hi) = (p.walls().lo, p.walls().hi);
-                (
-                    tick,
-                    lag,
-                    Some(g.max_surge),
-                    water_bounds(&p.currents, |c| c.bound(lo, hi)),
-                )
-            }
-            Plant::Tank(t) => {
-                let v = &t.vehicle.file;
-                let g = &v.tracker;
-                let tick = t.rates.tick_period();
-                let slowest = (1.0 / g.velocity_rate).max(1.0 / g.heading_gain);
-                let lag = slowest + v.limits.time_constant + 0.5 * tick + t.mocap.latency_s;
-                let lo = [
-                    t.center[0] - 0.5 * t.size[0],
-                    t.center[1] - 0.5 * t.size[1],
-                    t.center[2] - 0.5 * t.size[2],
-                ];
-                let hi = [
-                    t.center[0] + 0.5 * t.size[0],
-                    t.center[1] + 0.5 * t.size[1],
-                    t.center[2] + 0.5 * t.size[2],
-                ];
-                (
-                    tick,
-                    lag,
-                    Some(g.max_speed),
-                    water_bounds(&t.currents, |c| c.bound3(lo, hi)),
-                )
-            }
-        };
+        let look_ahead = self.look_ahead(spec, plant)?;
+        let radius = enclosing_radius(safety, look_ahead, dim);
+        let response = plant_response(plant, file, disturbances);
         let lag = match spec.lag {
-            Some(l) => self.within(&f("lag"), l, &LAG)?,
-            None => lag0,
+            Some(l) => self.within(&field("lag"), l, &LAG)?,
+            None => response.lag,
         };
-        let gain = match spec.gain {
-            Some(g) => self.within(&f("gain"), g, &GAIN)?,
-            // 1/(e · lag) keeps a first-order lag from overshooting but filtered the pool
-            // worlds' every tick; 1/lag is what let pool-circle form its platoon
-            None if lag > 0.0 => (1.0 / lag).clamp(GAIN.lo, GAIN.hi),
-            None => (1.0 / tick).min(5.0).clamp(GAIN.lo, GAIN.hi),
-        };
-        if matches!(plant, Plant::SingleIntegrator) && gain * tick > 1.0 + 1e-12 {
-            return Err(self.err(
-                f("gain"),
-                format!(
-                    "γ = {} 1/s with a tick of {} s: single integrators hold the filtered velocity over a tick, and the barrier holds only for γ · tick ≤ 1; use γ ≤ {} or raise time.sample_rate_hz",
-                    num(gain),
-                    num(tick),
-                    num(1.0 / tick)
-                ),
-            ));
-        }
-        let margin = self.within(&f("margin"), spec.margin.unwrap_or(DEFAULT_MARGIN), &MARGIN)?;
-        let disturbance = match spec.disturbance {
-            Some(d) => self.within(&f("disturbance"), d, &DISTURBANCE)?,
-            None => water.min(DISTURBANCE.hi),
-        };
-        let relative_disturbance = match (spec.relative_disturbance, spec.disturbance) {
-            (Some(d), _) => self.within(&f("relative_disturbance"), d, &RELATIVE)?,
-            (None, Some(_)) => 2.0 * disturbance,
-            (None, None) => water_rel.min(2.0 * disturbance),
-        };
+        let gain = self.gain(spec, plant, lag, response.tick)?;
+        let margin = self.within(&field("margin"), spec.margin.unwrap_or(DEFAULT_MARGIN), &MARGIN)?;
+        let (disturbance, relative_disturbance) = self.disturbance_bounds(spec, &response)?;
         let deadlock_fraction = self.within(
-            &f("deadlock_fraction"),
+            &field("deadlock_fraction"),
             spec.deadlock_fraction.unwrap_or(0.1),
             &FRACTION,
         )?;
         let deadlock_time = self.within(
-            &f("deadlock_time_s"),
+            &field("deadlock_time_s"),
             spec.deadlock_time_s.unwrap_or(2.0),
             &DEADLOCK_TIME,
         )?;
@@ -175,7 +96,7 @@ impl Validator<'_> {
             disturbance,
             relative_disturbance,
             radius,
-            max_speed,
+            max_speed: response.max_speed,
             look_ahead,
             max_yaw_rate: match plant {
                 Plant::Pool(p) => Some(p.vessel.file.tracker.max_yaw_rate),
@@ -190,6 +111,138 @@ impl Validator<'_> {
             deadlock_time,
             off_path: file.metrics.tol_phi,
         }))
+    }
+
+    /// The look-ahead ℓ (m) of the filtered point: a pool vessel's, by default
+    /// [`DEFAULT_LOOK_AHEAD`]; refused for plants that can move sideways.
+    fn look_ahead(&self, spec: &BarrierSpec, plant: &Plant) -> Result<f64> {
+        Ok(match plant {
+            Plant::Pool(_) => match spec.look_ahead {
+                Some(l) => self.within(&field("look_ahead"), l, &LOOK_AHEAD)?,
+                None => DEFAULT_LOOK_AHEAD,
+            },
+            _ if spec.look_ahead.is_some() => {
+                return Err(self.err(
+                    field("look_ahead"),
+                    "the look-ahead point is for surface vessels, which cannot move sideways; single integrators and tank vehicles are filtered at their centre",
+                ))
+            }
+            _ => 0.0,
+        })
+    }
+
+    /// The barrier gain γ (1/s), by default 1/lag. Single integrators hold the filtered
+    /// velocity over a tick, so for them the barrier holds only for γ · tick ≤ 1.
+    fn gain(&self, spec: &BarrierSpec, plant: &Plant, lag: f64, tick: f64) -> Result<f64> {
+        let gain = match spec.gain {
+            Some(g) => self.within(&field("gain"), g, &GAIN)?,
+            // 1/(e · lag) keeps a first-order lag from overshooting but filtered the pool
+            // worlds' every tick; 1/lag is what let pool-circle form its platoon
+            None if lag > 0.0 => (1.0 / lag).clamp(GAIN.lo, GAIN.hi),
+            None => (1.0 / tick).min(5.0).clamp(GAIN.lo, GAIN.hi),
+        };
+        if matches!(plant, Plant::SingleIntegrator) && gain * tick > 1.0 + 1e-12 {
+            return Err(self.err(
+                field("gain"),
+                format!(
+                    "γ = {} 1/s with a tick of {} s: single integrators hold the filtered velocity over a tick, and the barrier holds only for γ · tick ≤ 1; use γ ≤ {} or raise time.sample_rate_hz",
+                    num(gain),
+                    num(tick),
+                    num(1.0 / tick)
+                ),
+            ));
+        }
+        Ok(gain)
+    }
+
+    /// δ and δ_rel (m/s): as given, else the water's bounds; a given δ alone sets
+    /// δ_rel = 2δ, since two robots' errors may point apart.
+    fn disturbance_bounds(&self, spec: &BarrierSpec, response: &PlantResponse) -> Result<(f64, f64)> {
+        let disturbance = match spec.disturbance {
+            Some(d) => self.within(&field("disturbance"), d, &DISTURBANCE)?,
+            None => response.water.min(DISTURBANCE.hi),
+        };
+        let relative = match (spec.relative_disturbance, spec.disturbance) {
+            (Some(d), _) => self.within(&field("relative_disturbance"), d, &RELATIVE)?,
+            (None, Some(_)) => 2.0 * disturbance,
+            (None, None) => response.water_rel.min(2.0 * disturbance),
+        };
+        Ok((disturbance, relative))
+    }
+}
+
+/// The radius (m) of the disc about the filtered point that encloses the hull: in the
+/// plane, of the outline seen from the look-ahead point; in 3D, the hull's own.
+fn enclosing_radius(safety: &Safety, look_ahead: f64, dim: usize) -> f64 {
+    if dim == 2 {
+        safety
+            .outline
+            .iter()
+            .map(|p| (p[0] - look_ahead).hypot(p[1]))
+            .fold(0.0, f64::max)
+    } else {
+        safety.hull.radius
+    }
+}
+
+/// The plant's tick, tracker lag, speed bound and error bounds from disturbances dᵢ
+/// or water ([`PlantResponse`]); the lag sums the tracker's slowest loop, the motors'
+/// time constant, half a tick of hold and the motion capture's latency.
+fn plant_response(plant: &Plant, file: &WorldFile, disturbances: &[Disturbance]) -> PlantResponse {
+    let (tick, lag, max_speed, (water, water_rel)) = match plant {
+        Plant::SingleIntegrator => {
+            let d = disturbances.iter().map(|d| d.bound()).fold(0.0, f64::max);
+            let rel = disturbances
+                .iter()
+                .filter(|d| !d.robots.iter().all(|&on| on))
+                .map(|d| 2.0 * d.bound())
+                .fold(0.0, |a, b| a + b);
+            (1.0 / file.time.sample_rate_hz, 0.0, None, (d, rel.min(2.0 * d)))
+        }
+        Plant::Pool(p) => {
+            let v = &p.vessel.file;
+            let g = &v.tracker;
+            let tick = p.rates.tick_period();
+            let slowest = (1.0 / g.surge_rate).max(1.0 / g.heading_gain);
+            let lag = slowest + v.thrusters.time_constant + 0.5 * tick + p.mocap.latency_s;
+            let (lo, hi) = (p.walls().lo, p.walls().hi);
+            (
+                tick,
+                lag,
+                Some(g.max_surge),
+                water_bounds(&p.currents, |c| c.bound(lo, hi)),
+            )
+        }
+        Plant::Tank(t) => {
+            let v = &t.vehicle.file;
+            let g = &v.tracker;
+            let tick = t.rates.tick_period();
+            let slowest = (1.0 / g.velocity_rate).max(1.0 / g.heading_gain);
+            let lag = slowest + v.limits.time_constant + 0.5 * tick + t.mocap.latency_s;
+            let lo = [
+                t.center[0] - 0.5 * t.size[0],
+                t.center[1] - 0.5 * t.size[1],
+                t.center[2] - 0.5 * t.size[2],
+            ];
+            let hi = [
+                t.center[0] + 0.5 * t.size[0],
+                t.center[1] + 0.5 * t.size[1],
+                t.center[2] + 0.5 * t.size[2],
+            ];
+            (
+                tick,
+                lag,
+                Some(g.max_speed),
+                water_bounds(&t.currents, |c| c.bound3(lo, hi)),
+            )
+        }
+    };
+    PlantResponse {
+        tick,
+        lag,
+        max_speed,
+        water,
+        water_rel,
     }
 }
 

@@ -208,7 +208,52 @@ impl Validator<'_> {
         self.time(&file.time)?;
         self.metrics(&file.metrics, &file.time, rate)?;
         let breakdowns = self.events(&file.events, n)?;
-        let plant = match &file.plant {
+        let mut plant = self.plant(&file, dim, &mut positions, &mut headings, random.as_mut())?;
+        self.seeded_disturbances(&mut plant, &file, seed, n)?;
+        file.robots = resolved_start(&file.plant, &positions, &omegas, &headings, dim);
+        let safety = self.safety(&file, &plant, dim)?;
+        let barrier = self.barrier(&file, &plant, safety.as_ref(), &disturbances, dim)?;
+        let observer = self.observer(file.observer.as_ref(), &plant)?;
+        self.budget(&file, &plant, n, &disturbances, observer)?;
+        self.absolute_paths(&mut file)?;
+        Ok(World {
+            source: self.path.to_path_buf(),
+            path,
+            dim,
+            positions,
+            omegas,
+            controller,
+            estimator,
+            sensing_radius: radii.sensing_radius,
+            safety_radius: radii.safety_radius,
+            direction,
+            omega_star0,
+            disturbances,
+            breakdowns,
+            time: file.time.clone(),
+            metrics: file.metrics.clone(),
+            seed,
+            plant,
+            safety,
+            barrier,
+            observer,
+            limits: self.limits,
+            file,
+        })
+    }
+
+    /// The plant, after the guidance sections: a pool or tank places the hulls of the
+    /// start (`positions`, `headings`; a random start redraws one that overlaps).
+    /// Disturbances dᵢ are refused there first: water, not dᵢ, moves hulls.
+    fn plant(
+        &self,
+        file: &WorldFile,
+        dim: usize,
+        positions: &mut [[f64; 3]],
+        headings: &mut [f64],
+        random: Option<&mut RandomDraw>,
+    ) -> Result<Plant> {
+        Ok(match &file.plant {
             PlantSpec::SingleIntegrator => Plant::SingleIntegrator,
             PlantSpec::Pool(p) => {
                 if !file.disturbances.is_empty() {
@@ -217,13 +262,7 @@ impl Validator<'_> {
                         "disturbances dᵢ act on single integrators; in a pool, water moves the hulls: use plant.Pool.currents",
                     ));
                 }
-                Plant::Pool(Box::new(self.pool(
-                    p,
-                    dim,
-                    &mut positions,
-                    &mut headings,
-                    random.as_mut(),
-                )?))
+                Plant::Pool(Box::new(self.pool(p, dim, positions, headings, random)?))
             }
             PlantSpec::Tank(p) => {
                 if !file.disturbances.is_empty() {
@@ -232,18 +271,16 @@ impl Validator<'_> {
                         "disturbances dᵢ act on single integrators; in a tank, water moves the vehicles: use plant.Tank.currents",
                     ));
                 }
-                Plant::Tank(Box::new(self.tank(
-                    p,
-                    dim,
-                    &mut positions,
-                    &mut headings,
-                    random.as_mut(),
-                )?))
+                Plant::Tank(Box::new(self.tank(p, dim, positions, headings, random)?))
             }
-        };
-        // seeded disturbances that need the seed and t_end: turbulence series, pushes, faults
-        let mut plant = plant;
-        match (&mut plant, &file.plant) {
+        })
+    }
+
+    /// The plant's seeded disturbances, which need the seed and t_end and so come
+    /// after the plant itself: turbulence series, and a pool's pushes and motor faults
+    /// (a tank's motion capture has no dropout or jitter to draw).
+    fn seeded_disturbances(&self, plant: &mut Plant, file: &WorldFile, seed: u64, n: usize) -> Result<()> {
+        match (plant, &file.plant) {
             (Plant::Pool(p), PlantSpec::Pool(spec)) => {
                 crate::vessel::current::realise_turbulence(
                     &mut p.currents,
@@ -276,46 +313,7 @@ impl Validator<'_> {
             )?,
             _ => {}
         }
-        // Resolve the start so world.ron repeats the run exactly.
-        let pool = matches!(file.plant, PlantSpec::Pool(_) | PlantSpec::Tank(_));
-        file.robots = RobotsSpec::Explicit(
-            (0..n)
-                .map(|i| RobotStart {
-                    position: positions[i][..dim].to_vec(),
-                    omega: omegas[i],
-                    heading: pool.then_some(headings[i]),
-                })
-                .collect(),
-        );
-        let safety = self.safety(&file, &plant, dim)?;
-        let barrier = self.barrier(&file, &plant, safety.as_ref(), &disturbances, dim)?;
-        let observer = self.observer(file.observer.as_ref(), &plant)?;
-        self.budget(&file, &plant, n, &disturbances, observer)?;
-        self.absolute_paths(&mut file)?;
-        Ok(World {
-            source: self.path.to_path_buf(),
-            path,
-            dim,
-            positions,
-            omegas,
-            controller,
-            estimator,
-            sensing_radius: radii.sensing_radius,
-            safety_radius: radii.safety_radius,
-            direction,
-            omega_star0,
-            disturbances,
-            breakdowns,
-            time: file.time.clone(),
-            metrics: file.metrics.clone(),
-            seed,
-            plant,
-            safety,
-            barrier,
-            observer,
-            limits: self.limits,
-            file,
-        })
+        Ok(())
     }
 
     /// The controller's gains k and its radii R and r (the other gains come after the
@@ -1084,4 +1082,25 @@ fn random_start(
         .map(|_| std::f64::consts::PI * (2.0 * rng.random::<f64>() - 1.0))
         .collect();
     (pos, w, heading, rng)
+}
+
+/// The start as resolved (drawn, moved clear of walls and hulls), written back into
+/// the file so world.ron repeats the run exactly; pools and tanks keep headings.
+fn resolved_start(
+    plant: &PlantSpec,
+    positions: &[[f64; 3]],
+    omegas: &[f64],
+    headings: &[f64],
+    dim: usize,
+) -> RobotsSpec {
+    let hulls = matches!(plant, PlantSpec::Pool(_) | PlantSpec::Tank(_));
+    RobotsSpec::Explicit(
+        (0..omegas.len())
+            .map(|i| RobotStart {
+                position: positions[i][..dim].to_vec(),
+                omega: omegas[i],
+                heading: hulls.then_some(headings[i]),
+            })
+            .collect(),
+    )
 }

@@ -56,7 +56,7 @@ impl Validator<'_> {
             mocap: p.mocap.clone(),
             currents,
             headings: headings.to_vec(),
-            // drawn in `world` once the seed and t_end are known
+            // drawn in `seeded_disturbances` once the seed and t_end are known
             pushes: Vec::new(),
             motor_fault: None,
         })
