@@ -67,8 +67,8 @@ impl Sweep {
             self.base.disturbances.len(),
         );
         let cur = match &self.base.plant {
-            PlantSpec::Tank(_) => format!("plant.Tank.currents[{n_cur}]"),
-            _ => format!("plant.Pool.currents[{n_cur}]"),
+            PlantSpec::Tank(_) => crate::world::fields::TANK.current(n_cur),
+            _ => crate::world::fields::POOL.current(n_cur),
         };
         let sf = if let Some(rest) = field.strip_prefix(&cur) {
             match &self.file.current_kind[kind] {

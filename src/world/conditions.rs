@@ -351,7 +351,6 @@ fn c4(w: &World, span: f64) -> (Verdict, Option<f64>, f64) {
 /// vehicle can hold station against it at every sample of the path (otherwise the
 /// water carries it off the path whatever the guidance asks).
 fn c5(w: &World, f: Option<&crate::world::feasibility::Feasibility>) -> (Verdict, f64) {
-    let plant = w.plant.section();
     if let Some((h, f)) = f.and_then(|f| f.hold.as_ref().map(|h| (h, f))) {
         let ok = h.capacity >= 1.0;
         let detail = if ok {
@@ -377,7 +376,8 @@ fn c5(w: &World, f: Option<&crate::world::feasibility::Feasibility>) -> (Verdict
         let v = Verdict {
             name: "C5",
             ok,
-            field: format!("plant.{plant}.currents"),
+            // a station-keeping check, so a pool or tank
+            field: w.plant.fields().map_or_else(String::new, |s| s.currents()),
             detail,
         };
         return (v, h.max_current_m_s);

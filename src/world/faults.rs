@@ -101,7 +101,7 @@ pub fn resolve(
     t_end: f64,
     world: &Path,
 ) -> Result<(Vec<Push>, Option<MotorFault>)> {
-    let bad = |f: &str, m: String| Error::invalid(world, format!("plant.Pool.{f}"), m);
+    let bad = |f: &str, m: String| Error::invalid(world, super::fields::POOL.field(f), m);
     let range = |f: &str, x: f64, lo: f64, hi: f64, open_lo: bool, unit: &str| -> Result<f64> {
         let ok = x.is_finite() && x <= hi && if open_lo { x > lo } else { x >= lo };
         if ok {

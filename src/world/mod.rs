@@ -16,6 +16,7 @@
 pub(crate) mod conditions;
 pub mod faults;
 pub(crate) mod feasibility;
+pub(crate) mod fields;
 mod load;
 mod schema;
 mod validate;
@@ -293,13 +294,13 @@ impl Plant {
         }
     }
 
-    /// The world file's name of the plant section (`plant.Pool…`): "Pool", "Tank";
-    /// empty for single integrators, which have no section of their own.
-    pub fn section(&self) -> &'static str {
+    /// The plant's section of the world file, for the field paths errors name; none
+    /// for single integrators.
+    pub(crate) fn fields(&self) -> Option<fields::Section> {
         match self {
-            Plant::SingleIntegrator => "",
-            Plant::Pool(_) => "Pool",
-            Plant::Tank(_) => "Tank",
+            Plant::SingleIntegrator => None,
+            Plant::Pool(_) => Some(fields::POOL),
+            Plant::Tank(_) => Some(fields::TANK),
         }
     }
 

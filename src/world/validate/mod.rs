@@ -15,6 +15,7 @@ mod path;
 mod pool;
 mod tank;
 
+use super::fields::{POOL, TANK};
 use super::{
     world_bounds, Controller, ControllerSpec, Direction, Disturbance, DisturbanceKind, DisturbanceSpec, Estimator,
     EstimatorSpec, EventSpec, GraphSpec, MetricsSpec, ObserverSpec, Plant, PlantSpec, Rates, RobotSelection,
@@ -287,7 +288,7 @@ impl Validator<'_> {
                     seed,
                     file.time.t_end,
                     self.path,
-                    "plant.Pool.currents",
+                    &POOL.currents(),
                 )?;
                 (p.pushes, p.motor_fault) = crate::world::faults::resolve(
                     spec.pushes.as_ref(),
@@ -300,7 +301,7 @@ impl Validator<'_> {
             }
             (Plant::Tank(t), _) if t.mocap.dropout_probability > 0.0 || t.mocap.latency_jitter_s > 0.0 => {
                 return Err(self.err(
-                    "plant.Tank.mocap",
+                    TANK.field("mocap"),
                     "dropout_probability and latency_jitter_s are for pool worlds (leave them 0 in a tank)",
                 ))
             }
@@ -309,7 +310,7 @@ impl Validator<'_> {
                 seed,
                 file.time.t_end,
                 self.path,
-                "plant.Tank.currents",
+                &TANK.currents(),
             )?,
             _ => {}
         }
@@ -834,39 +835,38 @@ impl Validator<'_> {
     ) -> Result<()> {
         self.memory_budget(&file.time, plant, n)?;
         self.guidance_ticks(file.time.t_end, plant)?;
-        let Some(rates) = plant.rates() else {
+        let (Some(rates), Some(section)) = (plant.rates(), plant.fields()) else {
             return self.integrator_budget(&file.time, n, disturbances, observer);
         };
         let t = &file.time;
-        let section = plant.section();
         let bodies = if matches!(plant, Plant::Tank(_)) {
             "vehicles"
         } else {
             "vessels"
         };
         self.work(
-            &format!("plant.{section}.physics_hz"),
+            &section.physics_hz(),
             &format!(
                 "{} s at {} Hz for {n} {bodies} is",
                 num(t.t_end),
                 num(rates.physics_hz())
             ),
             rates.steps_covering(t.t_end) * n as f64,
-            &format!("lower plant.{section}.physics_hz or time.t_end, or use fewer robots"),
+            &format!("lower {} or time.t_end, or use fewer robots", section.physics_hz()),
         )
     }
 
     /// At least [`MIN_GUIDANCE_TICKS`] guidance ticks in t_end: with fewer the guidance
     /// acts once or never, and the run reports the start, not the platoon.
     fn guidance_ticks(&self, t_end: f64, plant: &Plant) -> Result<()> {
-        let Some(rates) = plant.rates() else {
+        let (Some(rates), Some(section)) = (plant.rates(), plant.fields()) else {
             return Ok(());
         };
-        let (name, period) = (plant.section(), rates.tick_period());
+        let period = rates.tick_period();
         let ticks = t_end / period;
         if ticks < MIN_GUIDANCE_TICKS * (1.0 - 1e-9) {
             return Err(self.err(
-                format!("plant.{name}.guidance_hz"),
+                section.guidance_hz(),
                 format!(
                     "{} Hz gives {} guidance ticks in time.t_end = {} s; at least {MIN_GUIDANCE_TICKS} are needed for the guidance to steer (raise guidance_hz to ≥ {} Hz or t_end to ≥ {} s)",
                     num(1.0 / period),
@@ -907,13 +907,14 @@ impl Validator<'_> {
         let mb = |b: f64| num((b / 1e6).ceil());
         if traj + history > max_mem {
             let (field, change) = if history > traj {
+                // the pool's field even for a tank, as before (kept so messages stay the same)
                 (
-                    "plant.Pool.mocap.latency_s",
+                    POOL.mocap("latency_s"),
                     "lower the latency or physics_hz, or use fewer robots",
                 )
             } else {
                 (
-                    "time.sample_rate_hz",
+                    "time.sample_rate_hz".to_string(),
                     "lower time.sample_rate_hz or time.t_end, or use fewer robots",
                 )
             };

@@ -9,6 +9,7 @@ use super::{RandomDraw, Validator};
 use crate::error::{num, Result};
 use crate::vessel::current::Current;
 use crate::vessel::model::Vessel;
+use crate::world::fields::{Section, POOL, TANK};
 use crate::world::{walls_around, world_bounds, MocapSpec, Pool, PoolSpec, Rates};
 use std::collections::HashMap;
 
@@ -29,7 +30,7 @@ impl Validator<'_> {
         let vessel = self.pool_vessel(p, dim)?;
         let (size, center) = self.pool_box(p)?;
         let (physics_hz, rates) = self.pool_rates(p, &vessel)?;
-        self.mocap("Pool", &p.mocap)?;
+        self.mocap(POOL, &p.mocap)?;
         let walls = walls_around(center, size);
         let (wlo, whi) = (walls.lo, walls.hi);
         let currents = self.currents(&p.currents, (wlo, whi), None, physics_hz)?;
@@ -37,7 +38,7 @@ impl Validator<'_> {
         let (lo, hi) = vessel.extent();
         if hi[0] - lo[0] >= size[0].min(size[1]) || hi[1] - lo[1] >= size[0].min(size[1]) {
             return Err(self.err(
-                "plant.Pool.size",
+                POOL.field("size"),
                 format!(
                     "the hull ({:.3} × {:.3} m) does not fit in the {} × {} m pool",
                     hi[0] - lo[0],
@@ -66,20 +67,20 @@ impl Validator<'_> {
     fn pool_vessel(&self, p: &PoolSpec, dim: usize) -> Result<Vessel> {
         if dim != 2 {
             return Err(self.err(
-                "plant.Pool",
+                POOL.path(),
                 format!("the pool is planar; the path is {dim}-dimensional"),
             ));
         }
         if p.vessel.trim().is_empty() {
             return Err(self.err(
-                "plant.Pool.vessel",
+                POOL.field("vessel"),
                 "the vessel path is empty; give a vessel file relative to the world file, e.g. \"../vessels/huster-0.3.ron\"",
             ));
         }
         let vessel_path = self.dir().join(&p.vessel);
         if vessel_path.is_dir() {
             return Err(self.err(
-                "plant.Pool.vessel",
+                POOL.field("vessel"),
                 format!(
                     "\"{}\" is a directory; give a vessel file (RON) relative to the world file",
                     p.vessel
@@ -92,18 +93,18 @@ impl Validator<'_> {
     /// (size, center) of the pool, its walls within ±POOL_EXTENT of the origin.
     fn pool_box(&self, p: &PoolSpec) -> Result<([f64; 2], [f64; 2])> {
         let size = [
-            self.within("plant.Pool.size.0", p.size.0, &world_bounds::POOL_SIZE)?,
-            self.within("plant.Pool.size.1", p.size.1, &world_bounds::POOL_SIZE)?,
+            self.within(&POOL.size(0), p.size.0, &world_bounds::POOL_SIZE)?,
+            self.within(&POOL.size(1), p.size.1, &world_bounds::POOL_SIZE)?,
         ];
         let center = [
-            self.within("plant.Pool.center.0", p.center.0, &world_bounds::POOL_CENTER)?,
-            self.within("plant.Pool.center.1", p.center.1, &world_bounds::POOL_CENTER)?,
+            self.within(&POOL.center(0), p.center.0, &world_bounds::POOL_CENTER)?,
+            self.within(&POOL.center(1), p.center.1, &world_bounds::POOL_CENTER)?,
         ];
         for j in 0..2 {
             let reach = center[j].abs() + 0.5 * size[j];
             if reach > world_bounds::POOL_EXTENT {
                 return Err(self.err(
-                    format!("plant.Pool.size.{j}"),
+                    POOL.size(j),
                     format!(
                         "walls at {} ± {} m reach {} m from the origin; at most {} m is allowed (Rapier's f32 resolution)",
                         num(center[j]),
@@ -120,7 +121,7 @@ impl Validator<'_> {
     /// (physics_hz, rates): [`Validator::rates`], and physics fast enough for the
     /// vessel's rates.
     fn pool_rates(&self, p: &PoolSpec, vessel: &Vessel) -> Result<(f64, Rates)> {
-        let (physics_hz, rates) = self.rates("Pool", p.physics_hz, p.guidance_hz)?;
+        let (physics_hz, rates) = self.rates(POOL, p.physics_hz, p.guidance_hz)?;
         self.stiffness(physics_hz, vessel)?;
         Ok((physics_hz, rates))
     }
@@ -128,20 +129,12 @@ impl Validator<'_> {
     /// The physics and guidance rates of a pool or tank (`section`), one check for both:
     /// each within its range, physics at least as fast as guidance and as sampling, a
     /// whole number of physics steps per guidance tick.
-    pub(super) fn rates(&self, section: &str, physics_hz: f64, guidance_hz: f64) -> Result<(f64, Rates)> {
-        let physics_hz = self.within(
-            &format!("plant.{section}.physics_hz"),
-            physics_hz,
-            &world_bounds::PHYSICS_HZ,
-        )?;
-        let guidance_hz = self.within(
-            &format!("plant.{section}.guidance_hz"),
-            guidance_hz,
-            &world_bounds::GUIDANCE_HZ,
-        )?;
+    pub(super) fn rates(&self, section: Section, physics_hz: f64, guidance_hz: f64) -> Result<(f64, Rates)> {
+        let physics_hz = self.within(&section.physics_hz(), physics_hz, &world_bounds::PHYSICS_HZ)?;
+        let guidance_hz = self.within(&section.guidance_hz(), guidance_hz, &world_bounds::GUIDANCE_HZ)?;
         if physics_hz < guidance_hz {
             return Err(self.err(
-                format!("plant.{section}.physics_hz"),
+                section.physics_hz(),
                 format!(
                     "the physics step 1/{} s is longer than the guidance period 1/{} s; physics must run at least as fast as guidance",
                     num(physics_hz),
@@ -155,7 +148,7 @@ impl Validator<'_> {
                 format!(
                     "{} Hz: a {} world records at most once per physics step ({} Hz)",
                     num(self.sample_rate),
-                    section.to_lowercase(),
+                    section.name().to_lowercase(),
                     num(physics_hz)
                 ),
             ));
@@ -163,7 +156,7 @@ impl Validator<'_> {
         let ratio = physics_hz / guidance_hz;
         if (ratio - ratio.round()).abs() > 1e-9 * ratio {
             return Err(self.err(
-                format!("plant.{section}.guidance_hz"),
+                section.guidance_hz(),
                 format!(
                     "{} Hz does not divide physics_hz = {} Hz; the guidance period must be a whole number of physics steps",
                     num(guidance_hz),
@@ -191,7 +184,7 @@ impl Validator<'_> {
         ] {
             if rate * dt > 0.5 {
                 return Err(self.err(
-                    "plant.Pool.physics_hz",
+                    POOL.physics_hz(),
                     format!(
                         "{} Hz is too slow for the vessel's {name} = {} 1/s: rate·dt = {} must stay ≤ 0.5 for Rapier's explicit step to be stable and accurate; raise physics_hz to at least {} Hz",
                         num(physics_hz),
@@ -205,32 +198,25 @@ impl Validator<'_> {
         Ok(())
     }
 
-    /// The motion capture of `plant` ("Pool" or "Tank"), errors naming that section.
-    pub(super) fn mocap(&self, plant: &str, m: &MocapSpec) -> Result<()> {
+    /// The motion capture of a pool or tank (`section`), errors naming that section.
+    pub(super) fn mocap(&self, section: Section, m: &MocapSpec) -> Result<()> {
         self.within(
-            &format!("plant.{plant}.mocap.position_noise_m"),
+            &section.mocap("position_noise_m"),
             m.position_noise_m,
             &world_bounds::POSITION_NOISE,
         )?;
         self.within(
-            &format!("plant.{plant}.mocap.heading_noise_rad"),
+            &section.mocap("heading_noise_rad"),
             m.heading_noise_rad,
             &world_bounds::HEADING_NOISE,
         )?;
-        self.within(
-            &format!("plant.{plant}.mocap.latency_s"),
-            m.latency_s,
-            &world_bounds::LATENCY,
-        )?;
+        self.within(&section.mocap("latency_s"), m.latency_s, &world_bounds::LATENCY)?;
         for (f, x, hi) in [
             ("dropout_probability", m.dropout_probability, 0.99),
             ("latency_jitter_s", m.latency_jitter_s, 1.0),
         ] {
             if !(x.is_finite() && (0.0..=hi).contains(&x)) {
-                return Err(self.err(
-                    format!("plant.{plant}.mocap.{f}"),
-                    format!("{} is outside the allowed [0, {hi}]", num(x)),
-                ));
+                return Err(self.err(section.mocap(f), format!("{} is outside the allowed [0, {hi}]", num(x))));
             }
         }
         Ok(())
@@ -248,10 +234,10 @@ impl Validator<'_> {
         physics_hz: f64,
     ) -> Result<Vec<Current>> {
         use crate::vessel::current::{MAX_CURRENTS, SPEED};
-        let plant = if tank.is_some() { "Tank" } else { "Pool" };
+        let section = if tank.is_some() { TANK } else { POOL };
         if specs.len() > MAX_CURRENTS {
             return Err(self.err(
-                format!("plant.{plant}.currents"),
+                section.currents(),
                 format!(
                     "{} currents; at most {MAX_CURRENTS} (each is evaluated for every hull at every physics step, and a grid holds up to 10⁶ points)",
                     specs.len()
@@ -268,7 +254,7 @@ impl Validator<'_> {
         if out.len() > 1 {
             if let Some(msg) = SPEED.complaint(total) {
                 return Err(self.err(
-                    format!("plant.{plant}.currents"),
+                    section.currents(),
                     format!(
                         "the sum of the {} currents' largest speeds over the {}: {msg}",
                         out.len(),
@@ -291,8 +277,8 @@ impl Validator<'_> {
         tank: Option<[f64; 2]>,
         physics_hz: f64,
     ) -> Result<(Current, f64)> {
-        let plant = if tank.is_some() { "Tank" } else { "Pool" };
-        let field = format!("plant.{plant}.currents[{k}]");
+        let section = if tank.is_some() { TANK } else { POOL };
+        let field = section.current(k);
         let cur = Current::from_spec(c, self.path, &field)?;
         if let Current::Grid(g) = &cur {
             // outside its points a grid holds its edge values: one wholly outside the
@@ -340,7 +326,7 @@ impl Validator<'_> {
             let f = w / (2.0 * std::f64::consts::PI);
             if f > 0.1 * physics_hz {
                 return Err(self.err(
-                    format!("plant.{plant}.currents[{k}].Gust.frequency_hz"),
+                    format!("{field}.Gust.frequency_hz"),
                     format!(
                         "{} Hz is above a tenth of physics_hz = {} Hz: the physics would alias the gust",
                         num(f),

@@ -8,6 +8,7 @@
 use super::{RandomDraw, Validator};
 use crate::error::{num, Result};
 use crate::vessel::rov::Vehicle;
+use crate::world::fields::TANK;
 use crate::world::{walls_around, world_bounds, Rates, Tank, TankSpec};
 
 /// Redraws of a random start whose vehicles overlap, before giving up.
@@ -25,28 +26,28 @@ impl Validator<'_> {
         random: Option<&mut RandomDraw>,
     ) -> Result<Tank> {
         if dim != 3 {
-            return Err(self.err("plant.Tank", format!("the tank is 3D; the path is {dim}-dimensional")));
+            return Err(self.err(TANK.path(), format!("the tank is 3D; the path is {dim}-dimensional")));
         }
         if p.vehicle.trim().is_empty() {
             return Err(self.err(
-                "plant.Tank.vehicle",
+                TANK.field("vehicle"),
                 "the vehicle path is empty; give a vehicle file relative to the world file, e.g. \"../vessels/bluerov2-heavy.ron\"",
             ));
         }
         let vehicle = Vehicle::load(&self.dir().join(&p.vehicle))?;
         plausible_vehicle(&vehicle)?;
         let size = [
-            self.within("plant.Tank.size.0", p.size.0, &world_bounds::POOL_SIZE)?,
-            self.within("plant.Tank.size.1", p.size.1, &world_bounds::POOL_SIZE)?,
-            self.within("plant.Tank.size.2", p.size.2, &world_bounds::POOL_SIZE)?,
+            self.within(&TANK.size(0), p.size.0, &world_bounds::POOL_SIZE)?,
+            self.within(&TANK.size(1), p.size.1, &world_bounds::POOL_SIZE)?,
+            self.within(&TANK.size(2), p.size.2, &world_bounds::POOL_SIZE)?,
         ];
         let center = [
-            self.within("plant.Tank.center.0", p.center.0, &world_bounds::POOL_CENTER)?,
-            self.within("plant.Tank.center.1", p.center.1, &world_bounds::POOL_CENTER)?,
-            self.within("plant.Tank.center.2", p.center.2, &world_bounds::POOL_CENTER)?,
+            self.within(&TANK.center(0), p.center.0, &world_bounds::POOL_CENTER)?,
+            self.within(&TANK.center(1), p.center.1, &world_bounds::POOL_CENTER)?,
+            self.within(&TANK.center(2), p.center.2, &world_bounds::POOL_CENTER)?,
         ];
         let (physics_hz, rates) = self.tank_rates(p, &vehicle)?;
-        self.mocap("Tank", &p.mocap)?;
+        self.mocap(TANK, &p.mocap)?;
         let walls = walls_around([center[0], center[1]], [size[0], size[1]]);
         let z = [center[2] - 0.5 * size[2], center[2] + 0.5 * size[2]];
         let currents = self.currents(&p.currents, (walls.lo, walls.hi), Some(z), physics_hz)?;
@@ -55,7 +56,7 @@ impl Validator<'_> {
         let radius = 0.5 * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
         if 2.0 * radius >= size[0].min(size[1]).min(size[2]) {
             return Err(self.err(
-                "plant.Tank.size",
+                TANK.field("size"),
                 format!(
                     "the vehicle ({} × {} × {} m) does not fit in the {} × {} × {} m basin",
                     num(h[0]),
@@ -82,7 +83,7 @@ impl Validator<'_> {
     /// (physics_hz, rates): [`Validator::rates`], and physics fast enough for the
     /// vehicle's damping and tracker rates (rate × dt ≤ 0.5).
     fn tank_rates(&self, p: &TankSpec, v: &Vehicle) -> Result<(f64, Rates)> {
-        let (physics_hz, rates) = self.rates("Tank", p.physics_hz, p.guidance_hz)?;
+        let (physics_hz, rates) = self.rates(TANK, p.physics_hz, p.guidance_hz)?;
         let f = &v.file;
         let mut fastest = f.tracker.velocity_rate.max(f.tracker.yaw_rate_rate);
         for k in 0..6 {
@@ -90,7 +91,7 @@ impl Validator<'_> {
         }
         if fastest / physics_hz > 0.5 {
             return Err(self.err(
-                "plant.Tank.physics_hz",
+                TANK.physics_hz(),
                 format!(
                     "{} Hz is too slow for the vehicle's fastest rate {} 1/s (rate × dt must stay ≤ 0.5)",
                     num(physics_hz),
@@ -128,7 +129,7 @@ impl Validator<'_> {
                 - v.file.tracker.max_speed;
             if top == 0.0 {
                 return Err(self.err(
-                    "plant.Tank.physics_hz",
+                    TANK.physics_hz(),
                     format!(
                         "{} Hz is too slow for the vehicle's quadratic damping at its tracker.max_speed {} m/s: a rate of {} 1/s (D_q |ν| / M; rate × dt must stay ≤ 0.5); raise physics_hz or lower the vehicle's quadratic_damping",
                         num(physics_hz),
@@ -138,7 +139,7 @@ impl Validator<'_> {
                 ));
             }
             return Err(self.err(
-                "plant.Tank.currents",
+                TANK.currents(),
                 format!(
                     "the water moves up to {} m/s over the basin; with the vehicle's {} m/s that is a quadratic damping rate of {} 1/s, too fast for physics_hz = {} Hz (rate × dt must stay ≤ 0.5): at this rate the currents may add up to {} m/s, or raise physics_hz",
                     num(top),
