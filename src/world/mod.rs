@@ -5,9 +5,11 @@
 //! worlds the pool, its vessel and currents (the file structures in `schema`). Loading
 //! ([`LoadOptions`], or [`load`] for the defaults) rejects unknown fields by name,
 //! requires every number finite and within its documented range ([`world_bounds`]),
-//! and reports every rule breach as an [`Error::Invalid`] naming the file and field
-//! (the checks in `validate`); `check` adds the paper's conditions C1–C5 ([`assess`]) and, for vessels and vehicles,
-//! whether the path fits their steady envelope ([`assess_feasibility`]). The commented example
+//! and reports every rule breach as an [`Error::Invalid`](crate::Error::Invalid)
+//! naming the file and field (the checks in `validate`, the plant sections' field
+//! paths from `fields`); `check` adds the paper's conditions C1–C5 ([`assess`]) and,
+//! for vessels and vehicles, whether the path fits their steady envelope
+//! ([`assess_feasibility`]). The commented example
 //! `worlds/example.ron` documents every field.
 //!
 //! Not covered: simulating a world (`sim`, `engine`), the vessel file's own fields
