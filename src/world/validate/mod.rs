@@ -15,6 +15,7 @@ mod path;
 mod pool;
 mod tank;
 
+use super::fields::{POOL, TANK};
 use super::{
     world_bounds, Controller, ControllerSpec, Direction, Disturbance, DisturbanceKind, DisturbanceSpec, Estimator,
     EstimatorSpec, EventSpec, GraphSpec, MetricsSpec, ObserverSpec, Plant, PlantSpec, Rates, RobotSelection,
@@ -208,85 +209,9 @@ impl Validator<'_> {
         self.time(&file.time)?;
         self.metrics(&file.metrics, &file.time, rate)?;
         let breakdowns = self.events(&file.events, n)?;
-        let plant = match &file.plant {
-            PlantSpec::SingleIntegrator => Plant::SingleIntegrator,
-            PlantSpec::Pool(p) => {
-                if !file.disturbances.is_empty() {
-                    return Err(self.err(
-                        "disturbances",
-                        "disturbances dᵢ act on single integrators; in a pool, water moves the hulls: use plant.Pool.currents",
-                    ));
-                }
-                Plant::Pool(Box::new(self.pool(
-                    p,
-                    dim,
-                    &mut positions,
-                    &mut headings,
-                    random.as_mut(),
-                )?))
-            }
-            PlantSpec::Tank(p) => {
-                if !file.disturbances.is_empty() {
-                    return Err(self.err(
-                        "disturbances",
-                        "disturbances dᵢ act on single integrators; in a tank, water moves the vehicles: use plant.Tank.currents",
-                    ));
-                }
-                Plant::Tank(Box::new(self.tank(
-                    p,
-                    dim,
-                    &mut positions,
-                    &mut headings,
-                    random.as_mut(),
-                )?))
-            }
-        };
-        // seeded disturbances that need the seed and t_end: turbulence series, pushes, faults
-        let mut plant = plant;
-        match (&mut plant, &file.plant) {
-            (Plant::Pool(p), PlantSpec::Pool(spec)) => {
-                crate::vessel::current::realise_turbulence(
-                    &mut p.currents,
-                    seed,
-                    file.time.t_end,
-                    self.path,
-                    "plant.Pool.currents",
-                )?;
-                (p.pushes, p.motor_fault) = crate::world::faults::resolve(
-                    spec.pushes.as_ref(),
-                    spec.motor_fault.as_ref(),
-                    n,
-                    seed,
-                    file.time.t_end,
-                    self.path,
-                )?;
-            }
-            (Plant::Tank(t), _) if t.mocap.dropout_probability > 0.0 || t.mocap.latency_jitter_s > 0.0 => {
-                return Err(self.err(
-                    "plant.Tank.mocap",
-                    "dropout_probability and latency_jitter_s are for pool worlds (leave them 0 in a tank)",
-                ))
-            }
-            (Plant::Tank(t), _) => crate::vessel::current::realise_turbulence(
-                &mut t.currents,
-                seed,
-                file.time.t_end,
-                self.path,
-                "plant.Tank.currents",
-            )?,
-            _ => {}
-        }
-        // Resolve the start so world.ron repeats the run exactly.
-        let pool = matches!(file.plant, PlantSpec::Pool(_) | PlantSpec::Tank(_));
-        file.robots = RobotsSpec::Explicit(
-            (0..n)
-                .map(|i| RobotStart {
-                    position: positions[i][..dim].to_vec(),
-                    omega: omegas[i],
-                    heading: pool.then_some(headings[i]),
-                })
-                .collect(),
-        );
+        let mut plant = self.plant(&file, dim, &mut positions, &mut headings, random.as_mut())?;
+        self.seeded_disturbances(&mut plant, &file, seed, n)?;
+        file.robots = resolved_start(&file.plant, &positions, &omegas, &headings, dim);
         let safety = self.safety(&file, &plant, dim)?;
         let barrier = self.barrier(&file, &plant, safety.as_ref(), &disturbances, dim)?;
         let observer = self.observer(file.observer.as_ref(), &plant)?;
@@ -316,6 +241,80 @@ impl Validator<'_> {
             limits: self.limits,
             file,
         })
+    }
+
+    /// The plant, after the guidance sections: a pool or tank places the hulls of the
+    /// start (`positions`, `headings`; a random start redraws one that overlaps).
+    /// Disturbances dᵢ are refused there first: water, not dᵢ, moves hulls.
+    fn plant(
+        &self,
+        file: &WorldFile,
+        dim: usize,
+        positions: &mut [[f64; 3]],
+        headings: &mut [f64],
+        random: Option<&mut RandomDraw>,
+    ) -> Result<Plant> {
+        Ok(match &file.plant {
+            PlantSpec::SingleIntegrator => Plant::SingleIntegrator,
+            PlantSpec::Pool(p) => {
+                if !file.disturbances.is_empty() {
+                    return Err(self.err(
+                        "disturbances",
+                        "disturbances dᵢ act on single integrators; in a pool, water moves the hulls: use plant.Pool.currents",
+                    ));
+                }
+                Plant::Pool(Box::new(self.pool(p, dim, positions, headings, random)?))
+            }
+            PlantSpec::Tank(p) => {
+                if !file.disturbances.is_empty() {
+                    return Err(self.err(
+                        "disturbances",
+                        "disturbances dᵢ act on single integrators; in a tank, water moves the vehicles: use plant.Tank.currents",
+                    ));
+                }
+                Plant::Tank(Box::new(self.tank(p, dim, positions, headings, random)?))
+            }
+        })
+    }
+
+    /// The plant's seeded disturbances, which need the seed and t_end and so come
+    /// after the plant itself: turbulence series, and a pool's pushes and motor faults
+    /// (a tank's motion capture has no dropout or jitter to draw).
+    fn seeded_disturbances(&self, plant: &mut Plant, file: &WorldFile, seed: u64, n: usize) -> Result<()> {
+        match (plant, &file.plant) {
+            (Plant::Pool(p), PlantSpec::Pool(spec)) => {
+                crate::vessel::current::realise_turbulence(
+                    &mut p.currents,
+                    seed,
+                    file.time.t_end,
+                    self.path,
+                    &POOL.currents(),
+                )?;
+                (p.pushes, p.motor_fault) = crate::world::faults::resolve(
+                    spec.pushes.as_ref(),
+                    spec.motor_fault.as_ref(),
+                    n,
+                    seed,
+                    file.time.t_end,
+                    self.path,
+                )?;
+            }
+            (Plant::Tank(t), _) if t.mocap.dropout_probability > 0.0 || t.mocap.latency_jitter_s > 0.0 => {
+                return Err(self.err(
+                    TANK.field("mocap"),
+                    "dropout_probability and latency_jitter_s are for pool worlds (leave them 0 in a tank)",
+                ))
+            }
+            (Plant::Tank(t), _) => crate::vessel::current::realise_turbulence(
+                &mut t.currents,
+                seed,
+                file.time.t_end,
+                self.path,
+                &TANK.currents(),
+            )?,
+            _ => {}
+        }
+        Ok(())
     }
 
     /// The controller's gains k and its radii R and r (the other gains come after the
@@ -836,39 +835,38 @@ impl Validator<'_> {
     ) -> Result<()> {
         self.memory_budget(&file.time, plant, n)?;
         self.guidance_ticks(file.time.t_end, plant)?;
-        let Some(rates) = plant.rates() else {
+        let (Some(rates), Some(section)) = (plant.rates(), plant.fields()) else {
             return self.integrator_budget(&file.time, n, disturbances, observer);
         };
         let t = &file.time;
-        let section = plant.section();
         let bodies = if matches!(plant, Plant::Tank(_)) {
             "vehicles"
         } else {
             "vessels"
         };
         self.work(
-            &format!("plant.{section}.physics_hz"),
+            &section.physics_hz(),
             &format!(
                 "{} s at {} Hz for {n} {bodies} is",
                 num(t.t_end),
                 num(rates.physics_hz())
             ),
             rates.steps_covering(t.t_end) * n as f64,
-            &format!("lower plant.{section}.physics_hz or time.t_end, or use fewer robots"),
+            &format!("lower {} or time.t_end, or use fewer robots", section.physics_hz()),
         )
     }
 
     /// At least [`MIN_GUIDANCE_TICKS`] guidance ticks in t_end: with fewer the guidance
     /// acts once or never, and the run reports the start, not the platoon.
     fn guidance_ticks(&self, t_end: f64, plant: &Plant) -> Result<()> {
-        let Some(rates) = plant.rates() else {
+        let (Some(rates), Some(section)) = (plant.rates(), plant.fields()) else {
             return Ok(());
         };
-        let (name, period) = (plant.section(), rates.tick_period());
+        let period = rates.tick_period();
         let ticks = t_end / period;
         if ticks < MIN_GUIDANCE_TICKS * (1.0 - 1e-9) {
             return Err(self.err(
-                format!("plant.{name}.guidance_hz"),
+                section.guidance_hz(),
                 format!(
                     "{} Hz gives {} guidance ticks in time.t_end = {} s; at least {MIN_GUIDANCE_TICKS} are needed for the guidance to steer (raise guidance_hz to ≥ {} Hz or t_end to ≥ {} s)",
                     num(1.0 / period),
@@ -909,13 +907,14 @@ impl Validator<'_> {
         let mb = |b: f64| num((b / 1e6).ceil());
         if traj + history > max_mem {
             let (field, change) = if history > traj {
+                // the pool's field even for a tank, as before (kept so messages stay the same)
                 (
-                    "plant.Pool.mocap.latency_s",
+                    POOL.mocap("latency_s"),
                     "lower the latency or physics_hz, or use fewer robots",
                 )
             } else {
                 (
-                    "time.sample_rate_hz",
+                    "time.sample_rate_hz".to_string(),
                     "lower time.sample_rate_hz or time.t_end, or use fewer robots",
                 )
             };
@@ -1084,4 +1083,25 @@ fn random_start(
         .map(|_| std::f64::consts::PI * (2.0 * rng.random::<f64>() - 1.0))
         .collect();
     (pos, w, heading, rng)
+}
+
+/// The start as resolved (drawn, moved clear of walls and hulls), written back into
+/// the file so world.ron repeats the run exactly; pools and tanks keep headings.
+fn resolved_start(
+    plant: &PlantSpec,
+    positions: &[[f64; 3]],
+    omegas: &[f64],
+    headings: &[f64],
+    dim: usize,
+) -> RobotsSpec {
+    let hulls = matches!(plant, PlantSpec::Pool(_) | PlantSpec::Tank(_));
+    RobotsSpec::Explicit(
+        (0..omegas.len())
+            .map(|i| RobotStart {
+                position: positions[i][..dim].to_vec(),
+                omega: omegas[i],
+                heading: hulls.then_some(headings[i]),
+            })
+            .collect(),
+    )
 }
