@@ -35,6 +35,7 @@ mod stale_outputs;
 mod sweep_range_steps_abort;
 mod sweep_threads_abort;
 mod tank_current_step;
+mod tank_memory_field;
 mod thrust_allocation_rounding;
 mod tiny_circle_self_intersection;
 mod wall_clearance;

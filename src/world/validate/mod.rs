@@ -907,9 +907,8 @@ impl Validator<'_> {
         let mb = |b: f64| num((b / 1e6).ceil());
         if traj + history > max_mem {
             let (field, change) = if history > traj {
-                // the pool's field even for a tank, as before (kept so messages stay the same)
                 (
-                    POOL.mocap("latency_s"),
+                    plant.fields().unwrap_or(POOL).mocap("latency_s"),
                     "lower the latency or physics_hz, or use fewer robots",
                 )
             } else {
