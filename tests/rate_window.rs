@@ -3,7 +3,7 @@
 //! noise does to a physical plant's ω), the sampled ω̇ fails claim 2 and the 1 s mean
 //! rate passes; the reported spread equals the one computed here in closed form.
 
-use platoon::world::MetricsSpec;
+use platoon::world::PlatoonTest;
 use platoon::{evaluate, RobotSample, Trajectory};
 
 fn jittered(eps: f64) -> Trajectory {
@@ -35,7 +35,7 @@ fn jittered(eps: f64) -> Trajectory {
 fn a_mean_rate_window_measures_the_speed_not_the_jitter() {
     let eps = 2e-4;
     let tr = jittered(eps);
-    let mut spec = MetricsSpec {
+    let mut spec = PlatoonTest {
         final_window_s: 5.0,
         tol_phi: 0.1,
         tol_omega_dot: 0.005,

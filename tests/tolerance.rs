@@ -70,7 +70,7 @@ fn lissajous3d_final_gaps_do_not_depend_on_max_step() {
     let (base, _) = metrics(&w);
 
     let mut capped = w.clone();
-    capped.time.max_step = Some(0.002);
+    capped.time.max_step = 0.002;
     let (m, stats) = metrics(&capped);
     eprintln!("max_step 0.002: {stats:?}");
     assert!(

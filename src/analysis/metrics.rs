@@ -17,7 +17,7 @@
 //! Convergence time: the first sample time from which max |φ| ≤ tol_φ to the end.
 
 use crate::sim::trajectory::{Overlap, Trajectory};
-use crate::world::MetricsSpec;
+use crate::world::PlatoonTest;
 use serde::Serialize;
 
 /// The four claims of Definition 2.
@@ -80,7 +80,7 @@ pub struct Metrics {
 }
 
 /// Evaluate Definition 2 on `traj` with safety radius `r` and sensing radius `big_r`.
-pub fn evaluate(traj: &Trajectory, spec: &MetricsSpec, r: f64, big_r: f64) -> Metrics {
+pub fn evaluate(traj: &Trajectory, spec: &PlatoonTest, r: f64, big_r: f64) -> Metrics {
     let n = traj.robots;
     let last = traj.len() - 1;
     let t_final = traj.times[last];

@@ -36,7 +36,7 @@ impl<'w> Onboard<'w> {
         let guide = Kinematic::guidance(world);
         let len = guide.len();
         let y = guide.initial_state();
-        let h_max = world.time.max_step.unwrap_or(f64::INFINITY);
+        let h_max = world.time.max_step;
         let mut ode = Ode23s::new(len, world.time.rtol, world.time.atol, h_max);
         ode.max_steps = world.solver_step_budget();
         rec.segment(&guide.alive, &guide.order);

@@ -61,7 +61,7 @@ impl<'w> SingleIntegrators<'w> {
             ),
         })?;
         rec.step(0.0, &y, &f, 0.0, &y, &f);
-        let h_max = world.time.max_step.unwrap_or(f64::INFINITY);
+        let h_max = world.time.max_step;
         let mut ode = Ode23s::new(len, world.time.rtol, world.time.atol, h_max);
         ode.max_steps = world.solver_step_budget();
         let n = world.len();

@@ -251,6 +251,84 @@ impl Rates {
     }
 }
 
+/// How a run advances in time and what it records, after rapier's
+/// `IntegrationParameters`: the world file's `time` section ([`TimeSpec`]) validated,
+/// its defaults resolved, so every field is a plain value within its range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timing {
+    /// Simulated duration (s): the run covers [0, `t_end`]. Required in the file;
+    /// 10⁻³ ≤ `t_end` ≤ 10⁵.
+    pub t_end: f64,
+    /// Relative tolerance of the single integrators' ODE solver (dimensionless).
+    /// Default 10⁻⁵; 10⁻¹⁰ ≤ `rtol` ≤ 0.1.
+    pub rtol: f64,
+    /// Absolute tolerance of the same solver (in each state's own unit). Default 10⁻⁶;
+    /// 10⁻¹² ≤ `atol` ≤ 1.
+    pub atol: f64,
+    /// Recorded samples per second (Hz); single integrators are also guided at this
+    /// rate. Default 20; 10⁻³ ≤ `sample_rate_hz` ≤ 10⁴, and the trajectory within
+    /// [`WorkLimits::max_memory_bytes`].
+    pub sample_rate_hz: f64,
+    /// Largest step of the ODE solver (s). Default `f64::INFINITY` (no limit: the file
+    /// sets none); otherwise 10⁻⁶ ≤ `max_step` ≤ 10⁵, and t_end / max_step × N within
+    /// [`WorkLimits::max_steps`].
+    pub max_step: f64,
+}
+
+impl From<&TimeSpec> for Timing {
+    /// The file's section as the model holds it: no `max_step` becomes `f64::INFINITY`.
+    fn from(t: &TimeSpec) -> Self {
+        Timing {
+            t_end: t.t_end,
+            rtol: t.rtol,
+            atol: t.atol,
+            sample_rate_hz: t.sample_rate_hz,
+            max_step: t.max_step.unwrap_or(f64::INFINITY),
+        }
+    }
+}
+
+/// The platoon test's settings (docs/model.md, "Definition 2, measured"): the world
+/// file's `metrics` section ([`MetricsSpec`]) validated, its defaults resolved. The
+/// default is the file's defaults.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlatoonTest {
+    /// Length W_f of the final window (s) over which claims 1–3 are judged. Default 5;
+    /// 0 < `final_window_s` ≤ t_end.
+    pub final_window_s: f64,
+    /// Path-convergence tolerance (m): claim 1 holds if every |φ| in the final window is
+    /// at most this. Default 0.1; 10⁻⁹ ≤ `tol_phi` ≤ 10⁶.
+    pub tol_phi: f64,
+    /// Common-speed tolerance (1/s): claim 2 needs the spread of ω̇ in the final window
+    /// at most this. Default 0.05; 10⁻⁹ ≤ `tol_omega_dot` ≤ 10⁶.
+    pub tol_omega_dot: f64,
+    /// Smallest |ω̇| counted as moving (1/s), for claim 2. Default 0.5;
+    /// 0 ≤ `min_speed` ≤ 10⁶ and at most the target's rate ν.
+    pub min_speed: f64,
+    /// Span W (s) of the mean rate (ω(t) − ω(t − W))/W claim 2 uses in place of the
+    /// sampled ω̇; 0 for the sampled ω̇ (as the paper). Default 0;
+    /// 0 ≤ `rate_window_s` ≤ `final_window_s`.
+    pub rate_window_s: f64,
+}
+
+impl From<&MetricsSpec> for PlatoonTest {
+    fn from(m: &MetricsSpec) -> Self {
+        PlatoonTest {
+            final_window_s: m.final_window_s,
+            tol_phi: m.tol_phi,
+            tol_omega_dot: m.tol_omega_dot,
+            min_speed: m.min_speed,
+            rate_window_s: m.rate_window_s,
+        }
+    }
+}
+
+impl Default for PlatoonTest {
+    fn default() -> Self {
+        PlatoonTest::from(&MetricsSpec::default())
+    }
+}
+
 /// What the robots are, validated.
 #[derive(Clone, Debug)]
 pub enum Plant {
@@ -348,10 +426,10 @@ pub struct World {
     pub disturbances: Vec<Disturbance>,
     /// (t, robot indices), ascending t
     pub breakdowns: Vec<(f64, Vec<usize>)>,
-    /// Duration, tolerances and sampling, as in the file.
-    pub time: TimeSpec,
-    /// Platoon test settings, as in the file.
-    pub metrics: MetricsSpec,
+    /// Duration, solver tolerances and sampling.
+    pub time: Timing,
+    /// The platoon test's settings.
+    pub metrics: PlatoonTest,
     /// The seed used (the file's, or the one given on the command line).
     pub seed: u64,
     /// What the robots are.

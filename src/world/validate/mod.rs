@@ -18,8 +18,8 @@ mod tank;
 use super::fields::{POOL, TANK};
 use super::{
     world_bounds, Controller, ControllerSpec, Direction, Disturbance, DisturbanceKind, DisturbanceSpec, Estimator,
-    EstimatorSpec, EventSpec, GraphSpec, MetricsSpec, ObserverSpec, Plant, PlantSpec, Rates, RobotSelection,
-    RobotStart, RobotsSpec, Safety, TimeSpec, World, WorldFile,
+    EstimatorSpec, EventSpec, GraphSpec, MetricsSpec, ObserverSpec, Plant, PlantSpec, PlatoonTest, Rates,
+    RobotSelection, RobotStart, RobotsSpec, Safety, TimeSpec, Timing, World, WorldFile,
 };
 use crate::config::WorkLimits;
 use crate::error::{num, Bound, Error, Result};
@@ -206,8 +206,8 @@ impl Validator<'_> {
         // ω̇* = s ν: every place the law uses s takes s ν (ν = 1 leaves s exactly)
         let direction = direction(file.target.direction, dim) * rate;
         let disturbances = self.disturbances(&file.disturbances, n, dim)?;
-        self.time(&file.time)?;
-        self.metrics(&file.metrics, &file.time, rate)?;
+        let time = self.time(&file.time)?;
+        let metrics = self.metrics(&file.metrics, &time, rate)?;
         let breakdowns = self.events(&file.events, n)?;
         let mut plant = self.plant(&file, dim, &mut positions, &mut headings, random.as_mut())?;
         self.seeded_disturbances(&mut plant, &file, seed, n)?;
@@ -215,7 +215,7 @@ impl Validator<'_> {
         let safety = self.safety(&file, &plant, dim)?;
         let barrier = self.barrier(&file, &plant, safety.as_ref(), &disturbances, dim)?;
         let observer = self.observer(file.observer.as_ref(), &plant)?;
-        self.budget(&file, &plant, n, &disturbances, observer)?;
+        self.budget(&time, &plant, n, &disturbances, observer)?;
         self.absolute_paths(&mut file)?;
         Ok(World {
             source: self.path.to_path_buf(),
@@ -231,8 +231,8 @@ impl Validator<'_> {
             omega_star0,
             disturbances,
             breakdowns,
-            time: file.time.clone(),
-            metrics: file.metrics.clone(),
+            time,
+            metrics,
             seed,
             plant,
             safety,
@@ -648,7 +648,8 @@ impl Validator<'_> {
         Ok(disturbances)
     }
 
-    fn time(&self, time: &TimeSpec) -> Result<()> {
+    /// The run's timing: each field within its range.
+    fn time(&self, time: &TimeSpec) -> Result<Timing> {
         self.within("time.t_end", time.t_end, &world_bounds::T_END)?;
         self.within("time.rtol", time.rtol, &world_bounds::RTOL)?;
         self.within("time.atol", time.atol, &world_bounds::ATOL)?;
@@ -656,11 +657,11 @@ impl Validator<'_> {
         if let Some(h) = time.max_step {
             self.within("time.max_step", h, &world_bounds::MAX_STEP)?;
         }
-        Ok(())
+        Ok(Timing::from(time))
     }
 
     /// The platoon test's settings, against the run's length and the target's rate ν.
-    fn metrics(&self, m: &MetricsSpec, time: &TimeSpec, rate: f64) -> Result<()> {
+    fn metrics(&self, m: &MetricsSpec, time: &Timing, rate: f64) -> Result<PlatoonTest> {
         self.within("metrics.final_window_s", m.final_window_s, &world_bounds::WINDOW)?;
         self.within("metrics.tol_phi", m.tol_phi, &world_bounds::TOLERANCE.named("tol_phi"))?;
         self.within(
@@ -696,7 +697,7 @@ impl Validator<'_> {
                 format!("{} exceeds time.t_end = {}", num(m.final_window_s), num(time.t_end)),
             ));
         }
-        Ok(())
+        Ok(PlatoonTest::from(m))
     }
 
     /// Breakdowns as (t, robot indices), sorted by t (stable: ties keep file order).
@@ -827,18 +828,17 @@ impl Validator<'_> {
     /// Work and memory of the run, estimated from the world (see [`WorkLimits`]).
     fn budget(
         &self,
-        file: &WorldFile,
+        t: &Timing,
         plant: &Plant,
         n: usize,
         disturbances: &[Disturbance],
         observer: Option<(f64, f64)>,
     ) -> Result<()> {
-        self.memory_budget(&file.time, plant, n)?;
-        self.guidance_ticks(file.time.t_end, plant)?;
+        self.memory_budget(t, plant, n)?;
+        self.guidance_ticks(t.t_end, plant)?;
         let (Some(rates), Some(section)) = (plant.rates(), plant.fields()) else {
-            return self.integrator_budget(&file.time, n, disturbances, observer);
+            return self.integrator_budget(t, n, disturbances, observer);
         };
-        let t = &file.time;
         let bodies = if matches!(plant, Plant::Tank(_)) {
             "vehicles"
         } else {
@@ -882,7 +882,7 @@ impl Validator<'_> {
 
     /// The recorded trajectory and the motion-capture history within
     /// [`WorkLimits::max_memory_bytes`].
-    fn memory_budget(&self, t: &TimeSpec, plant: &Plant, n: usize) -> Result<()> {
+    fn memory_budget(&self, t: &Timing, plant: &Plant, n: usize) -> Result<()> {
         let nf = n as f64;
         let samples = t.t_end * t.sample_rate_hz + 2.0;
         let (per, history) = match plant {
@@ -940,13 +940,15 @@ impl Validator<'_> {
     /// forces it, within [`WorkLimits::max_steps`].
     fn integrator_budget(
         &self,
-        t: &TimeSpec,
+        t: &Timing,
         n: usize,
         disturbances: &[Disturbance],
         observer: Option<(f64, f64)>,
     ) -> Result<()> {
         let nf = n as f64;
-        if let Some(h) = t.max_step {
+        // no max_step in the file is an infinite one, which forces no steps
+        if t.max_step.is_finite() {
+            let h = t.max_step;
             self.work(
                 "time.max_step",
                 &format!("t_end / max_step = {} / {} for {n} robots is", num(t.t_end), num(h)),
