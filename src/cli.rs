@@ -527,7 +527,7 @@ fn cmd_run(a: RunArgs) -> Result<i32> {
         a.quiet,
         1000,
         "{msg} [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})",
-        format!("simulating {}", w.file.name),
+        format!("simulating {}", w.name),
     );
     let t_end = w.time.t_end;
     let mut last = 0u64;

@@ -58,7 +58,10 @@ fn the_papers_rate_is_the_paper_exactly() {
         .unwrap();
     let (ra, rb) = (run(&a, &mut |_| {}).unwrap(), run(&b, &mut |_| {}).unwrap());
     assert_eq!(trajectory_csv(&ra.trajectory), trajectory_csv(&rb.trajectory));
-    assert_eq!(platoon::world::to_ron(&a.file), platoon::world::to_ron(&b.file));
+    assert_eq!(
+        platoon::world::to_ron(&a.resolved_file),
+        platoon::world::to_ron(&b.resolved_file)
+    );
 }
 
 #[test]

@@ -255,7 +255,7 @@ impl PyWorld {
     /// The world's name.
     #[getter]
     fn name(&self) -> String {
-        self.inner.file.name.clone()
+        self.inner.name.clone()
     }
     /// Number of robots.
     #[getter]
@@ -327,7 +327,7 @@ impl PyWorld {
     }
     /// The world with the start resolved, as RON (what `world.ron` holds).
     fn to_ron(&self) -> String {
-        platoon::world::to_ron(&self.inner.file)
+        platoon::world::to_ron(&self.inner.resolved_file)
     }
     /// The same world loaded again with another seed (a barrier filter switched on by
     /// `with_safety_filter` stays on).
@@ -603,7 +603,7 @@ impl PyResult_ {
     fn __repr__(&self) -> String {
         format!(
             "Result(world={:?}, samples={}, platoon={})",
-            self.world.file.name,
+            self.world.name,
             self.run.trajectory.times.len(),
             self.summary.metrics.platoon
         )

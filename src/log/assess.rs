@@ -125,7 +125,7 @@ pub fn assess(rec: &Recording, world: &World, max_gap_s: f64) -> Result<Assessed
                 "the log has {} robots ({}); the world {} has {}",
                 rec.robots,
                 rec.names.join(", "),
-                world.file.name,
+                world.name,
                 world.len()
             ),
         ));
@@ -340,12 +340,12 @@ pub fn start_world(rec: &Recording, world: &World) -> Result<World> {
             format!(
                 "the log has {} robots; the world {} has {}",
                 rec.robots,
-                world.file.name,
+                world.name,
                 world.len()
             ),
         ));
     }
-    let mut file = world.file.clone();
+    let mut file = world.resolved_file.clone();
     let first = rec.at(0);
     let pool = matches!(world.plant, Plant::Pool(_));
     file.robots = crate::world::RobotsSpec::Explicit(

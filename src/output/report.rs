@@ -168,7 +168,7 @@ pub fn summary(world: &World, run: &crate::sim::Run, metrics: Metrics) -> Summar
     let att = attitude(traj);
     Summary {
         schema_version: SCHEMA_VERSION,
-        world: world.file.name.clone(),
+        world: world.name.clone(),
         seed: world.seed,
         robots: world.len(),
         dim: world.dim,
@@ -623,7 +623,7 @@ fn write_check_text(o: &mut String, world: &World, a: &Assessment) -> std::fmt::
     writeln!(
         o,
         "world {} ({}): {} robots in {}D, {}",
-        world.file.name,
+        world.name,
         world.source.display(),
         f.robots,
         f.dim,
@@ -836,7 +836,11 @@ pub fn stage_outputs(
     s: &Summary,
 ) -> Result<()> {
     st.write("trajectory.csv", "run", trajectory_csv(traj).as_bytes())?;
-    st.write("world.ron", "run", crate::world::to_ron(&world.file).as_bytes())?;
+    st.write(
+        "world.ron",
+        "run",
+        crate::world::to_ron(&world.resolved_file).as_bytes(),
+    )?;
     if let Some(sf) = &s.safety {
         st.write("contacts.csv", "run", contacts_csv(sf).as_bytes())?;
     }

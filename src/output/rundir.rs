@@ -365,7 +365,7 @@ impl RunData {
 
     /// "world name (seed N)", the title of figures and replays.
     pub fn title(&self) -> String {
-        format!("{} (seed {})", self.world.file.name, self.world.seed)
+        format!("{} (seed {})", self.world.name, self.world.seed)
     }
 }
 

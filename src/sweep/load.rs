@@ -12,7 +12,6 @@ use super::{
 };
 use crate::error::{Error, Result};
 use crate::number::{text, Style};
-use crate::world::PlantSpec;
 use std::path::Path;
 
 /// Read and validate a sweep file and its base world (relative to the sweep file).
@@ -415,7 +414,7 @@ impl Checker<'_> {
     /// What depends on the base world's plant: `si_direction` only for single
     /// integrators (with the world's dimension), which take only uniform currents.
     fn plant_fields(&self, file: &SweepFile, world: &crate::World) -> Result<()> {
-        let tank = matches!(world.file.plant, PlantSpec::Tank(_));
+        let tank = matches!(world.plant, crate::world::Plant::Tank(_));
         if tank {
             // the vessel perturbations change the pool model's l₁…l₇
             if let Some(k) = file
@@ -430,7 +429,7 @@ impl Checker<'_> {
                 ));
             }
         }
-        let pool = tank || matches!(world.file.plant, PlantSpec::Pool(_));
+        let pool = tank || matches!(world.plant, crate::world::Plant::Pool(_));
         if let Some(d) = &file.si_direction {
             if pool {
                 return Err(self.bad(

@@ -449,10 +449,7 @@ pub(super) fn fnv64(text: &str) -> u64 {
 pub fn start_fingerprint(w: &crate::World) -> String {
     let mut t = String::new();
     for (i, (p, o)) in w.positions.iter().zip(&w.omegas).enumerate() {
-        let h = match &w.file.robots {
-            crate::world::RobotsSpec::Explicit(l) => l.get(i).and_then(|r| r.heading),
-            crate::world::RobotsSpec::Random { .. } => None,
-        };
+        let h = w.plant.headings().get(i).copied();
         t.push_str(&format!("{:?};{:?};{:?}\n", &p[..w.dim], o, h));
     }
     format!("{:016x}", fnv64(&t))

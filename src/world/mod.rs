@@ -7,7 +7,9 @@
 //! requires every number finite and within its documented range ([`world_bounds`]),
 //! and reports every rule breach as an [`Error::Invalid`](crate::Error::Invalid)
 //! naming the file and field (the checks in `validate`, the plant sections' field
-//! paths from `fields`); `check` adds the paper's conditions C1–C5 ([`assess`]) and,
+//! paths from `fields`). The [`World`] holds no file type: its timing and platoon test
+//! are [`Timing`] and [`PlatoonTest`], plain values with defaults resolved, and the
+//! resolved file beside it ([`World::resolved_file`]) is only written out; `check` adds the paper's conditions C1–C5 ([`assess`]) and,
 //! for vessels and vehicles, whether the path fits their steady envelope
 //! ([`assess_feasibility`]). The commented example
 //! `worlds/example.ron` documents every field.
@@ -365,6 +367,15 @@ impl Plant {
         }
     }
 
+    /// Initial heading (rad) of each vessel or vehicle; none for single integrators.
+    pub fn headings(&self) -> &[f64] {
+        match self {
+            Plant::SingleIntegrator => &[],
+            Plant::Pool(p) => &p.headings,
+            Plant::Tank(t) => &t.headings,
+        }
+    }
+
     /// The water's currents (none for single integrators).
     pub fn currents(&self) -> &[crate::vessel::current::Current] {
         match self {
@@ -399,8 +410,14 @@ impl Plant {
 pub struct World {
     /// The world file it was read from (names errors, resolves relative files).
     pub source: PathBuf,
-    /// The file with the start resolved to `Explicit` (what `world.ron` holds).
-    pub file: WorldFile,
+    /// The world's name, as the file gives it (summary.json, reports, progress).
+    pub name: String,
+    /// The world file as resolved by validation: the start made `Explicit`, the seed
+    /// the one used, relative files absolute. Not part of the model (every value a run
+    /// uses is a field above or below): it is kept only to be written out, as
+    /// `world.ron` ([`to_ron`]) and Python's `World.to_ron`, and to validate derived
+    /// worlds again from it ([`with_safety_filter`], a log's start).
+    pub resolved_file: WorldFile,
     /// The path f(ω).
     pub path: Path,
     /// The path's dimension, 2 or 3.
@@ -481,10 +498,10 @@ impl World {
 /// The same world with the default barrier safety filter (`safety_filter: Barrier()`),
 /// or unchanged if it has a filter already (`run --safety-filter`).
 pub fn with_safety_filter(w: &World) -> Result<World> {
-    if w.file.safety_filter.is_some() {
+    if w.barrier.is_some() {
         return Ok(w.clone());
     }
-    let mut file = w.file.clone();
+    let mut file = w.resolved_file.clone();
     file.safety_filter = Some(SafetyFilterSpec::Barrier(BarrierSpec::default()));
     LoadOptions::new()
         .seed(w.seed)

@@ -219,6 +219,7 @@ impl Validator<'_> {
         self.absolute_paths(&mut file)?;
         Ok(World {
             source: self.path.to_path_buf(),
+            name: file.name.clone(),
             path,
             dim,
             positions,
@@ -239,7 +240,7 @@ impl Validator<'_> {
             barrier,
             observer,
             limits: self.limits,
-            file,
+            resolved_file: file,
         })
     }
 
