@@ -45,8 +45,9 @@
 //! It does not know what moves the hulls (kinematics, Rapier): it reads poses only.
 //!
 //! Files: `clearance.rs` (shapes, poses, [`hull_clearance`], [`guaranteed_clearance`]),
-//! `monitor.rs` ([`SafetyMonitor`] and its [`SafetyReport`]); this file holds the
-//! world's `safety` settings.
+//! `monitor.rs` ([`SafetyMonitor`] and its [`SafetyReport`]), `barrier.rs` (the barrier
+//! filter). The world file's `safety` settings are part of the world's schema
+//! (`world::SafetySpec`).
 
 mod barrier;
 mod clearance;
@@ -62,66 +63,3 @@ pub use clearance::{
 pub use monitor::{
     Contact, NearMiss, PairMin, SafetyMonitor, SafetyReport, VirtualOnly, Walls, RELEASE_DISTANCE, WALL,
 };
-
-use crate::vessel::model::Hull;
-use serde::{Deserialize, Serialize};
-
-/// Hull clearance settings of a world (`safety: (..)`).
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields, rename = "Safety")]
-pub struct SafetySpec {
-    /// A hull given here, or `Vessel("file")` to take it from a vessel file. Pool worlds
-    /// default to their vessel's hull; single integrators need one.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub hull: Option<HullSource>,
-    /// Clearance (m) at or below which two hulls (or a hull and a wall) are in contact,
-    /// and a virtually safe pair counts as physically unsafe. Default 0 (touching);
-    /// range [0, 1] m.
-    #[serde(default)]
-    pub margin: f64,
-    /// Pairs closer than this (m) are listed with their minimum. Default 0.5; range
-    /// [0, 100] m (it sets the broad phase's reach, hence the work per instant).
-    #[serde(default = "default_report_distance")]
-    pub report_distance: f64,
-    /// A pair that comes within this clearance (m) without touching is a near miss.
-    /// Default max(0.02, margin) (0.02 m is Rapier's prediction distance at its default
-    /// length unit); range [margin, report_distance].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub near_miss_distance: Option<f64>,
-    /// Monitoring rate (Hz) of single-integrator hulls; pool worlds monitor at their
-    /// physics rate. Default 200; range [1, 10⁴] Hz.
-    #[serde(default = "default_rate_hz")]
-    pub rate_hz: f64,
-}
-
-fn default_report_distance() -> f64 {
-    0.5
-}
-
-/// The near-miss band when a world gives none (m).
-pub const DEFAULT_NEAR_MISS_DISTANCE: f64 = 0.02;
-
-fn default_rate_hz() -> f64 {
-    200.0
-}
-
-impl Default for SafetySpec {
-    fn default() -> Self {
-        SafetySpec {
-            hull: None,
-            margin: 0.0,
-            report_distance: default_report_distance(),
-            near_miss_distance: None,
-            rate_hz: default_rate_hz(),
-        }
-    }
-}
-
-/// Where a hull comes from.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub enum HullSource {
-    /// A hull written in the world file.
-    Shape(Hull),
-    /// Path of a vessel file, relative to the world file.
-    Vessel(String),
-}

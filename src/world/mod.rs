@@ -31,8 +31,8 @@ pub use feasibility::{assess_feasibility, Envelope, Feasibility, WorstPoint};
 pub use load::{load, LoadOptions};
 pub use schema::{
     BarrierSpec, ControllerSpec, Direction, DisturbanceKind, DisturbanceSpec, EstimatorSpec, EventSpec, GraphSpec,
-    MetricsSpec, MocapSpec, ObserverSpec, PathSpec, PlantSpec, PoolSpec, RobotSelection, RobotStart, RobotsSpec,
-    SafetyFilterSpec, TankSpec, TargetSpec, TimeSpec, WorldFile,
+    HullSource, MetricsSpec, MocapSpec, ObserverSpec, PathSpec, PlantSpec, PoolSpec, RobotSelection, RobotStart,
+    RobotsSpec, SafetyFilterSpec, SafetySpec, TankSpec, TargetSpec, TimeSpec, WorldFile, DEFAULT_NEAR_MISS_DISTANCE,
 };
 
 use crate::config::WorkLimits;

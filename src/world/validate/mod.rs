@@ -720,7 +720,7 @@ impl Validator<'_> {
     /// Hull clearance settings: the world's, or the defaults with the vessel's hull
     /// in a pool world; none for single integrators without `safety`.
     fn safety(&self, file: &WorldFile, plant: &Plant, dim: usize) -> Result<Option<Safety>> {
-        use crate::safety::SafetySpec;
+        use crate::world::SafetySpec;
         let spec = match (&file.safety, plant) {
             (None, Plant::SingleIntegrator) => return Ok(None),
             (None, Plant::Pool(_) | Plant::Tank(_)) => SafetySpec::default(),
@@ -740,7 +740,7 @@ impl Validator<'_> {
         let near_miss_distance = self.within(
             "safety.near_miss_distance",
             spec.near_miss_distance
-                .unwrap_or(crate::safety::DEFAULT_NEAR_MISS_DISTANCE.max(margin)),
+                .unwrap_or(crate::world::DEFAULT_NEAR_MISS_DISTANCE.max(margin)),
             &near_miss,
         )?;
         let rate_hz = self.within("safety.rate_hz", spec.rate_hz, &world_bounds::SAFETY_RATE)?;
@@ -758,11 +758,12 @@ impl Validator<'_> {
     /// The hull the clearance checks pose, and its plan-view outline.
     fn safety_hull(
         &self,
-        spec: &crate::safety::SafetySpec,
+        spec: &crate::world::SafetySpec,
         plant: &Plant,
         dim: usize,
     ) -> Result<(crate::safety::HullShape, Vec<[f64; 2]>)> {
-        use crate::safety::{HullShape, HullSource};
+        use crate::safety::HullShape;
+        use crate::world::HullSource;
         let hull = match (&spec.hull, plant) {
             (Some(HullSource::Shape(h)), _) => h.clone(),
             (Some(HullSource::Vessel(f)), _) => {
@@ -1009,8 +1010,8 @@ impl Validator<'_> {
                 absolute(file)?;
             }
         }
-        if let Some(crate::safety::SafetySpec {
-            hull: Some(crate::safety::HullSource::Vessel(f)),
+        if let Some(crate::world::SafetySpec {
+            hull: Some(crate::world::HullSource::Vessel(f)),
             ..
         }) = &mut file.safety
         {
