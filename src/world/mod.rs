@@ -7,12 +7,18 @@
 //! requires every number finite and within its documented range ([`world_bounds`]),
 //! and reports every rule breach as an [`Error::Invalid`](crate::Error::Invalid)
 //! naming the file and field (the checks in `validate`, the plant sections' field
-//! paths from `fields`). The [`World`] holds no file type: its timing and platoon test
-//! are [`Timing`] and [`PlatoonTest`], plain values with defaults resolved, and the
-//! resolved file beside it ([`World::resolved_file`]) is only written out; `check` adds the paper's conditions C1–C5 ([`assess`]) and,
+//! paths from `fields`); `check` adds the paper's conditions C1–C5 ([`assess`]) and,
 //! for vessels and vehicles, whether the path fits their steady envelope
 //! ([`assess_feasibility`]). The commented example
 //! `worlds/example.ron` documents every field.
+//!
+//! The [`World`]'s timing and platoon test are model types, [`Timing`] and
+//! [`PlatoonTest`]: plain values with defaults resolved, converted from the file's
+//! sections in validation (a pool's or tank's `mocap` is still the file's
+//! [`MocapSpec`], a vessel keeps its file). The resolved file beside it ([`World::resolved_file`]) is
+//! kept only to be written out (`world.ron`) and validated again for derived worlds.
+//! The file schemas (`schema`) are all here, the `safety` section's included; the
+//! vessel file's is `vessel`'s.
 //!
 //! Not covered: simulating a world (`sim`, `engine`), the vessel file's own fields
 //! (`vessel`) and the path's equations and checks (`path`).
