@@ -12,6 +12,14 @@
 //! ([`assess_feasibility`]). The commented example
 //! `worlds/example.ron` documents every field.
 //!
+//! The [`World`]'s timing and platoon test are model types, [`Timing`] and
+//! [`PlatoonTest`]: plain values with defaults resolved, converted from the file's
+//! sections in validation (a pool's or tank's `mocap` is still the file's
+//! [`MocapSpec`], a vessel keeps its file). The resolved file beside it ([`World::resolved_file`]) is
+//! kept only to be written out (`world.ron`) and validated again for derived worlds.
+//! The file schemas (`schema`) are all here, the `safety` section's included; the
+//! vessel file's is `vessel`'s.
+//!
 //! Not covered: simulating a world (`sim`, `engine`), the vessel file's own fields
 //! (`vessel`) and the path's equations and checks (`path`).
 
@@ -29,8 +37,8 @@ pub use feasibility::{assess_feasibility, Envelope, Feasibility, WorstPoint};
 pub use load::{load, LoadOptions};
 pub use schema::{
     BarrierSpec, ControllerSpec, Direction, DisturbanceKind, DisturbanceSpec, EstimatorSpec, EventSpec, GraphSpec,
-    MetricsSpec, MocapSpec, ObserverSpec, PathSpec, PlantSpec, PoolSpec, RobotSelection, RobotStart, RobotsSpec,
-    SafetyFilterSpec, TankSpec, TargetSpec, TimeSpec, WorldFile,
+    HullSource, MetricsSpec, MocapSpec, ObserverSpec, PathSpec, PlantSpec, PoolSpec, RobotSelection, RobotStart,
+    RobotsSpec, SafetyFilterSpec, SafetySpec, TankSpec, TargetSpec, TimeSpec, WorldFile, DEFAULT_NEAR_MISS_DISTANCE,
 };
 
 use crate::config::WorkLimits;
@@ -251,6 +259,84 @@ impl Rates {
     }
 }
 
+/// How a run advances in time and what it records, after rapier's
+/// `IntegrationParameters`: the world file's `time` section ([`TimeSpec`]) validated,
+/// its defaults resolved, so every field is a plain value within its range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timing {
+    /// Simulated duration (s): the run covers [0, `t_end`]. Required in the file;
+    /// 10⁻³ ≤ `t_end` ≤ 10⁵.
+    pub t_end: f64,
+    /// Relative tolerance of the single integrators' ODE solver (dimensionless).
+    /// Default 10⁻⁵; 10⁻¹⁰ ≤ `rtol` ≤ 0.1.
+    pub rtol: f64,
+    /// Absolute tolerance of the same solver (in each state's own unit). Default 10⁻⁶;
+    /// 10⁻¹² ≤ `atol` ≤ 1.
+    pub atol: f64,
+    /// Recorded samples per second (Hz); single integrators are also guided at this
+    /// rate. Default 20; 10⁻³ ≤ `sample_rate_hz` ≤ 10⁴, and the trajectory within
+    /// [`WorkLimits::max_memory_bytes`].
+    pub sample_rate_hz: f64,
+    /// Largest step of the ODE solver (s). Default `f64::INFINITY` (no limit: the file
+    /// sets none); otherwise 10⁻⁶ ≤ `max_step` ≤ 10⁵, and t_end / max_step × N within
+    /// [`WorkLimits::max_steps`].
+    pub max_step: f64,
+}
+
+impl From<&TimeSpec> for Timing {
+    /// The file's section as the model holds it: no `max_step` becomes `f64::INFINITY`.
+    fn from(t: &TimeSpec) -> Self {
+        Timing {
+            t_end: t.t_end,
+            rtol: t.rtol,
+            atol: t.atol,
+            sample_rate_hz: t.sample_rate_hz,
+            max_step: t.max_step.unwrap_or(f64::INFINITY),
+        }
+    }
+}
+
+/// The platoon test's settings (docs/model.md, "Definition 2, measured"): the world
+/// file's `metrics` section ([`MetricsSpec`]) validated, its defaults resolved. The
+/// default is the file's defaults.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlatoonTest {
+    /// Length W_f of the final window (s) over which claims 1–3 are judged. Default 5;
+    /// 0 < `final_window_s` ≤ t_end.
+    pub final_window_s: f64,
+    /// Path-convergence tolerance (m): claim 1 holds if every |φ| in the final window is
+    /// at most this. Default 0.1; 10⁻⁹ ≤ `tol_phi` ≤ 10⁶.
+    pub tol_phi: f64,
+    /// Common-speed tolerance (1/s): claim 2 needs the spread of ω̇ in the final window
+    /// at most this. Default 0.05; 10⁻⁹ ≤ `tol_omega_dot` ≤ 10⁶.
+    pub tol_omega_dot: f64,
+    /// Smallest |ω̇| counted as moving (1/s), for claim 2. Default 0.5;
+    /// 0 ≤ `min_speed` ≤ 10⁶ and at most the target's rate ν.
+    pub min_speed: f64,
+    /// Span W (s) of the mean rate (ω(t) − ω(t − W))/W claim 2 uses in place of the
+    /// sampled ω̇; 0 for the sampled ω̇ (as the paper). Default 0;
+    /// 0 ≤ `rate_window_s` ≤ `final_window_s`.
+    pub rate_window_s: f64,
+}
+
+impl From<&MetricsSpec> for PlatoonTest {
+    fn from(m: &MetricsSpec) -> Self {
+        PlatoonTest {
+            final_window_s: m.final_window_s,
+            tol_phi: m.tol_phi,
+            tol_omega_dot: m.tol_omega_dot,
+            min_speed: m.min_speed,
+            rate_window_s: m.rate_window_s,
+        }
+    }
+}
+
+impl Default for PlatoonTest {
+    fn default() -> Self {
+        PlatoonTest::from(&MetricsSpec::default())
+    }
+}
+
 /// What the robots are, validated.
 #[derive(Clone, Debug)]
 pub enum Plant {
@@ -284,6 +370,15 @@ impl Plant {
             Plant::SingleIntegrator => None,
             Plant::Pool(p) => Some(p.walls()),
             Plant::Tank(t) => Some(t.walls()),
+        }
+    }
+
+    /// Initial heading (rad) of each vessel or vehicle; none for single integrators.
+    pub fn headings(&self) -> &[f64] {
+        match self {
+            Plant::SingleIntegrator => &[],
+            Plant::Pool(p) => &p.headings,
+            Plant::Tank(t) => &t.headings,
         }
     }
 
@@ -321,8 +416,14 @@ impl Plant {
 pub struct World {
     /// The world file it was read from (names errors, resolves relative files).
     pub source: PathBuf,
-    /// The file with the start resolved to `Explicit` (what `world.ron` holds).
-    pub file: WorldFile,
+    /// The world's name, as the file gives it (summary.json, reports, progress).
+    pub name: String,
+    /// The world file as resolved by validation: the start made `Explicit`, the seed
+    /// the one used, relative files absolute. Not part of the model (every value a run
+    /// uses is a field above or below): it is kept only to be written out, as
+    /// `world.ron` ([`to_ron`]) and Python's `World.to_ron`, and to validate derived
+    /// worlds again from it ([`with_safety_filter`], a log's start).
+    pub resolved_file: WorldFile,
     /// The path f(ω).
     pub path: Path,
     /// The path's dimension, 2 or 3.
@@ -348,10 +449,10 @@ pub struct World {
     pub disturbances: Vec<Disturbance>,
     /// (t, robot indices), ascending t
     pub breakdowns: Vec<(f64, Vec<usize>)>,
-    /// Duration, tolerances and sampling, as in the file.
-    pub time: TimeSpec,
-    /// Platoon test settings, as in the file.
-    pub metrics: MetricsSpec,
+    /// Duration, solver tolerances and sampling.
+    pub time: Timing,
+    /// The platoon test's settings.
+    pub metrics: PlatoonTest,
     /// The seed used (the file's, or the one given on the command line).
     pub seed: u64,
     /// What the robots are.
@@ -403,10 +504,10 @@ impl World {
 /// The same world with the default barrier safety filter (`safety_filter: Barrier()`),
 /// or unchanged if it has a filter already (`run --safety-filter`).
 pub fn with_safety_filter(w: &World) -> Result<World> {
-    if w.file.safety_filter.is_some() {
+    if w.barrier.is_some() {
         return Ok(w.clone());
     }
-    let mut file = w.file.clone();
+    let mut file = w.resolved_file.clone();
     file.safety_filter = Some(SafetyFilterSpec::Barrier(BarrierSpec::default()));
     LoadOptions::new()
         .seed(w.seed)
