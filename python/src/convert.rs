@@ -78,46 +78,27 @@ impl<'py> Seq<'py> {
     }
 }
 
-impl ser::SerializeSeq for Seq<'_> {
-    type Ok = Py<PyAny>;
-    type Error = Error;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Error> {
-        self.push(v)
-    }
-    fn end(self) -> R {
-        self.done()
-    }
+/// The four sequence traits of serde differ only in their method's name.
+macro_rules! seq_impl {
+    ($($tr:ident :: $m:ident),*) => {$(
+        impl ser::$tr for Seq<'_> {
+            type Ok = Py<PyAny>;
+            type Error = Error;
+            fn $m<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Error> {
+                self.push(v)
+            }
+            fn end(self) -> R {
+                self.done()
+            }
+        }
+    )*};
 }
-impl ser::SerializeTuple for Seq<'_> {
-    type Ok = Py<PyAny>;
-    type Error = Error;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Error> {
-        self.push(v)
-    }
-    fn end(self) -> R {
-        self.done()
-    }
-}
-impl ser::SerializeTupleStruct for Seq<'_> {
-    type Ok = Py<PyAny>;
-    type Error = Error;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Error> {
-        self.push(v)
-    }
-    fn end(self) -> R {
-        self.done()
-    }
-}
-impl ser::SerializeTupleVariant for Seq<'_> {
-    type Ok = Py<PyAny>;
-    type Error = Error;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Error> {
-        self.push(v)
-    }
-    fn end(self) -> R {
-        self.done()
-    }
-}
+seq_impl!(
+    SerializeSeq::serialize_element,
+    SerializeTuple::serialize_element,
+    SerializeTupleStruct::serialize_field,
+    SerializeTupleVariant::serialize_field
+);
 
 /// Dicts: maps, structs and struct variants.
 struct Map<'py> {
@@ -167,28 +148,23 @@ impl ser::SerializeMap for Map<'_> {
         self.done()
     }
 }
-impl ser::SerializeStruct for Map<'_> {
-    type Ok = Py<PyAny>;
-    type Error = Error;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, k: &'static str, v: &T) -> Result<(), Error> {
-        self.dict.set_item(k, v.serialize(self.ser)?)?;
-        Ok(())
-    }
-    fn end(self) -> R {
-        self.done()
-    }
+/// Structs and struct variants alike: fields by name.
+macro_rules! struct_impl {
+    ($($tr:ident),*) => {$(
+        impl ser::$tr for Map<'_> {
+            type Ok = Py<PyAny>;
+            type Error = Error;
+            fn serialize_field<T: Serialize + ?Sized>(&mut self, k: &'static str, v: &T) -> Result<(), Error> {
+                self.dict.set_item(k, v.serialize(self.ser)?)?;
+                Ok(())
+            }
+            fn end(self) -> R {
+                self.done()
+            }
+        }
+    )*};
 }
-impl ser::SerializeStructVariant for Map<'_> {
-    type Ok = Py<PyAny>;
-    type Error = Error;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, k: &'static str, v: &T) -> Result<(), Error> {
-        self.dict.set_item(k, v.serialize(self.ser)?)?;
-        Ok(())
-    }
-    fn end(self) -> R {
-        self.done()
-    }
-}
+struct_impl!(SerializeStruct, SerializeStructVariant);
 
 impl<'py> ser::Serializer for Ser<'py> {
     type Ok = Py<PyAny>;
