@@ -80,6 +80,16 @@ pub enum Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
+    /// A `Parse` error at `line`:`col` (from 1) of the file at `path`.
+    pub fn parse(path: &std::path::Path, line: usize, col: usize, msg: impl Into<String>) -> Self {
+        Error::Parse {
+            path: path.to_path_buf(),
+            line,
+            col,
+            msg: msg.into(),
+        }
+    }
+
     /// An `Invalid` error for `field` of the file at `path`.
     pub fn invalid(path: &std::path::Path, field: impl Into<String>, msg: impl Into<String>) -> Self {
         Error::Invalid {

@@ -21,15 +21,6 @@ pub(crate) fn is_motive(text: &str) -> bool {
     text.trim_start().starts_with("Format Version")
 }
 
-fn perr(path: &Path, line: usize, col: usize, msg: impl Into<String>) -> Error {
-    Error::Parse {
-        path: path.to_path_buf(),
-        line,
-        col,
-        msg: msg.into(),
-    }
-}
-
 /// The columns of one rigid body: rotation components (x, y, z, w or the Euler
 /// angles in the order's columns) and position x, y, z.
 struct Body {
@@ -57,7 +48,7 @@ fn rotation_kind(v: &str, path: &Path) -> Result<Option<[char; 3]>> {
         [a, b, d] if [*a, *b, *d].iter().all(|x| "XYZ".contains(*x)) && a != b && b != d && a != d => {
             Ok(Some([*a, *b, *d]))
         }
-        _ => Err(perr(
+        _ => Err(Error::parse(
             path,
             1,
             1,
@@ -72,7 +63,7 @@ fn unit(v: &str, path: &Path) -> Result<f64> {
         "meters" | "metres" | "m" => Ok(1.0),
         "centimeters" | "centimetres" | "cm" => Ok(0.01),
         "millimeters" | "millimetres" | "mm" => Ok(0.001),
-        _ => Err(perr(
+        _ => Err(Error::parse(
             path,
             1,
             1,
@@ -86,7 +77,7 @@ fn bodies(rows: &[Vec<&str>], at: &[usize], path: &Path) -> Result<Vec<Body>> {
     let find = |label: &str| {
         rows.iter()
             .position(|r| r.iter().take(2).any(|c| c.trim() == label))
-            .ok_or_else(|| perr(path, at[0], 1, format!("no `{label}` row in the header block")))
+            .ok_or_else(|| Error::parse(path, at[0], 1, format!("no `{label}` row in the header block")))
     };
     let (ty, name, qty) = (find("Type")?, find("Name")?, rows.len() - 2);
     let comp = rows.len() - 1;
@@ -101,7 +92,7 @@ fn bodies(rows: &[Vec<&str>], at: &[usize], path: &Path) -> Result<Vec<Body>> {
             Some(i) => &mut out[i],
             None => {
                 if out.len() >= MAX_BODIES {
-                    return Err(perr(
+                    return Err(Error::parse(
                         path,
                         at[name],
                         c + 1,
@@ -124,7 +115,7 @@ fn bodies(rows: &[Vec<&str>], at: &[usize], path: &Path) -> Result<Vec<Body>> {
         }
     }
     if out.is_empty() {
-        return Err(perr(
+        return Err(Error::parse(
             path,
             at[ty],
             1,
@@ -133,7 +124,7 @@ fn bodies(rows: &[Vec<&str>], at: &[usize], path: &Path) -> Result<Vec<Body>> {
     }
     for b in &out {
         if b.pos.iter().any(|p| p.is_none()) || b.rot.len() < 3 {
-            return Err(perr(
+            return Err(Error::parse(
                 path,
                 at[qty],
                 1,
@@ -164,7 +155,7 @@ pub(crate) fn read(text: &str, path: &Path, up: char) -> Result<Series> {
             break;
         }
         if head.len() > 10 {
-            return Err(perr(
+            return Err(Error::parse(
                 path,
                 n,
                 1,
@@ -173,7 +164,7 @@ pub(crate) fn read(text: &str, path: &Path, up: char) -> Result<Series> {
         }
     }
     if head.last().is_none_or(|r| !r[0].starts_with("Frame")) {
-        return Err(perr(
+        return Err(Error::parse(
             path,
             at.last().copied().unwrap_or(1),
             1,
@@ -191,7 +182,7 @@ pub(crate) fn read(text: &str, path: &Path, up: char) -> Result<Series> {
         cells.clear();
         cells.extend(l.split(','));
         let t: f64 = cells.get(1).map_or("", |s| s.trim()).parse().map_err(|_| {
-            perr(
+            Error::parse(
                 path,
                 n,
                 2,
@@ -199,13 +190,13 @@ pub(crate) fn read(text: &str, path: &Path, up: char) -> Result<Series> {
             )
         })?;
         if !(t.is_finite() && t.abs() <= 1e9) {
-            return Err(perr(path, n, 2, format!("`Time (Seconds)`: {t} is not a time")));
+            return Err(Error::parse(path, n, 2, format!("`Time (Seconds)`: {t} is not a time")));
         }
         for (b, body) in bs.iter().enumerate() {
             if let Some(s) = sample(&cells, body, rot, scale, up, path, n)? {
                 total += 1;
                 if total > MAX_SAMPLES {
-                    return Err(perr(
+                    return Err(Error::parse(
                         path,
                         n,
                         1,
@@ -261,7 +252,7 @@ fn sample(
     }
     let num = |c: usize| -> Result<f64> {
         get(c).parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-            perr(
+            Error::parse(
                 path,
                 line,
                 c + 1,
@@ -280,7 +271,7 @@ fn sample(
         None => {
             let c = |a: char| {
                 comp(a).ok_or_else(|| {
-                    perr(
+                    Error::parse(
                         path,
                         line,
                         1,
@@ -294,7 +285,7 @@ fn sample(
             let mut q = [1.0, 0.0, 0.0, 0.0];
             for a in order {
                 let c = comp(a).ok_or_else(|| {
-                    perr(
+                    Error::parse(
                         path,
                         line,
                         1,
@@ -319,7 +310,7 @@ fn sample(
         _ => ([p[0], -p[2], p[1]], [q_m[0], q_m[1], -q_m[3], q_m[2]]),
     };
     let q = check_pose(x, q).map_err(|m| {
-        perr(
+        Error::parse(
             path,
             line,
             b.pos[0].unwrap_or(0) + 1,

@@ -9,15 +9,6 @@ use crate::error::{Error, Result};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-fn perr(path: &Path, line: usize, col: usize, msg: impl Into<String>) -> Error {
-    Error::Parse {
-        path: path.to_path_buf(),
-        line,
-        col,
-        msg: msg.into(),
-    }
-}
-
 /// Column positions of the named fields.
 struct Cols {
     t: usize,
@@ -37,7 +28,7 @@ fn columns(names: &[String], path: &Path, line: usize) -> Result<Cols> {
     let find = |n: &str| names.iter().position(|h| h == n);
     let need = |n: &str| {
         find(n).ok_or_else(|| {
-            perr(
+            Error::parse(
                 path,
                 line,
                 1,
@@ -91,7 +82,7 @@ pub(crate) fn read(text: &str, path: &Path) -> Result<Series> {
     loop {
         let more = rdr.read_record(&mut rec).map_err(|e| {
             let line = e.position().map_or(0, |p| p.line() as usize);
-            perr(path, line, 1, format!("unreadable CSV: {e}"))
+            Error::parse(path, line, 1, format!("unreadable CSV: {e}"))
         })?;
         if !more {
             break;
@@ -106,7 +97,7 @@ pub(crate) fn read(text: &str, path: &Path) -> Result<Series> {
             continue;
         };
         if rec.len() != c.width {
-            return Err(perr(
+            return Err(Error::parse(
                 path,
                 line,
                 1,
@@ -115,7 +106,7 @@ pub(crate) fn read(text: &str, path: &Path) -> Result<Series> {
         }
         total += 1;
         if total > MAX_SAMPLES {
-            return Err(perr(
+            return Err(Error::parse(
                 path,
                 line,
                 1,
@@ -126,15 +117,15 @@ pub(crate) fn read(text: &str, path: &Path) -> Result<Series> {
         }
         let (id, s) = row(&rec, c, path, line)?;
         if !bodies.contains_key(&id) && bodies.len() >= MAX_BODIES {
-            return Err(perr(path, line, 1, format!("more than {MAX_BODIES} robots")));
+            return Err(Error::parse(path, line, 1, format!("more than {MAX_BODIES} robots")));
         }
         bodies.entry(id).or_default().push(s);
     }
     let Some(c) = cols else {
-        return Err(perr(path, 1, 1, "empty log: no header and no rows"));
+        return Err(Error::parse(path, 1, 1, "empty log: no header and no rows"));
     };
     if bodies.is_empty() {
-        return Err(perr(path, 2, 1, "the log has a header but no rows"));
+        return Err(Error::parse(path, 2, 1, "the log has a header but no rows"));
     }
     let names = bodies.keys().map(|k| k.to_string()).collect();
     let samples: Vec<Vec<Stamped>> = bodies.into_values().collect();
@@ -159,21 +150,31 @@ fn row(rec: &csv::StringRecord, c: &Cols, path: &Path, line: usize) -> Result<(i
         let s = rec.get(k).unwrap_or("").trim();
         let v: f64 = s
             .parse()
-            .map_err(|_| perr(path, line, k + 1, format!("`{name}`: `{s}` is not a number")))?;
+            .map_err(|_| Error::parse(path, line, k + 1, format!("`{name}`: `{s}` is not a number")))?;
         if !v.is_finite() {
-            return Err(perr(path, line, k + 1, format!("`{name}`: {s} is not a finite number")));
+            return Err(Error::parse(
+                path,
+                line,
+                k + 1,
+                format!("`{name}`: {s} is not a finite number"),
+            ));
         }
         Ok(v)
     };
     let t = num(c.t, "t")?;
     if !(t.abs() <= 1e9) {
-        return Err(perr(path, line, c.t + 1, format!("`t`: {t} s is beyond ±1e9 s")));
+        return Err(Error::parse(
+            path,
+            line,
+            c.t + 1,
+            format!("`t`: {t} s is beyond ±1e9 s"),
+        ));
     }
     let id = match c.robot {
         Some(k) => {
             let v = num(k, "robot")?;
             if !(v.fract() == 0.0 && (0.0..=MAX_BODIES as f64).contains(&v)) {
-                return Err(perr(
+                return Err(Error::parse(
                     path,
                     line,
                     k + 1,
@@ -194,12 +195,12 @@ fn row(rec: &csv::StringRecord, c: &Cols, path: &Path, line: usize) -> Result<(i
         (None, Some(h)) => quat_z(num(h, "heading")?),
         (None, None) => [1.0, 0.0, 0.0, 0.0],
     };
-    let q = check_pose(x, q).map_err(|m| perr(path, line, c.x + 1, m))?;
+    let q = check_pose(x, q).map_err(|m| Error::parse(path, line, c.x + 1, m))?;
     let alive = match c.alive {
         Some(k) => match rec.get(k).unwrap_or("").trim() {
             "1" | "true" => true,
             "0" | "false" => false,
-            s => return Err(perr(path, line, k + 1, format!("`alive`: `{s}` is not 0 or 1"))),
+            s => return Err(Error::parse(path, line, k + 1, format!("`alive`: `{s}` is not 0 or 1"))),
         },
         None => true,
     };

@@ -320,12 +320,7 @@ fn write_unjudged(o: &mut String, world: &World, s: &Summary, src: &crate::log::
             m.window_max_abs_phi,
             ms.tol_phi
         )?;
-        writeln!(
-            o,
-            "convergence time (max|φ| ≤ {} to the end): {}",
-            ms.tol_phi,
-            m.convergence_time_s.map_or("never".into(), |t| format!("{t:.2} s"))
-        )?;
+        convergence_line(o, ms.tol_phi, m.convergence_time_s)?;
     }
     writeln!(o, "  2 common speed      not judged")?;
     writeln!(o, "  3 gaps in band      not judged")?;
@@ -484,12 +479,7 @@ fn write_final(o: &mut String, world: &World, s: &Summary) -> std::fmt::Result {
         "spontaneous-ordering platoon: {}",
         if m.platoon { "yes" } else { "no" }
     )?;
-    writeln!(
-        o,
-        "convergence time (max|φ| ≤ {} to the end): {}",
-        ms.tol_phi,
-        m.convergence_time_s.map_or("never".into(), |t| format!("{t:.2} s"))
-    )?;
+    convergence_line(o, ms.tol_phi, m.convergence_time_s)?;
     let ord: Vec<String> = m.ordering.iter().map(|i| i.to_string()).collect();
     writeln!(o, "ordering (ascending ω): {{{}}}", ord.join(","))?;
     writeln!(o, "final gaps: {}", list_f(&m.final_gaps, 4))?;
@@ -848,4 +838,14 @@ pub fn stage_outputs(
         st.write("barrier.csv", "run", barrier_csv(b).as_bytes())?;
     }
     st.write("summary.json", "run", (to_json(s) + "\n").as_bytes())
+}
+
+/// "convergence time (max|φ| ≤ tol to the end): …", in both report forms.
+fn convergence_line(o: &mut impl std::fmt::Write, tol_phi: f64, t: Option<f64>) -> std::fmt::Result {
+    writeln!(
+        o,
+        "convergence time (max|φ| ≤ {} to the end): {}",
+        tol_phi,
+        t.map_or("never".into(), |t| format!("{t:.2} s"))
+    )
 }

@@ -110,15 +110,6 @@ pub fn read_log(path: &Path, robot: Option<usize>) -> Result<Log> {
     parse_log(&text, path, robot)
 }
 
-fn perr(path: &Path, line: usize, col: usize, msg: String) -> Error {
-    Error::Parse {
-        path: path.to_path_buf(),
-        line,
-        col,
-        msg,
-    }
-}
-
 /// Where each column is in the file's rows.
 struct Columns {
     width: usize,
@@ -136,7 +127,7 @@ fn header(rec: &csv::StringRecord, path: &Path, line: usize) -> Result<Columns> 
     let mut need = [0; 6];
     let missing: Vec<&str> = REQUIRED.iter().copied().filter(|n| find(n).is_none()).collect();
     if !missing.is_empty() {
-        return Err(perr(
+        return Err(Error::parse(
             path,
             line,
             1,
@@ -169,7 +160,7 @@ fn header(rec: &csv::StringRecord, path: &Path, line: usize) -> Result<Columns> 
 fn cell(rec: &csv::StringRecord, c: usize, cols: &Columns, path: &Path, line: usize) -> Result<f64> {
     let s = rec.get(c).unwrap_or("").trim();
     s.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-        perr(
+        Error::parse(
             path,
             line,
             c + 1,
@@ -185,7 +176,7 @@ fn robot_id(rec: &csv::StringRecord, c: usize, cols: &Columns, path: &Path, line
     if v.fract() == 0.0 && v >= 0.0 && v <= max as f64 {
         return Ok(v as usize);
     }
-    Err(perr(
+    Err(Error::parse(
         path,
         line,
         c + 1,
@@ -227,14 +218,14 @@ pub fn parse_log(text: &str, path: &Path, robot: Option<usize>) -> Result<Log> {
         match rd.read_record(&mut rec) {
             Ok(false) => break,
             Ok(true) => {}
-            Err(e) => return Err(perr(path, line, 1, format!("not readable as CSV: {e}"))),
+            Err(e) => return Err(Error::parse(path, line, 1, format!("not readable as CSV: {e}"))),
         }
         let Some(c) = &cols else {
             cols = Some(header(&rec, path, line)?);
             continue;
         };
         if rec.len() != c.width {
-            return Err(perr(
+            return Err(Error::parse(
                 path,
                 line,
                 1,
@@ -266,7 +257,7 @@ pub fn parse_log(text: &str, path: &Path, robot: Option<usize>) -> Result<Log> {
         push_row(&mut log, &rec, c, path, line)?;
     }
     let Some(c) = cols else {
-        return Err(perr(path, 1, 1, "empty: no header and no rows".into()));
+        return Err(Error::parse(path, 1, 1, "empty: no header and no rows"));
     };
     finish(log, &c, &ids, path)
 }
@@ -295,13 +286,13 @@ fn empty(path: &Path, robot: Option<usize>) -> Log {
 /// time increasing, heading unwrapped.
 fn push_row(log: &mut Log, rec: &csv::StringRecord, c: &Columns, path: &Path, line: usize) -> Result<()> {
     if log.t.len() >= MAX_ROWS {
-        return Err(perr(path, line, 1, format!("more than {MAX_ROWS} rows")));
+        return Err(Error::parse(path, line, 1, format!("more than {MAX_ROWS} rows")));
     }
     let v = required_cells(rec, c, path, line)?;
     check_motor_cells(rec, c, path, line)?;
     if let Some(&prev) = log.t.last() {
         if !(v[0] > prev) {
-            return Err(perr(
+            return Err(Error::parse(
                 path,
                 line,
                 c.need[0] + 1,
@@ -339,7 +330,7 @@ fn required_cells(rec: &csv::StringRecord, c: &Columns, path: &Path, line: usize
             _ => continue,
         };
         if v[j].abs() > most {
-            return Err(perr(
+            return Err(Error::parse(
                 path,
                 line,
                 col + 1,
@@ -362,7 +353,7 @@ fn check_motor_cells(rec: &csv::StringRecord, c: &Columns, path: &Path, line: us
     for &col in &c.checked {
         let x = cell(rec, col, c, path, line)?;
         if x.abs() > MAX_FORCE {
-            return Err(perr(
+            return Err(Error::parse(
                 path,
                 line,
                 col + 1,
@@ -399,7 +390,7 @@ fn push_optional_cells(log: &mut Log, rec: &csv::StringRecord, c: &Columns, path
                 *slot = None;
                 continue;
             }
-            return Err(perr(
+            return Err(Error::parse(
                 path,
                 line,
                 col + 1,
@@ -411,7 +402,7 @@ fn push_optional_cells(log: &mut Log, rec: &csv::StringRecord, c: &Columns, path
             ));
         }
         if slot.is_none() && !first {
-            return Err(perr(
+            return Err(Error::parse(
                 path,
                 line,
                 col + 1,
@@ -490,7 +481,7 @@ fn jumps(log: &Log, c: &Columns, path: &Path) -> Result<()> {
     ] {
         let limit = (JUMP_FACTOR * median(v)).max(floor);
         if let Some(k) = v.iter().position(|&s| !(s <= limit)) {
-            return Err(perr(
+            return Err(Error::parse(
                 path,
                 log.lines[k + 1],
                 col + 1,
