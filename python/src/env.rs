@@ -674,6 +674,8 @@ impl PyVecEnv {
         let trunc = slice_mut(&mut truncated, e, "truncated")?;
         let t = slice_mut(&mut t, e, "t")?;
         let chunk = e.div_ceil(self.threads());
+        // one small Vec per batch step (≤ threads entries, borrowing this call's
+        // buffers), against num_envs environment steps
         let shares: Vec<Mutex<Share<'_>>> = envs
             .chunks_mut(chunk)
             .zip(pending.chunks_mut(chunk))

@@ -18,11 +18,12 @@ use std::path::Path as FsPath;
 /// use platoon::{LoadOptions, WorkLimits};
 /// let path = std::path::Path::new("worlds/si-circle.ron");
 /// // as `platoon run`: the paper's conditions C1–C5 required, the file's seed
-/// let world = LoadOptions::new().load(path).unwrap();
+/// let world = LoadOptions::new().load(path)?;
 /// // as `platoon check --seed 7`: conditions reported later, not required here
-/// let other = LoadOptions::new().seed(7).check(false).limits(WorkLimits::unlimited()).load(path).unwrap();
+/// let other = LoadOptions::new().seed(7).check(false).limits(WorkLimits::unlimited()).load(path)?;
 /// assert_eq!(other.seed, 7);
 /// # let _ = world;
+/// # Ok::<(), platoon::Error>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct LoadOptions {
