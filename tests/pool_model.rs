@@ -143,3 +143,41 @@ fn hull_follows_the_model_in_a_uniform_current_and_drifts_with_the_water() {
         b[4]
     );
 }
+
+/// The state read back is the body's at the current time: after steps in a gust
+/// (a current that changes with time) and a velocity set by hand, the water-relative
+/// surge and sway are the set velocity less the gust at that moment, in the hull frame.
+#[test]
+fn state_reads_the_body_and_the_current_at_the_present_time() {
+    let v = vessel();
+    let (base, amp, w, phase) = ([0.05, -0.02], [0.1, 0.08], 1.7, 0.3);
+    let gust = Current::Gust { base, amp, w, phase };
+    let mut p = PoolPhysics::open_water(0.005, vec![gust], vec![(v, [0.0, 0.0, 0.7])]).unwrap();
+    for k in 0..3 {
+        for _ in 0..37 {
+            p.step(&[(0.8, 0.004)]);
+        }
+        let vel = [0.25 - 0.1 * k as f64, 0.125];
+        p.set_velocity(0, vel, 0.0);
+        let s = p.state(0);
+        let t = p.t();
+        let c = [
+            base[0] + amp[0] * (w * t + phase).sin(),
+            base[1] + amp[1] * (w * t + phase).sin(),
+        ];
+        // set in f32: the velocity read back is the set one to f32 rounding
+        assert!(
+            (s.vel[0] - vel[0]).abs() < 1e-7 && (s.vel[1] - vel[1]).abs() < 1e-7,
+            "{s:?}"
+        );
+        assert_eq!(s.r, 0.0);
+        let (sn, cs) = s.psi.sin_cos();
+        let rel = [s.vel[0] - c[0], s.vel[1] - c[1]];
+        let (u, sway) = (cs * rel[0] + sn * rel[1], -sn * rel[0] + cs * rel[1]);
+        assert!(
+            (s.u - u).abs() < 1e-12 && (s.v - sway).abs() < 1e-12,
+            "t = {t}: {s:?} against u {u}, v {sway}"
+        );
+        assert!((t - 0.005 * 37.0 * (k + 1) as f64).abs() < 1e-9);
+    }
+}

@@ -63,9 +63,13 @@ pub struct PoolPhysics {
     /// Physics step (s).
     pub dt: f64,
     /// Simulated time (s).
-    pub t: f64,
+    t: f64,
     /// External forces per vessel (N, world frame); empty: none.
     push: Vec<[f64; 2]>,
+    /// Each vessel's [`VesselState`], refreshed whenever a body or `t` changes: a tick
+    /// reads it about five times per vessel and physics step, and each read would
+    /// otherwise redo two rotations and a current lookup.
+    states: Vec<VesselState>,
 }
 
 #[inline]
@@ -183,7 +187,7 @@ impl PoolPhysics {
             hull_colliders.push(ch);
             vs.push(v);
         }
-        Ok(PoolPhysics {
+        let mut phys = PoolPhysics {
             world,
             bodies,
             hull_colliders,
@@ -193,7 +197,15 @@ impl PoolPhysics {
             dt,
             t: 0.0,
             push: Vec::new(),
-        })
+            states: Vec::new(),
+        };
+        phys.refresh();
+        Ok(phys)
+    }
+
+    /// Simulated time (s).
+    pub fn t(&self) -> f64 {
+        self.t
     }
 
     /// Number of vessels.
@@ -236,6 +248,19 @@ impl PoolPhysics {
 
     /// Vessel i's state.
     pub fn state(&self, i: usize) -> VesselState {
+        self.states[i]
+    }
+
+    /// Recompute every vessel's state from its body and `t`.
+    fn refresh(&mut self) {
+        self.states.clear();
+        for i in 0..self.bodies.len() {
+            let s = self.compute_state(i);
+            self.states.push(s);
+        }
+    }
+
+    fn compute_state(&self, i: usize) -> VesselState {
         let rb = &self.world.bodies[self.bodies[i]];
         let p = rb.translation();
         let v = rb.linvel();
@@ -263,6 +288,7 @@ impl PoolPhysics {
         let rb = &mut self.world.bodies[self.bodies[i]];
         rb.set_linvel(Vector::new(vel[0] as f32, vel[1] as f32), true);
         rb.set_angvel(r as f32, true);
+        self.states[i] = self.compute_state(i);
     }
 
     /// An external force on vessel i (N, world frame, at its centre), applied at every
@@ -310,5 +336,6 @@ impl PoolPhysics {
         // start at its prediction distance, not at a touch
         self.world.step();
         self.t += dt;
+        self.refresh();
     }
 }

@@ -132,7 +132,10 @@ pub struct TankPhysics {
     /// Physics step (s).
     pub dt: f64,
     /// Simulated time (s).
-    pub t: f64,
+    t: f64,
+    /// Each vehicle's [`VehicleState`], refreshed whenever a body or `t` changes (a
+    /// tick reads it several times per vehicle and physics step).
+    states: Vec<VehicleState>,
 }
 
 impl TankPhysics {
@@ -206,14 +209,31 @@ impl TankPhysics {
             bodies.push(bh);
             vs.push(v);
         }
-        Ok(TankPhysics {
+        let mut phys = TankPhysics {
             world,
             bodies,
             vehicles: vs,
             currents,
             dt,
             t: 0.0,
-        })
+            states: Vec::new(),
+        };
+        phys.refresh();
+        Ok(phys)
+    }
+
+    /// Simulated time (s).
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// Recompute every vehicle's state from its body and `t`.
+    fn refresh(&mut self) {
+        self.states.clear();
+        for i in 0..self.bodies.len() {
+            let s = self.compute_state(i);
+            self.states.push(s);
+        }
     }
 
     /// Number of vehicles.
@@ -239,6 +259,10 @@ impl TankPhysics {
 
     /// Vehicle i's state.
     pub fn state(&self, i: usize) -> VehicleState {
+        self.states[i]
+    }
+
+    fn compute_state(&self, i: usize) -> VehicleState {
         let rb = &self.world.bodies[self.bodies[i]];
         let p = rb.translation();
         let q = rb.rotation();
@@ -268,6 +292,7 @@ impl TankPhysics {
         let rb = &mut self.world.bodies[self.bodies[i]];
         rb.set_linvel(Vector::new(vel[0] as f32, vel[1] as f32, vel[2] as f32), true);
         rb.set_angvel(Vector::new(angvel[0] as f32, angvel[1] as f32, angvel[2] as f32), true);
+        self.states[i] = self.compute_state(i);
     }
 
     /// Set vehicle i's attitude (unit quaternion x, y, z, w).
@@ -277,6 +302,7 @@ impl TankPhysics {
             Rotation::from_xyzw(q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32).normalize(),
             true,
         );
+        self.states[i] = self.compute_state(i);
     }
 
     /// The model's ν̇ for vehicle i at (ν, attitude q, position p, time t) under `tau`.
@@ -327,6 +353,7 @@ impl TankPhysics {
         }
         self.world.step();
         self.t += dt;
+        self.refresh();
     }
 }
 
