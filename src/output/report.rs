@@ -533,10 +533,53 @@ fn write_safety(o: &mut String, sf: &crate::safety::SafetyReport) -> std::fmt::R
     Ok(())
 }
 
+/// The thrust-level barrier filter's activity (ticks are physics steps).
+fn write_thrust_barrier(
+    o: &mut String,
+    b: &crate::safety::BarrierReport,
+    th: &crate::safety::ThrustParams,
+    pct: impl Fn(u64, u64) -> f64,
+) -> std::fmt::Result {
+    let p = &b.params;
+    writeln!(
+        o,
+        "safety filter: barrier on the thrust, decentralised (γ = {:.3} 1/s, braking {} m/s² after {:.3} s, margin {} m, centre disc radius {:.4} m)",
+        p.gain, th.brake, th.lag, p.margin, p.radius
+    )?;
+    writeln!(
+        o,
+        "  active in {:.1} % of {} physics steps ({:.1} % of vessel-steps); motor thrust change mean {:.4} N ({:.4} when active), max {:.4} N at t = {:.3} s",
+        pct(b.active_ticks, b.ticks),
+        b.ticks,
+        pct(b.active_robot_ticks, b.robot_ticks),
+        b.mean_correction,
+        b.mean_active_correction,
+        b.max_correction,
+        b.max_correction_t
+    )?;
+    let h = if b.min_barrier.is_finite() {
+        let who = match b.min_barrier_pair {
+            (i, 0) => format!("robot {i} and a wall"),
+            (i, j) => format!("robots {i} and {j}"),
+        };
+        format!("{:.4} m ({who} at t = {:.3} s)", b.min_barrier, b.min_barrier_t)
+    } else {
+        "none".to_string()
+    };
+    writeln!(
+        o,
+        "  infeasible programs {} (largest slack {:.4} N), solver failures {}; smallest barrier value h_b {h}",
+        b.infeasible, b.max_slack, b.solver_failures
+    )
+}
+
 /// The barrier filter's activity.
 fn write_barrier(o: &mut String, b: &crate::safety::BarrierReport) -> std::fmt::Result {
     let p = &b.params;
     let pct = |a: u64, n: u64| if n == 0 { 0.0 } else { 100.0 * a as f64 / n as f64 };
+    if let Some(th) = &b.thrust {
+        return write_thrust_barrier(o, b, th, pct);
+    }
     writeln!(
         o,
         "safety filter: barrier, {} (γ = {:.3} 1/s, margin {} m, enclosing radius {:.4} m, δ = {} m/s, lag {:.3} s{})",

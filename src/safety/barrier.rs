@@ -154,12 +154,40 @@ pub struct BarrierReport {
     pub min_barrier_pair: (usize, usize),
     /// Deadlocks.
     pub deadlocks: Vec<Deadlock>,
+    /// The thrust-level filter's own settings (`level: Thrust`; then ticks are physics
+    /// steps and corrections the motors' thrust change in N); none for the velocity level.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub thrust: Option<super::thrust::ThrustParams>,
     /// Per tick (barrier.csv of a run directory, not summary.json).
     #[serde(skip)]
     pub series: Vec<BarrierSample>,
 }
 
 impl BarrierReport {
+    /// Nothing done yet.
+    pub(crate) fn empty(params: BarrierParams) -> Self {
+        BarrierReport {
+            params,
+            ticks: 0,
+            active_ticks: 0,
+            robot_ticks: 0,
+            active_robot_ticks: 0,
+            mean_correction: 0.0,
+            mean_active_correction: 0.0,
+            max_correction: 0.0,
+            max_correction_t: 0.0,
+            infeasible: 0,
+            max_slack: 0.0,
+            solver_failures: 0,
+            min_barrier: f64::INFINITY,
+            min_barrier_t: 0.0,
+            min_barrier_pair: (0, 0),
+            deadlocks: Vec::new(),
+            thrust: None,
+            series: Vec::new(),
+        }
+    }
+
     /// Fraction of ticks in which the filter changed a command.
     pub fn active_fraction(&self) -> f64 {
         if self.ticks == 0 {
@@ -223,25 +251,7 @@ impl BarrierFilter {
     /// A filter for `n` robots.
     pub fn new(params: BarrierParams, n: usize) -> Self {
         BarrierFilter {
-            report: BarrierReport {
-                params: params.clone(),
-                ticks: 0,
-                active_ticks: 0,
-                robot_ticks: 0,
-                active_robot_ticks: 0,
-                mean_correction: 0.0,
-                mean_active_correction: 0.0,
-                max_correction: 0.0,
-                max_correction_t: 0.0,
-                infeasible: 0,
-                max_slack: 0.0,
-                solver_failures: 0,
-                min_barrier: f64::INFINITY,
-                min_barrier_t: 0.0,
-                min_barrier_pair: (0, 0),
-                deadlocks: Vec::new(),
-                series: Vec::new(),
-            },
+            report: BarrierReport::empty(params.clone()),
             params,
             solver: QpSolver::default(),
             cons: Constraints::default(),

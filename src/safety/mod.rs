@@ -52,6 +52,7 @@
 mod barrier;
 mod clearance;
 mod monitor;
+mod thrust;
 
 pub use crate::path::{crossings, Crossing};
 pub use barrier::{
@@ -63,3 +64,4 @@ pub use clearance::{
 pub use monitor::{
     Contact, NearMiss, PairMin, SafetyMonitor, SafetyReport, VirtualOnly, Walls, RELEASE_DISTANCE, WALL,
 };
+pub use thrust::{BarrierLevel, HullModel, HullState, ThrustBarrier, ThrustParams};

@@ -361,7 +361,10 @@ impl<'w> Simulation<'w> {
         self.plant.close(&mut self.rec);
         let safety = recorder::finish_safety(&mut self.rec)?;
         let t_end = self.plant.time();
-        let barrier = self.rec.shield.take().map(|s| s.finish(t_end));
+        let barrier = match self.rec.shield.take() {
+            Some(s) => Some(s.finish(t_end)),
+            None => self.rec.thrust_report.take(),
+        };
         let (stats, saturated_fraction) = self.plant.finish();
         Ok(Run {
             trajectory: self.rec.traj,

@@ -84,6 +84,8 @@ pub(crate) trait PhysicsPhases {
     fn advance(&mut self, t: f64) -> Result<()>;
     /// Body i's part of the state now; `f` the path point at its ω.
     fn body_state(&self, i: usize, f: [f64; 3], out: &mut State);
+    /// The run closes: leave what the plant kept for the report in `rec`.
+    fn close(&mut self, _rec: &mut Recorder) {}
 }
 
 /// What every physics-stepped plant keeps over a run.
@@ -371,6 +373,7 @@ impl<P: PhysicsPhases> Stepper for Physics<'_, P> {
             let t = self.driver.time();
             self.driver.observe(&self.plant, rec, t);
         }
+        self.plant.close(rec);
     }
 
     fn finish(&self) -> (Stats, Vec<f64>) {

@@ -7,7 +7,7 @@
 use crate::engine::pool2d::PoolPhysics;
 use crate::error::{Error, Result};
 use crate::guidance::{path_turn, usv_reference, PathTurn, UsvReference};
-use crate::safety::HullPose;
+use crate::safety::{HullModel, HullPose, HullState, ThrustBarrier};
 use crate::sim::mocap::Fix;
 use crate::sim::onboard::Onboard;
 use crate::sim::physics::{Actuated, Filtered, Guided, PhysicsPhases};
@@ -46,6 +46,11 @@ pub(crate) struct PoolVessels<'w> {
     trackers: Vec<Tracker>,
     motors: Vec<Motors>,
     taus: Vec<(f64, f64)>,
+    /// The thrust-level barrier filter (`safety_filter: Barrier(level: Thrust)`), with
+    /// the hull states of the step under way and whether each vessel works.
+    thrust: Option<ThrustBarrier>,
+    hulls: Vec<HullState>,
+    working: Vec<bool>,
 }
 
 impl<'w> PoolVessels<'w> {
@@ -76,6 +81,12 @@ impl<'w> PoolVessels<'w> {
             trackers: vec![Tracker::default(); n],
             motors: vec![Motors::default(); n],
             taus: vec![(0.0, 0.0); n],
+            thrust: match (&world.barrier, world.thrust_barrier) {
+                (Some(p), Some(t)) => Some(ThrustBarrier::new(p.clone(), t, world.plant.walls())),
+                _ => None,
+            },
+            hulls: vec![HullState::default(); n],
+            working: vec![true; n],
         })
     }
 
@@ -132,6 +143,52 @@ impl<'w> PoolVessels<'w> {
                 self.trackers[i].track(self.phys.vessel(i), &reference, s.psi, s.u, s.v, s.r, dt)
             }
         }
+    }
+}
+
+impl PoolVessels<'_> {
+    /// The thrust-level filter's view at the start of vessel i's actuation: the hull
+    /// states, read once per physics step (at its first vessel), and whether i works.
+    fn thrust_view(&mut self, i: usize, alive: bool) {
+        if self.thrust.is_none() {
+            return;
+        }
+        if i == 0 {
+            for (j, h) in self.hulls.iter_mut().enumerate() {
+                let s = self.phys.state(j);
+                *h = HullState {
+                    pos: s.pos,
+                    vel: s.vel,
+                    psi: s.psi,
+                    u: s.u,
+                    v: s.v,
+                    r: s.r,
+                };
+            }
+        }
+        self.working[i] = alive;
+    }
+
+    /// Vessel i's wrench through the thrust-level barrier filter, if the world has one
+    /// (a wrench given by command passes as given).
+    fn thrust_filtered(&mut self, i: usize, held: Option<Command>, tau: (f64, f64)) -> (f64, f64) {
+        let Some(tb) = &mut self.thrust else { return tau };
+        if matches!(held, Some(Command::Wrench { .. })) {
+            return tau;
+        }
+        let v = self.phys.vessel(i);
+        let (l, th) = (v.model(), &v.file.thrusters);
+        let model = HullModel {
+            l1: l.l1,
+            l2: l.l2,
+            l3: l.l3,
+            l6: l.l6,
+            l7: l.l7,
+            b: th.lateral_offset,
+            min_thrust: th.min_thrust,
+            max_thrust: th.max_thrust,
+        };
+        tb.filter(i, &self.hulls, &self.working, &model, tau)
     }
 }
 
@@ -218,8 +275,10 @@ impl PhysicsPhases for PoolVessels<'_> {
     /// fault's limits and the motors' lag.
     fn actuate(&mut self, i: usize, a: Actuated, t: f64) -> bool {
         let dt = self.pool.rates.physics_dt;
+        self.thrust_view(i, a.alive);
         let (cmd, clipped) = if a.alive {
             let (t1, t2) = self.demand(i, a.ob, a.held, t);
+            let (t1, t2) = self.thrust_filtered(i, a.held, (t1, t2));
             Motors::allocate(self.phys.vessel(i), t1, t2)
         } else {
             ([0.0, 0.0], false)
@@ -241,6 +300,9 @@ impl PhysicsPhases for PoolVessels<'_> {
 
     /// The pushes due, then one rapier2d step.
     fn advance(&mut self, t: f64) -> Result<()> {
+        if let Some(tb) = &mut self.thrust {
+            tb.end_step(t);
+        }
         if !self.pool.pushes.is_empty() {
             for i in 0..self.world.len() {
                 let mut f = [0.0; 2];
@@ -269,6 +331,12 @@ impl PhysicsPhases for PoolVessels<'_> {
         out.body_velocity.push([s.u, s.v, s.r]);
         out.thrusts.push(self.motors[i].thrust);
         out.poses.push(HullPose::planar(s.pos[0], s.pos[1], s.psi));
+    }
+
+    fn close(&mut self, rec: &mut Recorder) {
+        if let Some(tb) = self.thrust.take() {
+            rec.thrust_report = Some(tb.finish());
+        }
     }
 }
 

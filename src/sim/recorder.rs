@@ -34,6 +34,8 @@ pub(crate) struct Recorder<'a> {
     pub(crate) omegas: Vec<f64>,
     /// The barrier safety filter, when the world has one.
     pub(crate) shield: Option<crate::sim::shield::Shield>,
+    /// The thrust-level filter's report, left by the plant when the run closes.
+    pub(crate) thrust_report: Option<crate::safety::BarrierReport>,
 }
 
 impl<'a> Recorder<'a> {
@@ -61,6 +63,7 @@ impl<'a> Recorder<'a> {
             prev_attitude: Vec::with_capacity(n),
             omegas: Vec::with_capacity(n),
             shield: crate::sim::shield::Shield::of(world),
+            thrust_report: None,
             traj,
         }
     }

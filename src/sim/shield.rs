@@ -26,6 +26,9 @@ pub(crate) struct Shield {
 impl Shield {
     /// The world's filter, if it has one.
     pub(crate) fn of(world: &World) -> Option<Shield> {
+        if world.thrust_barrier.is_some() {
+            return None; // the pool plant filters the thrust itself
+        }
         let params = world.barrier.clone()?;
         let n = world.len();
         let walls = world.plant.walls();

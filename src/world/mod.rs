@@ -461,6 +461,9 @@ pub struct World {
     pub safety: Option<Safety>,
     /// The barrier safety filter, resolved (docs/model.md, "Barrier safety filter").
     pub barrier: Option<crate::safety::BarrierParams>,
+    /// With `level: Thrust`: the thrust-level settings (then `barrier` holds the rest,
+    /// and the filter runs in the pool plant, not at the guidance tick).
+    pub thrust_barrier: Option<crate::safety::ThrustParams>,
     /// (ω₀, period) of the disturbance observer.
     pub observer: Option<(f64, f64)>,
     /// The work limits the world was validated against; the solver's step budget.

@@ -5,7 +5,7 @@
 
 use super::Validator;
 use crate::error::{num, Bound, Result};
-use crate::safety::{BarrierMode, BarrierParams};
+use crate::safety::{BarrierLevel, BarrierMode, BarrierParams, ThrustParams};
 use crate::world::{BarrierSpec, Disturbance, Plant, Safety, SafetyFilterSpec, WorldFile};
 
 const GAIN: Bound = Bound::closed(
@@ -31,6 +31,12 @@ const LOOK_AHEAD: Bound = Bound::above(0.0, 10.0, "ℓ", "metres ahead of the hu
 const DEFAULT_LOOK_AHEAD: f64 = 0.1;
 /// Default margin (m): a few motion-capture noise levels and the f32 plant's resolution.
 const DEFAULT_MARGIN: f64 = 0.02;
+const BRAKE: Bound = Bound::closed(1e-2, 1e2, "a", "m/s², the assumed braking of a closing speed");
+/// Default braking of the thrust level (m/s²): about half of what one HUSTER-0.3 gets
+/// astern from both motors at rest (2 N · l₃ = 1.8 m/s²), so that a pair sharing it has room.
+const DEFAULT_BRAKE: f64 = 1.0;
+/// Default gain of the thrust level (1/s): h_b already holds the braking.
+const DEFAULT_THRUST_GAIN: f64 = 5.0;
 
 /// `safety_filter.Barrier.<name>`, the field path of a filter setting in errors.
 fn field(name: &str) -> String {
@@ -59,24 +65,51 @@ impl Validator<'_> {
         safety: Option<&Safety>,
         disturbances: &[Disturbance],
         dim: usize,
-    ) -> Result<Option<BarrierParams>> {
+    ) -> Result<(Option<BarrierParams>, Option<ThrustParams>)> {
         let Some(SafetyFilterSpec::Barrier(spec)) = &file.safety_filter else {
-            return Ok(None);
+            return Ok((None, None));
         };
+        let thrust_level = spec.level == Some(BarrierLevel::Thrust);
         let Some(safety) = safety else {
             return Err(self.err(
                 "safety_filter",
                 "the barrier filter keeps hulls apart: give the robots a hull with safety: (hull: ..)",
             ));
         };
-        let look_ahead = self.look_ahead(spec, plant)?;
+        let thrust = match (thrust_level, plant) {
+            (false, _) if spec.brake.is_some() => {
+                return Err(self.err(field("brake"), "brake is a setting of level: Thrust"))
+            }
+            (false, _) => None,
+            (true, Plant::Pool(p)) => {
+                if spec.look_ahead.is_some() {
+                    return Err(self.err(
+                        field("look_ahead"),
+                        "level: Thrust bounds each hull by the disc about its centre: no look-ahead",
+                    ));
+                }
+                Some(ThrustParams {
+                    brake: self.within(&field("brake"), spec.brake.unwrap_or(DEFAULT_BRAKE), &BRAKE)?,
+                    lag: p.vessel.file.thrusters.time_constant + p.rates.physics_dt,
+                })
+            }
+            (true, _) => return Err(self.err(field("level"), "level: Thrust is for pool vessels")),
+        };
+        let look_ahead = if thrust.is_some() {
+            0.0
+        } else {
+            self.look_ahead(spec, plant)?
+        };
         let radius = enclosing_radius(safety, look_ahead, dim);
         let response = plant_response(plant, file, disturbances);
         let lag = match spec.lag {
             Some(l) => self.within(&field("lag"), l, &LAG)?,
             None => response.lag,
         };
-        let gain = self.gain(spec, plant, lag, response.tick)?;
+        let gain = match (thrust, spec.gain) {
+            (Some(_), None) => DEFAULT_THRUST_GAIN,
+            _ => self.gain(spec, plant, lag, response.tick)?,
+        };
         let margin = self.within(&field("margin"), spec.margin.unwrap_or(DEFAULT_MARGIN), &MARGIN)?;
         let (disturbance, relative_disturbance) = self.disturbance_bounds(spec, &response)?;
         let deadlock_fraction = self.within(
@@ -89,28 +122,31 @@ impl Validator<'_> {
             spec.deadlock_time_s.unwrap_or(2.0),
             &DEADLOCK_TIME,
         )?;
-        Ok(Some(BarrierParams {
-            gain,
-            margin,
-            lag,
-            disturbance,
-            relative_disturbance,
-            radius,
-            max_speed: response.max_speed,
-            look_ahead,
-            max_yaw_rate: match plant {
-                Plant::Pool(p) => Some(p.vessel.file.tracker.max_yaw_rate),
-                _ => None,
-            },
-            mode: if spec.centralised {
-                BarrierMode::Centralised
-            } else {
-                BarrierMode::Decentralised
-            },
-            deadlock_fraction,
-            deadlock_time,
-            off_path: file.metrics.tol_phi,
-        }))
+        Ok((
+            Some(BarrierParams {
+                gain,
+                margin,
+                lag,
+                disturbance,
+                relative_disturbance,
+                radius,
+                max_speed: response.max_speed,
+                look_ahead,
+                max_yaw_rate: match plant {
+                    Plant::Pool(p) => Some(p.vessel.file.tracker.max_yaw_rate),
+                    _ => None,
+                },
+                mode: if spec.centralised {
+                    BarrierMode::Centralised
+                } else {
+                    BarrierMode::Decentralised
+                },
+                deadlock_fraction,
+                deadlock_time,
+                off_path: file.metrics.tol_phi,
+            }),
+            thrust,
+        ))
     }
 
     /// The look-ahead ℓ (m) of the filtered point: a pool vessel's, by default

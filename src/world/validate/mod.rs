@@ -213,7 +213,7 @@ impl Validator<'_> {
         self.seeded_disturbances(&mut plant, &file, seed, n)?;
         file.robots = resolved_start(&file.plant, &positions, &omegas, &headings, dim);
         let safety = self.safety(&file, &plant, dim)?;
-        let barrier = self.barrier(&file, &plant, safety.as_ref(), &disturbances, dim)?;
+        let (barrier, thrust_barrier) = self.barrier(&file, &plant, safety.as_ref(), &disturbances, dim)?;
         let observer = self.observer(file.observer.as_ref(), &plant)?;
         self.budget(&time, &plant, n, &disturbances, observer)?;
         self.absolute_paths(&mut file)?;
@@ -238,6 +238,7 @@ impl Validator<'_> {
             plant,
             safety,
             barrier,
+            thrust_barrier,
             observer,
             limits: self.limits,
             resolved_file: file,
