@@ -543,8 +543,22 @@ fn write_thrust_barrier(
     let p = &b.params;
     writeln!(
         o,
-        "safety filter: barrier on the thrust, decentralised (γ = {:.3} 1/s, braking {} m/s² after {:.3} s, margin {} m, centre disc radius {:.4} m)",
-        p.gain, th.brake, th.lag, p.margin, p.radius
+        "safety filter: barrier on the thrust, {} (γ = {:.3} 1/s, braking {} m/s² after {:.3} s, margin {} m, {})",
+        match p.mode {
+            crate::safety::BarrierMode::Decentralised => "decentralised",
+            crate::safety::BarrierMode::Centralised => "centralised",
+        },
+        p.gain,
+        th.brake,
+        th.lag,
+        p.margin,
+        match th.capsule {
+            Some((l, rc)) => format!(
+                "capsules of half axis {l:.4} m and radius {rc:.4} m, walls by the centre disc of radius {:.4} m",
+                p.radius
+            ),
+            None => format!("centre disc radius {:.4} m", p.radius),
+        }
     )?;
     writeln!(
         o,

@@ -53,6 +53,9 @@ pub(crate) struct Actuated<'a, 'w> {
     pub(crate) alive: bool,
     /// The command held over the tick, if any.
     pub(crate) held: Option<Command>,
+    /// Every body's held command (a plant that filters all bodies' actuators at once
+    /// reads the others').
+    pub(crate) held_all: &'a [Option<Command>],
 }
 
 /// The phases in which physics-stepped plants differ; the [`PhysicsDriver`] runs them.
@@ -307,6 +310,7 @@ impl<'w> PhysicsDriver<'w> {
                 ob: &self.ob,
                 alive,
                 held: self.held[i],
+                held_all: &self.held,
             };
             let clipped = plant.actuate(i, a, t);
             if alive {

@@ -50,7 +50,8 @@ pub(crate) struct PoolVessels<'w> {
     /// the hull states of the step under way and whether each vessel works.
     thrust: Option<ThrustBarrier>,
     hulls: Vec<HullState>,
-    working: Vec<bool>,
+    filtered: Vec<bool>,
+    taus_filtered: Vec<(f64, f64)>,
 }
 
 impl<'w> PoolVessels<'w> {
@@ -86,7 +87,8 @@ impl<'w> PoolVessels<'w> {
                 _ => None,
             },
             hulls: vec![HullState::default(); n],
-            working: vec![true; n],
+            filtered: vec![false; n],
+            taus_filtered: vec![(0.0, 0.0); n],
         })
     }
 
@@ -147,36 +149,35 @@ impl<'w> PoolVessels<'w> {
 }
 
 impl PoolVessels<'_> {
-    /// The thrust-level filter's view at the start of vessel i's actuation: the hull
-    /// states, read once per physics step (at its first vessel), and whether i works.
-    fn thrust_view(&mut self, i: usize, alive: bool) {
+    /// The thrust-level barrier filter (`safety_filter: Barrier(level: Thrust)`) at time
+    /// t, once per physics step at its first vessel: every vessel's wrench (its tracker's
+    /// or command's; (0, 0) when broken) filtered together into `taus_filtered`. A
+    /// wrench given by command passes as given.
+    fn thrust_step(&mut self, a: &Actuated, t: f64) {
         if self.thrust.is_none() {
             return;
         }
-        if i == 0 {
-            for (j, h) in self.hulls.iter_mut().enumerate() {
-                let s = self.phys.state(j);
-                *h = HullState {
-                    pos: s.pos,
-                    vel: s.vel,
-                    psi: s.psi,
-                    u: s.u,
-                    v: s.v,
-                    r: s.r,
-                };
-            }
+        let n = self.world.len();
+        for j in 0..n {
+            let s = self.phys.state(j);
+            self.hulls[j] = HullState {
+                pos: s.pos,
+                vel: s.vel,
+                psi: s.psi,
+                u: s.u,
+                v: s.v,
+                r: s.r,
+            };
+            let alive = a.ob.guide.alive[j];
+            let held = a.held_all[j];
+            self.taus_filtered[j] = if alive {
+                self.demand(j, a.ob, held, t)
+            } else {
+                (0.0, 0.0)
+            };
+            self.filtered[j] = alive && !matches!(held, Some(Command::Wrench { .. }));
         }
-        self.working[i] = alive;
-    }
-
-    /// Vessel i's wrench through the thrust-level barrier filter, if the world has one
-    /// (a wrench given by command passes as given).
-    fn thrust_filtered(&mut self, i: usize, held: Option<Command>, tau: (f64, f64)) -> (f64, f64) {
-        let Some(tb) = &mut self.thrust else { return tau };
-        if matches!(held, Some(Command::Wrench { .. })) {
-            return tau;
-        }
-        let v = self.phys.vessel(i);
+        let v = self.phys.vessel(0);
         let (l, th) = (v.model(), &v.file.thrusters);
         let model = HullModel {
             l1: l.l1,
@@ -187,8 +188,12 @@ impl PoolVessels<'_> {
             b: th.lateral_offset,
             min_thrust: th.min_thrust,
             max_thrust: th.max_thrust,
+            l4: l.l4,
+            l5: l.l5,
         };
-        tb.filter(i, &self.hulls, &self.working, &model, tau)
+        if let Some(tb) = &mut self.thrust {
+            tb.filter(&self.hulls, &self.filtered, &model, &mut self.taus_filtered);
+        }
     }
 }
 
@@ -275,10 +280,15 @@ impl PhysicsPhases for PoolVessels<'_> {
     /// fault's limits and the motors' lag.
     fn actuate(&mut self, i: usize, a: Actuated, t: f64) -> bool {
         let dt = self.pool.rates.physics_dt;
-        self.thrust_view(i, a.alive);
+        if i == 0 {
+            self.thrust_step(&a, t);
+        }
         let (cmd, clipped) = if a.alive {
-            let (t1, t2) = self.demand(i, a.ob, a.held, t);
-            let (t1, t2) = self.thrust_filtered(i, a.held, (t1, t2));
+            let (t1, t2) = if self.thrust.is_some() {
+                self.taus_filtered[i]
+            } else {
+                self.demand(i, a.ob, a.held, t)
+            };
             Motors::allocate(self.phys.vessel(i), t1, t2)
         } else {
             ([0.0, 0.0], false)

@@ -123,6 +123,10 @@ pub struct BarrierSpec {
     /// the barrier. Default 1; 10⁻² ≤ a ≤ 10².
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub brake: Option<f64>,
+    /// What bounds a hull for pairs, `level: Thrust` only: `Disc` (about its centre, the
+    /// default) or `Capsule` (along its axis, radius 1.25 × the half width).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bound: Option<crate::safety::HullBound>,
 }
 
 /// What the robots are. Default `SingleIntegrator`.

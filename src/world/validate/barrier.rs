@@ -5,7 +5,7 @@
 
 use super::Validator;
 use crate::error::{num, Bound, Result};
-use crate::safety::{BarrierLevel, BarrierMode, BarrierParams, ThrustParams};
+use crate::safety::{capsule_of, BarrierLevel, BarrierMode, BarrierParams, HullBound, ThrustParams};
 use crate::world::{BarrierSpec, Disturbance, Plant, Safety, SafetyFilterSpec, WorldFile};
 
 const GAIN: Bound = Bound::closed(
@@ -32,11 +32,14 @@ const DEFAULT_LOOK_AHEAD: f64 = 0.1;
 /// Default margin (m): a few motion-capture noise levels and the f32 plant's resolution.
 const DEFAULT_MARGIN: f64 = 0.02;
 const BRAKE: Bound = Bound::closed(1e-2, 1e2, "a", "m/s², the assumed braking of a closing speed");
-/// Default braking of the thrust level (m/s²): about half of what one HUSTER-0.3 gets
-/// astern from both motors at rest (2 N · l₃ = 1.8 m/s²), so that a pair sharing it has room.
-const DEFAULT_BRAKE: f64 = 1.0;
-/// Default gain of the thrust level (1/s): h_b already holds the braking.
-const DEFAULT_THRUST_GAIN: f64 = 5.0;
+/// Default braking of the thrust level (m/s²), of a pair's closing speed: about what one
+/// HUSTER-0.3 gets astern from both motors at rest (2 N · l₃ = 1.8 m/s²), the pair
+/// together twice that; 1 m/s² held the formed lemniscate-b platoon at the barrier
+/// (68 % of steps active, no platoon), 2 left both lemniscates alone once formed.
+const DEFAULT_BRAKE: f64 = 2.0;
+/// Default gain of the thrust level (1/s): h_b already holds the braking, so γ only
+/// sets how fast h_b may fall; 5 kept pool-lemniscate-b from forming, 20 did not.
+const DEFAULT_THRUST_GAIN: f64 = 20.0;
 
 /// `safety_filter.Barrier.<name>`, the field path of a filter setting in errors.
 fn field(name: &str) -> String {
@@ -80,6 +83,9 @@ impl Validator<'_> {
             (false, _) if spec.brake.is_some() => {
                 return Err(self.err(field("brake"), "brake is a setting of level: Thrust"))
             }
+            (false, _) if spec.bound.is_some() => {
+                return Err(self.err(field("bound"), "bound is a setting of level: Thrust"))
+            }
             (false, _) => None,
             (true, Plant::Pool(p)) => {
                 if spec.look_ahead.is_some() {
@@ -91,6 +97,11 @@ impl Validator<'_> {
                 Some(ThrustParams {
                     brake: self.within(&field("brake"), spec.brake.unwrap_or(DEFAULT_BRAKE), &BRAKE)?,
                     lag: p.vessel.file.thrusters.time_constant + p.rates.physics_dt,
+                    capsule: match spec.bound.unwrap_or_default() {
+                        HullBound::Disc => None,
+                        HullBound::Capsule => Some(capsule_of(&safety.outline)),
+                    },
+                    bound: spec.bound.unwrap_or_default(),
                 })
             }
             (true, _) => return Err(self.err(field("level"), "level: Thrust is for pool vessels")),
