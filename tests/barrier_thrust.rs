@@ -8,7 +8,10 @@ use std::path::Path;
 fn world(file: &str, filter: &str) -> platoon::Result<World> {
     let text = std::fs::read_to_string(file).unwrap();
     let i = text.rfind(')').unwrap();
-    let text = format!("{},\n    safety_filter: {filter},\n)\n", text[..i].trim_end().trim_end_matches(','));
+    let text = format!(
+        "{},\n    safety_filter: {filter},\n)\n",
+        text[..i].trim_end().trim_end_matches(',')
+    );
     LoadOptions::new().check(false).parse(&text, Path::new(file))
 }
 
@@ -35,10 +38,16 @@ fn thrust_settings_refused_elsewhere() {
     for (file, filter, field) in [
         ("worlds/pool-lemniscate.ron", "Barrier(brake: 2.0)", "brake"),
         ("worlds/pool-lemniscate.ron", "Barrier(bound: Capsule)", "bound"),
-        ("worlds/pool-lemniscate.ron", "Barrier(level: Thrust, look_ahead: 0.1)", "look_ahead"),
+        (
+            "worlds/pool-lemniscate.ron",
+            "Barrier(level: Thrust, look_ahead: 0.1)",
+            "look_ahead",
+        ),
         ("worlds/tank-breakdown.ron", "Barrier(level: Thrust)", "level"),
     ] {
-        let e = world(file, filter).err().unwrap_or_else(|| panic!("{filter} accepted in {file}"));
+        let e = world(file, filter)
+            .err()
+            .unwrap_or_else(|| panic!("{filter} accepted in {file}"));
         assert!(e.to_string().contains(field), "{filter}: {e}");
     }
 }

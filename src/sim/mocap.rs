@@ -123,6 +123,12 @@ impl MotionCapture {
         }
     }
 
+    /// Body i's latest fix that has arrived (the motion capture's latency old, without
+    /// noise), at any physics step.
+    pub(crate) fn latest(&self, i: usize) -> &Fix {
+        &self.history[self.history.len().saturating_sub(1 + self.lag)][i]
+    }
+
     /// Body i's fix at this tick (without noise).
     pub(crate) fn fix(&self, i: usize) -> &Fix {
         &self.history[self.fix_at[i]][i]

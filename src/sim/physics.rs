@@ -56,6 +56,8 @@ pub(crate) struct Actuated<'a, 'w> {
     /// Every body's held command (a plant that filters all bodies' actuators at once
     /// reads the others').
     pub(crate) held_all: &'a [Option<Command>],
+    /// The motion capture (a plant's filter may read every body's latest fix).
+    pub(crate) mocap: &'a MotionCapture,
 }
 
 /// The phases in which physics-stepped plants differ; the [`PhysicsDriver`] runs them.
@@ -311,6 +313,7 @@ impl<'w> PhysicsDriver<'w> {
                 alive,
                 held: self.held[i],
                 held_all: &self.held,
+                mocap: &self.mocap,
             };
             let clipped = plant.actuate(i, a, t);
             if alive {

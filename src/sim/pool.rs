@@ -150,7 +150,7 @@ impl<'w> PoolVessels<'w> {
 
 impl PoolVessels<'_> {
     /// The thrust-level barrier filter (`safety_filter: Barrier(level: Thrust)`) at time
-    /// t, once per physics step at its first vessel: every vessel's wrench (its tracker's
+    /// t, once per physics step at its first vessel, on the poses of the latest fixes: every vessel's wrench (its tracker's
     /// or command's; (0, 0) when broken) filtered together into `taus_filtered`. A
     /// wrench given by command passes as given.
     fn thrust_step(&mut self, a: &Actuated, t: f64) {
@@ -160,10 +160,13 @@ impl PoolVessels<'_> {
         let n = self.world.len();
         for j in 0..n {
             let s = self.phys.state(j);
+            // poses as motion capture has them (its latency old, no noise); velocities
+            // as the onboard log has them (the true ones, as the velocity level's)
+            let fix = a.mocap.latest(j);
             self.hulls[j] = HullState {
-                pos: s.pos,
+                pos: [fix.position[0], fix.position[1]],
                 vel: s.vel,
-                psi: s.psi,
+                psi: fix.yaw,
                 u: s.u,
                 v: s.v,
                 r: s.r,
