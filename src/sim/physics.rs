@@ -53,6 +53,11 @@ pub(crate) struct Actuated<'a, 'w> {
     pub(crate) alive: bool,
     /// The command held over the tick, if any.
     pub(crate) held: Option<Command>,
+    /// Every body's held command (a plant that filters all bodies' actuators at once
+    /// reads the others').
+    pub(crate) held_all: &'a [Option<Command>],
+    /// The motion capture (a plant's filter may read every body's latest fix).
+    pub(crate) mocap: &'a MotionCapture,
 }
 
 /// The phases in which physics-stepped plants differ; the [`PhysicsDriver`] runs them.
@@ -84,6 +89,8 @@ pub(crate) trait PhysicsPhases {
     fn advance(&mut self, t: f64) -> Result<()>;
     /// Body i's part of the state now; `f` the path point at its ω.
     fn body_state(&self, i: usize, f: [f64; 3], out: &mut State);
+    /// The run closes: leave what the plant kept for the report in `rec`.
+    fn close(&mut self, _rec: &mut Recorder) {}
 }
 
 /// What every physics-stepped plant keeps over a run.
@@ -305,6 +312,8 @@ impl<'w> PhysicsDriver<'w> {
                 ob: &self.ob,
                 alive,
                 held: self.held[i],
+                held_all: &self.held,
+                mocap: &self.mocap,
             };
             let clipped = plant.actuate(i, a, t);
             if alive {
@@ -371,6 +380,7 @@ impl<P: PhysicsPhases> Stepper for Physics<'_, P> {
             let t = self.driver.time();
             self.driver.observe(&self.plant, rec, t);
         }
+        self.plant.close(rec);
     }
 
     fn finish(&self) -> (Stats, Vec<f64>) {

@@ -7,7 +7,7 @@
 use crate::engine::pool2d::PoolPhysics;
 use crate::error::{Error, Result};
 use crate::guidance::{path_turn, usv_reference, PathTurn, UsvReference};
-use crate::safety::HullPose;
+use crate::safety::{HullModel, HullPose, HullState, ThrustBarrier};
 use crate::sim::mocap::Fix;
 use crate::sim::onboard::Onboard;
 use crate::sim::physics::{Actuated, Filtered, Guided, PhysicsPhases};
@@ -46,6 +46,12 @@ pub(crate) struct PoolVessels<'w> {
     trackers: Vec<Tracker>,
     motors: Vec<Motors>,
     taus: Vec<(f64, f64)>,
+    /// The thrust-level barrier filter (`safety_filter: Barrier(level: Thrust)`), with
+    /// the hull states of the step under way and whether each vessel works.
+    thrust: Option<ThrustBarrier>,
+    hulls: Vec<HullState>,
+    filtered: Vec<bool>,
+    taus_filtered: Vec<(f64, f64)>,
 }
 
 impl<'w> PoolVessels<'w> {
@@ -76,6 +82,13 @@ impl<'w> PoolVessels<'w> {
             trackers: vec![Tracker::default(); n],
             motors: vec![Motors::default(); n],
             taus: vec![(0.0, 0.0); n],
+            thrust: match (&world.barrier, world.thrust_barrier) {
+                (Some(p), Some(t)) => Some(ThrustBarrier::new(p.clone(), t, world.plant.walls())),
+                _ => None,
+            },
+            hulls: vec![HullState::default(); n],
+            filtered: vec![false; n],
+            taus_filtered: vec![(0.0, 0.0); n],
         })
     }
 
@@ -131,6 +144,58 @@ impl<'w> PoolVessels<'w> {
                 let dt = self.pool.rates.physics_dt;
                 self.trackers[i].track(self.phys.vessel(i), &reference, s.psi, s.u, s.v, s.r, dt)
             }
+        }
+    }
+}
+
+impl PoolVessels<'_> {
+    /// The thrust-level barrier filter (`safety_filter: Barrier(level: Thrust)`) at time
+    /// t, once per physics step at its first vessel, on the poses of the latest fixes: every vessel's wrench (its tracker's
+    /// or command's; (0, 0) when broken) filtered together into `taus_filtered`. A
+    /// wrench given by command passes as given.
+    fn thrust_step(&mut self, a: &Actuated, t: f64) {
+        if self.thrust.is_none() {
+            return;
+        }
+        let n = self.world.len();
+        for j in 0..n {
+            let s = self.phys.state(j);
+            // poses as motion capture has them (its latency old, no noise); velocities
+            // as the onboard log has them (the true ones, as the velocity level's)
+            let fix = a.mocap.latest(j);
+            self.hulls[j] = HullState {
+                pos: [fix.position[0], fix.position[1]],
+                vel: s.vel,
+                psi: fix.yaw,
+                u: s.u,
+                v: s.v,
+                r: s.r,
+            };
+            let alive = a.ob.guide.alive[j];
+            let held = a.held_all[j];
+            self.taus_filtered[j] = if alive {
+                self.demand(j, a.ob, held, t)
+            } else {
+                (0.0, 0.0)
+            };
+            self.filtered[j] = alive && !matches!(held, Some(Command::Wrench { .. }));
+        }
+        let v = self.phys.vessel(0);
+        let (l, th) = (v.model(), &v.file.thrusters);
+        let model = HullModel {
+            l1: l.l1,
+            l2: l.l2,
+            l3: l.l3,
+            l6: l.l6,
+            l7: l.l7,
+            b: th.lateral_offset,
+            min_thrust: th.min_thrust,
+            max_thrust: th.max_thrust,
+            l4: l.l4,
+            l5: l.l5,
+        };
+        if let Some(tb) = &mut self.thrust {
+            tb.filter(&self.hulls, &self.filtered, &model, &mut self.taus_filtered);
         }
     }
 }
@@ -218,8 +283,15 @@ impl PhysicsPhases for PoolVessels<'_> {
     /// fault's limits and the motors' lag.
     fn actuate(&mut self, i: usize, a: Actuated, t: f64) -> bool {
         let dt = self.pool.rates.physics_dt;
+        if i == 0 {
+            self.thrust_step(&a, t);
+        }
         let (cmd, clipped) = if a.alive {
-            let (t1, t2) = self.demand(i, a.ob, a.held, t);
+            let (t1, t2) = if self.thrust.is_some() {
+                self.taus_filtered[i]
+            } else {
+                self.demand(i, a.ob, a.held, t)
+            };
             Motors::allocate(self.phys.vessel(i), t1, t2)
         } else {
             ([0.0, 0.0], false)
@@ -241,6 +313,9 @@ impl PhysicsPhases for PoolVessels<'_> {
 
     /// The pushes due, then one rapier2d step.
     fn advance(&mut self, t: f64) -> Result<()> {
+        if let Some(tb) = &mut self.thrust {
+            tb.end_step(t);
+        }
         if !self.pool.pushes.is_empty() {
             for i in 0..self.world.len() {
                 let mut f = [0.0; 2];
@@ -269,6 +344,12 @@ impl PhysicsPhases for PoolVessels<'_> {
         out.body_velocity.push([s.u, s.v, s.r]);
         out.thrusts.push(self.motors[i].thrust);
         out.poses.push(HullPose::planar(s.pos[0], s.pos[1], s.psi));
+    }
+
+    fn close(&mut self, rec: &mut Recorder) {
+        if let Some(tb) = self.thrust.take() {
+            rec.thrust_report = Some(tb.finish());
+        }
     }
 }
 
