@@ -1,6 +1,7 @@
 //! The thrust-level barrier filter (`safety_filter: Barrier(level: Thrust)`, issue 19's
 //! experiment): it keeps the paper's lemniscate free of hull contacts, lets the platoon
-//! form and leaves it alone once formed; its settings are refused where they mean nothing.
+//! form and leaves it alone once formed; it keeps basin-100 free of hull contacts; its
+//! settings are refused where they mean nothing.
 
 use platoon::{evaluate, run, LoadOptions, World};
 use std::path::Path;
@@ -58,4 +59,15 @@ fn velocity_level_is_the_default() {
     let b = world("worlds/pool-circle.ron", "Barrier(level: Velocity)").unwrap();
     assert!(a.thrust_barrier.is_none() && b.thrust_barrier.is_none());
     assert_eq!(a.barrier, b.barrier);
+}
+
+#[test]
+fn basin_100_without_hull_contacts() {
+    // two vessels start 0.253 m apart, inside each other's centre discs, and turn in
+    // place: the corners' rows of overlapping discs keep their hulls apart (issue 19)
+    let w = world("worlds/basin-100.ron", "Barrier(level: Thrust)").unwrap();
+    let r = run(&w, &mut |_| {}).unwrap();
+    let s = r.safety.as_ref().unwrap();
+    assert_eq!(s.hull_contacts, 0, "{:?}", s.contacts);
+    assert!(s.min_hull_clearance_m.unwrap() > 0.0);
 }

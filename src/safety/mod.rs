@@ -64,4 +64,4 @@ pub use clearance::{
 pub use monitor::{
     Contact, NearMiss, PairMin, SafetyMonitor, SafetyReport, VirtualOnly, Walls, RELEASE_DISTANCE, WALL,
 };
-pub use thrust::{capsule_of, BarrierLevel, HullBound, HullModel, HullState, ThrustBarrier, ThrustParams};
+pub use thrust::{box_of, capsule_of, BarrierLevel, HullBound, HullModel, HullState, ThrustBarrier, ThrustParams};

@@ -22,6 +22,12 @@
 //! along each hull's axis; τ₂ enters only through the motors' limits (a braking hull may
 //! give up some of its turn to get astern thrust on both motors).
 //!
+//! Pairs whose discs overlap (h < 0, where the disc cannot see a hull turning into its
+//! neighbour) keep that row and add one per hull corner against the other hull's box
+//! ([`ThrustParams::hull_box`]; [`box_rates`]): yaw rates enter ḣ and τ₂ enters ḧ
+//! through r' = l₄r + l₅τ₂, and each such row brakes at [`BOX_BRAKE_SHARE`] of what the
+//! pair's leverage on its normal can give (≥ [`BOX_BRAKE_MIN`], ≤ a), not at a.
+//!
 //! Walls (the pool's sides) take the same row with h = nᵀx − c − ρ − m, ḋ = nᵀV and
 //! ḧ = nᵀA, the whole of it on the vessel.
 //!
@@ -69,6 +75,97 @@ pub struct ThrustParams {
     pub capsule: Option<(f64, f64)>,
     /// Which bound pairs use.
     pub bound: HullBound,
+    /// The box (half length, half beam, m) that holds the plan outline: pairs whose centre
+    /// discs overlap take, beside the discs' row, a row for each corner against the
+    /// other box, which sees the hulls' yaw (and τ₂). Disc bound only.
+    #[serde(skip)]
+    pub hull_box: (f64, f64),
+}
+
+/// The box (half length, half beam) that holds a plan outline.
+pub fn box_of(outline: &[[f64; 2]]) -> (f64, f64) {
+    (
+        outline.iter().map(|p| p[0].abs()).fold(0.0, f64::max),
+        outline.iter().map(|p| p[1].abs()).fold(0.0, f64::max),
+    )
+}
+
+/// The corners of a box of half extents (hx, hy) at (pos, ψ), counter-clockwise.
+fn corners(pos: [f64; 2], psi: f64, hx: f64, hy: f64) -> [[f64; 2]; 4] {
+    let (sn, cs) = psi.sin_cos();
+    let at = |x: f64, y: f64| [pos[0] + cs * x - sn * y, pos[1] + sn * x + cs * y];
+    [at(hx, hy), at(-hx, hy), at(-hx, -hy), at(hx, -hy)]
+}
+
+/// The point of a box of half extents (hx, hy) at (pos, ψ) nearest p and its distance;
+/// None if p is inside.
+fn to_box(p: [f64; 2], pos: [f64; 2], psi: f64, hx: f64, hy: f64) -> Option<([f64; 2], f64)> {
+    let (sn, cs) = psi.sin_cos();
+    let (dx, dy) = (p[0] - pos[0], p[1] - pos[1]);
+    let (x, y) = (cs * dx + sn * dy, -sn * dx + cs * dy);
+    if x.abs() < hx && y.abs() < hy {
+        return None;
+    }
+    let (qx, qy) = (x.clamp(-hx, hx), y.clamp(-hy, hy));
+    let q = [pos[0] + cs * qx - sn * qy, pos[1] + sn * qx + cs * qy];
+    Some((q, (x - qx).hypot(y - qy)))
+}
+
+/// As [`capsule_rates`], for one corner of one hull's box (`which` 0–3: of i, 4–7: of j)
+/// against the other's box (half extents (hx, hy)): h (their distance less `margin`), ḣ
+/// (both points moving with their hulls, yaw included) and ḧ = free + k·(τ₁ᵢ, τ₂ᵢ, τ₁ⱼ,
+/// τ₂ⱼ) by finite differences of the predicted distance; None if the corner is inside.
+/// A row per corner, not one for the nearest pair of points: the nearest feature jumps
+/// when hulls turn, and a corner swinging in fast is seen before it is the nearest.
+fn box_rates(
+    si: &HullState,
+    sj: &HullState,
+    (hx, hy): (f64, f64),
+    margin: f64,
+    model: &HullModel,
+    which: usize,
+) -> Option<(f64, f64, f64, [f64; 4])> {
+    // (the point on i, the point on j, their distance)
+    let feature = |a: [f64; 2], ap: f64, b: [f64; 2], bp: f64| -> Option<([f64; 2], [f64; 2], f64)> {
+        if which < 4 {
+            let c = corners(a, ap, hx, hy)[which];
+            let (q, d) = to_box(c, b, bp, hx, hy)?;
+            Some((c, q, d))
+        } else {
+            let c = corners(b, bp, hx, hy)[which - 4];
+            let (q, d) = to_box(c, a, ap, hx, hy)?;
+            Some((q, c, d))
+        }
+    };
+    let (ci, cj, dist) = feature(si.pos, si.psi, sj.pos, sj.psi)?;
+    if !(dist > 1e-9) {
+        return None;
+    }
+    let nn = [(ci[0] - cj[0]) / dist, (ci[1] - cj[1]) / dist];
+    let point_vel =
+        |s: &HullState, c: [f64; 2]| [s.vel[0] - s.r * (c[1] - s.pos[1]), s.vel[1] + s.r * (c[0] - s.pos[0])];
+    let (vi, vj) = (point_vel(si, ci), point_vel(sj, cj));
+    let dd = nn[0] * (vi[0] - vj[0]) + nn[1] * (vi[1] - vj[1]);
+    let dt = PREDICT;
+    let gap = |ti: (f64, f64), tj: (f64, f64)| {
+        let (a, ap) = model.predict(si, ti.0, ti.1, dt);
+        let (b, bp) = model.predict(sj, tj.0, tj.1, dt);
+        match feature(a, ap, b, bp) {
+            Some((_, _, d)) => d,
+            None => 0.0,
+        }
+    };
+    let g0 = gap((0.0, 0.0), (0.0, 0.0));
+    let scale = 2.0 / (dt * dt);
+    let free = scale * (g0 - dist - dd * dt);
+    let (u1, u2) = (1.0, model.b);
+    let k = [
+        scale * (gap((u1, 0.0), (0.0, 0.0)) - g0) / u1,
+        scale * (gap((0.0, u2), (0.0, 0.0)) - g0) / u2,
+        scale * (gap((0.0, 0.0), (u1, 0.0)) - g0) / u1,
+        scale * (gap((0.0, 0.0), (0.0, u2)) - g0) / u2,
+    ];
+    Some((dist - margin, dd, free, k))
 }
 
 /// What bounds a hull in the thrust-level barrier (`safety_filter: Barrier(bound: ..)`).
@@ -180,6 +277,11 @@ fn capsule_rates(
     ];
     Some((dist - reach, dd, free, k))
 }
+
+/// The share of the braking its leverage gives that a box row assumes, and the least
+/// braking it assumes (m/s²).
+const BOX_BRAKE_SHARE: f64 = 0.5;
+const BOX_BRAKE_MIN: f64 = 0.2;
 
 /// The prediction horizon of [`capsule_rates`] (s): a few physics steps.
 const PREDICT: f64 = 0.02;
@@ -345,14 +447,24 @@ impl ThrustBarrier {
 
     /// The braking barrier's need of ḧ for a closing rate ḋ < 0 and h_b.
     fn need(&self, dd: f64, hb: f64) -> f64 {
-        let (g, a, lag) = (self.params.gain, self.thrust.brake, self.thrust.lag);
+        self.need_at(dd, hb, self.thrust.brake)
+    }
+
+    /// [`Self::need`] for a braking rate a.
+    fn need_at(&self, dd: f64, hb: f64, a: f64) -> f64 {
+        let (g, lag) = (self.params.gain, self.thrust.lag);
         (-dd - g * hb) / (lag - dd / a)
     }
 
     /// h_b of a clearance h closing at ḋ.
     fn braking(&self, h: f64, dd: f64) -> f64 {
+        self.braking_at(h, dd, self.thrust.brake)
+    }
+
+    /// [`Self::braking`] for a braking rate a.
+    fn braking_at(&self, h: f64, dd: f64, a: f64) -> f64 {
         if dd < 0.0 {
-            h + self.thrust.lag * dd - dd * dd / (2.0 * self.thrust.brake)
+            h + self.thrust.lag * dd - dd * dd / (2.0 * a)
         } else {
             h
         }
@@ -395,56 +507,85 @@ impl ThrustBarrier {
                         let free = geo + nn[0] * (ai0[0] - aj0[0]) + nn[1] * (ai0[1] - aj0[1]);
                         let ki = model.l3 * (nn[0] * csi + nn[1] * sni);
                         let kj = -model.l3 * (nn[0] * csj + nn[1] * snj);
-                        (dist - reach, dd, free, [ki, 0.0, kj, 0.0])
+                        let disc = (dist - reach, dd, free, [ki, 0.0, kj, 0.0], self.thrust.brake);
+                        let mut extra = Vec::new();
+                        if disc.0 < 0.0 {
+                            // the discs overlap: rows of the boxes' clearance (each
+                            // corner against the other box), braked at what the hulls'
+                            // leverage on its normal can give (a share of it)
+                            for f in 0..8 {
+                                if let Some((h, dd, free, k)) =
+                                    box_rates(si, sj, self.thrust.hull_box, p.margin, model, f)
+                                {
+                                    let astern = -2.0 * model.min_thrust;
+                                    let yaw = 0.5 * model.b * (model.max_thrust - model.min_thrust);
+                                    let mut give = 0.0;
+                                    if filtered[i] {
+                                        give += k[0].abs() * astern + k[1].abs() * yaw;
+                                    }
+                                    if filtered[j] {
+                                        give += k[2].abs() * astern + k[3].abs() * yaw;
+                                    }
+                                    let brake = (BOX_BRAKE_SHARE * give).clamp(BOX_BRAKE_MIN, self.thrust.brake);
+                                    extra.push((h, dd, free, k, brake));
+                                }
+                            }
+                        }
+                        (disc, extra)
                     }
                     Some((l, rc)) => {
                         if (si.pos[0] - sj.pos[0]).hypot(si.pos[1] - sj.pos[1]) > 2.0 * (l + rc) + p.margin + 5.0 {
                             continue;
                         }
                         match capsule_rates(si, sj, l, 2.0 * rc + p.margin, model) {
-                            Some(g) => g,
+                            Some((h, dd, free, k)) => ((h, dd, free, k, self.thrust.brake), Vec::new()),
                             None => continue,
                         }
                     }
                 };
-                let (h, dd, free, k) = geometry;
-                let hb = self.braking(h, dd);
-                if hb < self.step_min {
-                    self.step_min = hb;
-                    self.step_pair = (i + 1, j + 1);
+                let (first, extra) = geometry;
+                for (g, (h, dd, free, k, brake)) in std::iter::once(first).chain(extra).enumerate() {
+                    let hb = self.braking_at(h, dd, brake);
+                    // the smallest h_b reported is the bound's (disc or capsule), not the boxes'
+                    if g == 0 && hb < self.step_min {
+                        self.step_min = hb;
+                        self.step_pair = (i + 1, j + 1);
+                    }
+                    if dd >= 0.0 {
+                        continue;
+                    }
+                    // ḧ = free + k·(τ₁ᵢ, τ₂ᵢ, τ₁ⱼ, τ₂ⱼ) ≥ need
+                    let mut need = self.need_at(dd, hb, brake) - free;
+                    let most2 = model.b * (model.max_thrust - model.min_thrust);
+                    let mut room = 0.0;
+                    let a = if filtered[i] {
+                        room += k[0].abs() * most / model.l3 + k[1].abs() * most2;
+                        (i, k[0], k[1])
+                    } else {
+                        need -=
+                            k[0] * model.allocated_surge(taus[i].0, taus[i].1) + k[1] * model.allocated_yaw(taus[i].1);
+                        (NONE, 0.0, 0.0)
+                    };
+                    let b = if filtered[j] {
+                        room += k[2].abs() * most / model.l3 + k[3].abs() * most2;
+                        (j, k[2], k[3])
+                    } else {
+                        need -=
+                            k[2] * model.allocated_surge(taus[j].0, taus[j].1) + k[3] * model.allocated_yaw(taus[j].1);
+                        (NONE, 0.0, 0.0)
+                    };
+                    if need < -room - 1e-9 {
+                        continue; // no thrust within the limits can break it
+                    }
+                    let ci = k[0].abs() * most / model.l3 + k[1].abs() * most2 + 0.05 * most;
+                    let cj = k[2].abs() * most / model.l3 + k[3].abs() * most2 + 0.05 * most;
+                    let share_a = match (a.0, b.0) {
+                        (NONE, _) => 0.0,
+                        (_, NONE) => 1.0,
+                        _ => ci / (ci + cj),
+                    };
+                    self.rows.push(Row { a, b, need, share_a });
                 }
-                if dd >= 0.0 {
-                    continue;
-                }
-                // ḧ = free + k·(τ₁ᵢ, τ₂ᵢ, τ₁ⱼ, τ₂ⱼ) ≥ need
-                let mut need = self.need(dd, hb) - free;
-                let most2 = model.b * (model.max_thrust - model.min_thrust);
-                let mut room = 0.0;
-                let a = if filtered[i] {
-                    room += k[0].abs() * most / model.l3 + k[1].abs() * most2;
-                    (i, k[0], k[1])
-                } else {
-                    need -= k[0] * model.allocated_surge(taus[i].0, taus[i].1) + k[1] * model.allocated_yaw(taus[i].1);
-                    (NONE, 0.0, 0.0)
-                };
-                let b = if filtered[j] {
-                    room += k[2].abs() * most / model.l3 + k[3].abs() * most2;
-                    (j, k[2], k[3])
-                } else {
-                    need -= k[2] * model.allocated_surge(taus[j].0, taus[j].1) + k[3] * model.allocated_yaw(taus[j].1);
-                    (NONE, 0.0, 0.0)
-                };
-                if need < -room - 1e-9 {
-                    continue; // no thrust within the limits can break it
-                }
-                let ci = k[0].abs() * most / model.l3 + k[1].abs() * most2 + 0.05 * most;
-                let cj = k[2].abs() * most / model.l3 + k[3].abs() * most2 + 0.05 * most;
-                let share_a = match (a.0, b.0) {
-                    (NONE, _) => 0.0,
-                    (_, NONE) => 1.0,
-                    _ => ci / (ci + cj),
-                };
-                self.rows.push(Row { a, b, need, share_a });
             }
             if !filtered[i] {
                 continue;

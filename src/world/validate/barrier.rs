@@ -5,7 +5,7 @@
 
 use super::Validator;
 use crate::error::{num, Bound, Result};
-use crate::safety::{capsule_of, BarrierLevel, BarrierMode, BarrierParams, HullBound, ThrustParams};
+use crate::safety::{box_of, capsule_of, BarrierLevel, BarrierMode, BarrierParams, HullBound, ThrustParams};
 use crate::world::{BarrierSpec, Disturbance, Plant, Safety, SafetyFilterSpec, WorldFile};
 
 const GAIN: Bound = Bound::closed(
@@ -102,6 +102,7 @@ impl Validator<'_> {
                         HullBound::Capsule => Some(capsule_of(&safety.outline)),
                     },
                     bound: spec.bound.unwrap_or_default(),
+                    hull_box: box_of(&safety.outline),
                 })
             }
             (true, _) => return Err(self.err(field("level"), "level: Thrust is for pool vessels")),
