@@ -449,13 +449,13 @@ fn the_filter_figure_comes_from_barrier_csv() {
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     }
     let svg = std::fs::read_to_string(with.join("barrier.svg")).unwrap();
-    // one point per guidance tick on each of the three lines: 20 s at 10 Hz
+    // one point per physics step on each line (the pool's thrust level): 20 s at 200 Hz
     let rows = std::fs::read_to_string(with.join("barrier.csv"))
         .unwrap()
         .lines()
         .count()
         - 1;
-    assert_eq!(rows, 200);
+    assert_eq!(rows, 4000);
     assert!(
         svg.contains("smallest barrier value") && svg.contains("<polyline"),
         "{svg:.300}"

@@ -37,8 +37,10 @@ fn lemniscate_without_contacts_and_with_its_platoon() {
 #[test]
 fn thrust_settings_refused_elsewhere() {
     for (file, filter, field) in [
-        ("worlds/pool-lemniscate.ron", "Barrier(brake: 2.0)", "brake"),
-        ("worlds/pool-lemniscate.ron", "Barrier(bound: Capsule)", "bound"),
+        ("worlds/pool-lemniscate.ron", "Barrier(level: Velocity, brake: 2.0)", "brake"),
+        ("worlds/pool-lemniscate.ron", "Barrier(level: Velocity, bound: Capsule)", "bound"),
+        ("worlds/pool-lemniscate.ron", "Barrier(look_ahead: 0.1)", "look_ahead"),
+        ("worlds/tank-breakdown.ron", "Barrier(brake: 2.0)", "brake"),
         (
             "worlds/pool-lemniscate.ron",
             "Barrier(level: Thrust, look_ahead: 0.1)",
@@ -54,18 +56,25 @@ fn thrust_settings_refused_elsewhere() {
 }
 
 #[test]
-fn velocity_level_is_the_default() {
+fn thrust_level_is_the_pool_default_and_velocity_elsewhere() {
     let a = world("worlds/pool-circle.ron", "Barrier()").unwrap();
-    let b = world("worlds/pool-circle.ron", "Barrier(level: Velocity)").unwrap();
-    assert!(a.thrust_barrier.is_none() && b.thrust_barrier.is_none());
-    assert_eq!(a.barrier, b.barrier);
+    let b = world("worlds/pool-circle.ron", "Barrier(level: Thrust)").unwrap();
+    let c = world("worlds/pool-circle.ron", "Barrier(level: Velocity)").unwrap();
+    assert!(a.thrust_barrier.is_some() && c.thrust_barrier.is_none());
+    assert_eq!((&a.barrier, a.thrust_barrier), (&b.barrier, b.thrust_barrier));
+    for file in ["worlds/tank-breakdown.ron", "worlds/contact-self-intersection.ron"] {
+        let d = world(file, "Barrier()").unwrap();
+        let v = world(file, "Barrier(level: Velocity)").unwrap();
+        assert!(d.thrust_barrier.is_none() && d.barrier.is_some(), "{file}");
+        assert_eq!(d.barrier, v.barrier, "{file}");
+    }
 }
 
 #[test]
 fn basin_100_without_hull_contacts() {
     // two vessels start 0.253 m apart, inside each other's centre discs, and turn in
     // place: the corners' rows of overlapping discs keep their hulls apart (issue 19)
-    let w = world("worlds/basin-100.ron", "Barrier(level: Thrust)").unwrap();
+    let w = world("worlds/basin-100.ron", "Barrier()").unwrap();
     let r = run(&w, &mut |_| {}).unwrap();
     let s = r.safety.as_ref().unwrap();
     assert_eq!(s.hull_contacts, 0, "{:?}", s.contacts);

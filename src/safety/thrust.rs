@@ -1,5 +1,5 @@
 //! The barrier filter on a pool vessel's own dynamics (`safety_filter: Barrier(level:
-//! Thrust)`; docs/model.md, "Barrier safety filter"; an experiment of issue 19).
+//! Thrust)`, the default for pool vessels; docs/model.md, "Barrier safety filter").
 //!
 //! The velocity-level filter ([`super::BarrierFilter`]) bounds each hull by a disc about
 //! a look-ahead point and acts on the commanded velocity at the guidance tick. This one

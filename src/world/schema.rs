@@ -113,14 +113,14 @@ pub struct BarrierSpec {
     /// Deadlock: for at least this long (s). Default 2; 0 < T ≤ 10⁶.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub deadlock_time_s: Option<f64>,
-    /// Where the filter acts: `Velocity` (the commanded velocity at each guidance tick,
-    /// the default) or `Thrust` (pool vessels only: each vessel's wrench at each physics
-    /// step, on the disc about the hull's centre; `crate::safety::ThrustBarrier`; an
-    /// experiment of issue 19).
+    /// Where the filter acts: `Velocity` (the commanded velocity at each guidance tick;
+    /// the default for single integrators and tank vehicles) or `Thrust` (pool vessels
+    /// only, and their default: each vessel's wrench at each physics step, on the disc
+    /// about the hull's centre; `crate::safety::ThrustBarrier`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub level: Option<crate::safety::BarrierLevel>,
     /// a (m/s²), `level: Thrust` only: the braking of a pair's closing speed assumed by
-    /// the barrier. Default 1; 10⁻² ≤ a ≤ 10².
+    /// the barrier. Default 2; 10⁻² ≤ a ≤ 10².
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub brake: Option<f64>,
     /// What bounds a hull for pairs, `level: Thrust` only: `Disc` (about its centre, the

@@ -72,7 +72,12 @@ impl Validator<'_> {
         let Some(SafetyFilterSpec::Barrier(spec)) = &file.safety_filter else {
             return Ok((None, None));
         };
-        let thrust_level = spec.level == Some(BarrierLevel::Thrust);
+        // pool vessels default to the thrust level: on every shipped pool world it keeps
+        // hulls apart with the platoon formed, which the velocity level does not
+        let thrust_level = match spec.level {
+            Some(level) => level == BarrierLevel::Thrust,
+            None => matches!(plant, Plant::Pool(_)),
+        };
         let Some(safety) = safety else {
             return Err(self.err(
                 "safety_filter",
@@ -91,7 +96,7 @@ impl Validator<'_> {
                 if spec.look_ahead.is_some() {
                     return Err(self.err(
                         field("look_ahead"),
-                        "level: Thrust bounds each hull by the disc about its centre: no look-ahead",
+                        "level: Thrust (the pool's default) bounds each hull by the disc about its centre, with no look-ahead point; give level: Velocity to filter a look-ahead point",
                     ));
                 }
                 Some(ThrustParams {
