@@ -37,8 +37,16 @@ fn lemniscate_without_contacts_and_with_its_platoon() {
 #[test]
 fn thrust_settings_refused_elsewhere() {
     for (file, filter, field) in [
-        ("worlds/pool-lemniscate.ron", "Barrier(level: Velocity, brake: 2.0)", "brake"),
-        ("worlds/pool-lemniscate.ron", "Barrier(level: Velocity, bound: Capsule)", "bound"),
+        (
+            "worlds/pool-lemniscate.ron",
+            "Barrier(level: Velocity, brake: 2.0)",
+            "brake",
+        ),
+        (
+            "worlds/pool-lemniscate.ron",
+            "Barrier(level: Velocity, bound: Capsule)",
+            "bound",
+        ),
         ("worlds/pool-lemniscate.ron", "Barrier(look_ahead: 0.1)", "look_ahead"),
         ("worlds/tank-breakdown.ron", "Barrier(brake: 2.0)", "brake"),
         (

@@ -560,16 +560,49 @@ fn write_thrust_barrier(
             None => format!("centre disc radius {:.4} m", p.radius),
         }
     )?;
+    let units = ActivityUnits {
+        ticks: "physics steps",
+        robot_ticks: "vessel-steps",
+        change: "motor thrust change",
+        unit: "N",
+        barrier: "barrier value h_b",
+        none: "none",
+    };
+    write_activity(o, b, &units, pct)
+}
+
+/// Names and units of the barrier report's two activity lines: the velocity level's
+/// corrections are speeds per guidance tick, the thrust level's thrusts per step.
+struct ActivityUnits {
+    ticks: &'static str,
+    robot_ticks: &'static str,
+    change: &'static str,
+    unit: &'static str,
+    barrier: &'static str,
+    none: &'static str,
+}
+
+/// How often the barrier filter acted and by how much, and its programs' health.
+fn write_activity(
+    o: &mut String,
+    b: &crate::safety::BarrierReport,
+    u: &ActivityUnits,
+    pct: impl Fn(u64, u64) -> f64,
+) -> std::fmt::Result {
     writeln!(
         o,
-        "  active in {:.1} % of {} physics steps ({:.1} % of vessel-steps); motor thrust change mean {:.4} N ({:.4} when active), max {:.4} N at t = {:.3} s",
+        "  active in {:.1} % of {} {} ({:.1} % of {}); {} mean {:.4} {unit} ({:.4} when active), max {:.4} {unit} at t = {:.3} s",
         pct(b.active_ticks, b.ticks),
         b.ticks,
+        u.ticks,
         pct(b.active_robot_ticks, b.robot_ticks),
+        u.robot_ticks,
+        u.change,
         b.mean_correction,
         b.mean_active_correction,
         b.max_correction,
-        b.max_correction_t
+        b.max_correction_t,
+        unit = u.unit
     )?;
     let h = if b.min_barrier.is_finite() {
         let who = match b.min_barrier_pair {
@@ -578,12 +611,12 @@ fn write_thrust_barrier(
         };
         format!("{:.4} m ({who} at t = {:.3} s)", b.min_barrier, b.min_barrier_t)
     } else {
-        "none".to_string()
+        u.none.to_string()
     };
     writeln!(
         o,
-        "  infeasible programs {} (largest slack {:.4} N), solver failures {}; smallest barrier value h_b {h}",
-        b.infeasible, b.max_slack, b.solver_failures
+        "  infeasible programs {} (largest slack {:.4} {}), solver failures {}; smallest {} {h}",
+        b.infeasible, b.max_slack, u.unit, b.solver_failures, u.barrier
     )
 }
 
@@ -608,31 +641,15 @@ fn write_barrier(o: &mut String, b: &crate::safety::BarrierReport) -> std::fmt::
         p.lag,
         p.max_speed.map_or(String::new(), |v| format!(", speed ≤ {v} m/s"))
     )?;
-    writeln!(
-        o,
-        "  active in {:.1} % of {} ticks ({:.1} % of robot-ticks); ‖u − u_nom‖ mean {:.4} m/s ({:.4} when active), max {:.4} m/s at t = {:.3} s",
-        pct(b.active_ticks, b.ticks),
-        b.ticks,
-        pct(b.active_robot_ticks, b.robot_ticks),
-        b.mean_correction,
-        b.mean_active_correction,
-        b.max_correction,
-        b.max_correction_t
-    )?;
-    let h = if b.min_barrier.is_finite() {
-        let who = match b.min_barrier_pair {
-            (i, 0) => format!("robot {i} and a wall"),
-            (i, j) => format!("robots {i} and {j}"),
-        };
-        format!("{:.4} m ({who} at t = {:.3} s)", b.min_barrier, b.min_barrier_t)
-    } else {
-        "none within reach".to_string()
+    let units = ActivityUnits {
+        ticks: "ticks",
+        robot_ticks: "robot-ticks",
+        change: "‖u − u_nom‖",
+        unit: "m/s",
+        barrier: "barrier value",
+        none: "none within reach",
     };
-    writeln!(
-        o,
-        "  infeasible programs {} (largest slack {:.4} m/s), solver failures {}; smallest barrier value {h}",
-        b.infeasible, b.max_slack, b.solver_failures
-    )?;
+    write_activity(o, b, &units, pct)?;
     if b.deadlocks.is_empty() {
         writeln!(
             o,
