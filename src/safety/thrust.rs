@@ -137,35 +137,7 @@ fn box_rates(
             Some((q, c, d))
         }
     };
-    let (ci, cj, dist) = feature(si.pos, si.psi, sj.pos, sj.psi)?;
-    if !(dist > 1e-9) {
-        return None;
-    }
-    let nn = [(ci[0] - cj[0]) / dist, (ci[1] - cj[1]) / dist];
-    let point_vel =
-        |s: &HullState, c: [f64; 2]| [s.vel[0] - s.r * (c[1] - s.pos[1]), s.vel[1] + s.r * (c[0] - s.pos[0])];
-    let (vi, vj) = (point_vel(si, ci), point_vel(sj, cj));
-    let dd = nn[0] * (vi[0] - vj[0]) + nn[1] * (vi[1] - vj[1]);
-    let dt = PREDICT;
-    let gap = |ti: (f64, f64), tj: (f64, f64)| {
-        let (a, ap) = model.predict(si, ti.0, ti.1, dt);
-        let (b, bp) = model.predict(sj, tj.0, tj.1, dt);
-        match feature(a, ap, b, bp) {
-            Some((_, _, d)) => d,
-            None => 0.0,
-        }
-    };
-    let g0 = gap((0.0, 0.0), (0.0, 0.0));
-    let scale = 2.0 / (dt * dt);
-    let free = scale * (g0 - dist - dd * dt);
-    let (u1, u2) = (1.0, model.b);
-    let k = [
-        scale * (gap((u1, 0.0), (0.0, 0.0)) - g0) / u1,
-        scale * (gap((0.0, u2), (0.0, 0.0)) - g0) / u2,
-        scale * (gap((0.0, 0.0), (u1, 0.0)) - g0) / u1,
-        scale * (gap((0.0, 0.0), (0.0, u2)) - g0) / u2,
-    ];
-    Some((dist - margin, dd, free, k))
+    predicted_rates(si, sj, margin, model, feature)
 }
 
 /// What bounds a hull in the thrust-level barrier (`safety_filter: Barrier(bound: ..)`).
@@ -246,9 +218,26 @@ fn capsule_rates(
     reach: f64,
     model: &HullModel,
 ) -> Option<(f64, f64, f64, [f64; 4])> {
-    let (pi, qi) = axis(si.pos, si.psi, l);
-    let (pj, qj) = axis(sj.pos, sj.psi, l);
-    let (ci, cj, dist) = segments(pi, qi, pj, qj);
+    let feature = |a: [f64; 2], ap: f64, b: [f64; 2], bp: f64| {
+        let (p1, q1) = axis(a, ap, l);
+        let (p2, q2) = axis(b, bp, l);
+        Some(segments(p1, q1, p2, q2))
+    };
+    predicted_rates(si, sj, reach, model, feature)
+}
+
+/// h (the distance of the two points `feature` gives, on hull i and on hull j, less
+/// `less`), ḣ (both points moving with their hulls) and ḧ = free + k·(τ₁ᵢ, τ₂ᵢ, τ₁ⱼ,
+/// τ₂ⱼ) by finite differences of that distance for the poses predicted [`PREDICT`]
+/// ahead; None when the points coincide or `feature` has none.
+fn predicted_rates(
+    si: &HullState,
+    sj: &HullState,
+    less: f64,
+    model: &HullModel,
+    feature: impl Fn([f64; 2], f64, [f64; 2], f64) -> Option<([f64; 2], [f64; 2], f64)>,
+) -> Option<(f64, f64, f64, [f64; 4])> {
+    let (ci, cj, dist) = feature(si.pos, si.psi, sj.pos, sj.psi)?;
     if !(dist > 1e-9) {
         return None;
     }
@@ -261,9 +250,7 @@ fn capsule_rates(
     let gap = |ti: (f64, f64), tj: (f64, f64)| {
         let (a, ap) = model.predict(si, ti.0, ti.1, dt);
         let (b, bp) = model.predict(sj, tj.0, tj.1, dt);
-        let (p1, q1) = axis(a, ap, l);
-        let (p2, q2) = axis(b, bp, l);
-        segments(p1, q1, p2, q2).2
+        feature(a, ap, b, bp).map_or(0.0, |(_, _, d)| d)
     };
     let g0 = gap((0.0, 0.0), (0.0, 0.0));
     let scale = 2.0 / (dt * dt);
@@ -275,7 +262,7 @@ fn capsule_rates(
         scale * (gap((0.0, 0.0), (u1, 0.0)) - g0) / u1,
         scale * (gap((0.0, 0.0), (0.0, u2)) - g0) / u2,
     ];
-    Some((dist - reach, dd, free, k))
+    Some((dist - less, dd, free, k))
 }
 
 /// The share of the braking its leverage gives that a box row assumes, and the least
