@@ -384,6 +384,8 @@ pub struct ThrustBarrier {
     solver: QpSolver,
     cons: Constraints,
     rows: Vec<Row>,
+    /// (sin ψ, cos ψ) of each vessel, once per step rather than once per pair.
+    trig: Vec<(f64, f64)>,
     /// Per vessel: its cluster (union-find parent) and its index among the unknowns.
     parent: Vec<usize>,
     slot: Vec<usize>,
@@ -415,6 +417,7 @@ impl ThrustBarrier {
             solver: QpSolver::default(),
             cons: Constraints::default(),
             rows: Vec::new(),
+            trig: Vec::new(),
             parent: Vec::new(),
             slot: Vec::new(),
             members: Vec::new(),
@@ -467,23 +470,31 @@ impl ThrustBarrier {
         // the most any row's left side can give: both motors at their largest |thrust|
         let most = 2.0 * model.max_thrust.max(-model.min_thrust) * model.l3;
         self.rows.clear();
+        self.trig.clear();
+        self.trig.extend(states.iter().map(|s| s.psi.sin_cos()));
+        // pairs farther apart than this are skipped; the squared test, with room for
+        // its rounding, skips only pairs that the exact one below would skip too
+        let far = reach + 5.0;
+        let far2 = far * far * (1.0 + 1e-9);
         for i in 0..n {
             let si = &states[i];
-            let (sn, cs) = si.psi.sin_cos();
+            let (sni, csi) = self.trig[i];
             let ai0 = model.drift(si);
             for j in i + 1..n {
                 if !(filtered[i] || filtered[j]) {
                     continue;
                 }
                 let sj = &states[j];
-                let (sni, csi) = (sn, cs);
-                let (snj, csj) = sj.psi.sin_cos();
                 // (h, ḣ, ḧ without thrust, ∂ḧ/∂(τ₁ᵢ, τ₂ᵢ, τ₁ⱼ, τ₂ⱼ))
                 let geometry = match self.thrust.capsule {
                     None => {
                         let d = [si.pos[0] - sj.pos[0], si.pos[1] - sj.pos[1]];
+                        if d[0] * d[0] + d[1] * d[1] > far2 {
+                            continue;
+                        }
+                        let (snj, csj) = self.trig[j];
                         let dist = d[0].hypot(d[1]);
-                        if !(dist > 1e-9) || dist > reach + 5.0 {
+                        if !(dist > 1e-9) || dist > far {
                             continue;
                         }
                         let nn = [d[0] / dist, d[1] / dist];
@@ -591,7 +602,7 @@ impl ThrustBarrier {
                     if dd >= 0.0 {
                         continue;
                     }
-                    let k = model.l3 * (nw[0] * cs + nw[1] * sn);
+                    let k = model.l3 * (nw[0] * csi + nw[1] * sni);
                     let need = self.need(dd, hb) - (nw[0] * ai0[0] + nw[1] * ai0[1]);
                     if need < -k.abs() * most - 1e-9 {
                         continue;
