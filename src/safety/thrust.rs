@@ -386,6 +386,9 @@ pub struct ThrustBarrier {
     rows: Vec<Row>,
     /// (sin ψ, cos ψ) of each vessel, once per step rather than once per pair.
     trig: Vec<(f64, f64)>,
+    /// Vessels sorted by x, and the candidate pairs (i < j, sorted) near enough in x.
+    order: Vec<usize>,
+    pairs: Vec<(usize, usize)>,
     /// Per vessel: its cluster (union-find parent) and its index among the unknowns.
     parent: Vec<usize>,
     slot: Vec<usize>,
@@ -418,6 +421,8 @@ impl ThrustBarrier {
             cons: Constraints::default(),
             rows: Vec::new(),
             trig: Vec::new(),
+            order: Vec::new(),
+            pairs: Vec::new(),
             parent: Vec::new(),
             slot: Vec::new(),
             members: Vec::new(),
@@ -476,11 +481,35 @@ impl ThrustBarrier {
         // its rounding, skips only pairs that the exact one below would skip too
         let far = reach + 5.0;
         let far2 = far * far * (1.0 + 1e-9);
+        // candidate pairs by a sweep along x (O(N log N + pairs) in place of all N²
+        // pairs), a superset of what the exact tests below keep for either bound, taken
+        // in the order of the loop over all pairs (i, then j > i) so rows stay in order
+        let cull = match self.thrust.capsule {
+            None => far,
+            Some((l, rc)) => far.max(2.0 * (l + rc) + p.margin + 5.0),
+        } * (1.0 + 1e-9);
+        self.order.clear();
+        self.order.extend(0..n);
+        self.order
+            .sort_unstable_by(|&a, &b| states[a].pos[0].total_cmp(&states[b].pos[0]));
+        self.pairs.clear();
+        for (k, &a) in self.order.iter().enumerate() {
+            for &b in &self.order[k + 1..] {
+                if !(states[b].pos[0] - states[a].pos[0] <= cull) {
+                    break;
+                }
+                self.pairs.push((a.min(b), a.max(b)));
+            }
+        }
+        self.pairs.sort_unstable();
+        let mut next = 0;
         for i in 0..n {
             let si = &states[i];
             let (sni, csi) = self.trig[i];
             let ai0 = model.drift(si);
-            for j in i + 1..n {
+            while next < self.pairs.len() && self.pairs[next].0 == i {
+                let j = self.pairs[next].1;
+                next += 1;
                 if !(filtered[i] || filtered[j]) {
                     continue;
                 }
