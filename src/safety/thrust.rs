@@ -384,8 +384,10 @@ pub struct ThrustBarrier {
     solver: QpSolver,
     cons: Constraints,
     rows: Vec<Row>,
-    /// (sin ψ, cos ψ) of each vessel, once per step rather than once per pair.
+    /// (sin ψ, cos ψ) and the drift (acceleration without thrust) of each vessel, once
+    /// per step rather than once per pair.
     trig: Vec<(f64, f64)>,
+    drifts: Vec<[f64; 2]>,
     /// Vessels sorted by x, and the candidate pairs (i < j, sorted) near enough in x.
     order: Vec<usize>,
     pairs: Vec<(usize, usize)>,
@@ -421,6 +423,7 @@ impl ThrustBarrier {
             cons: Constraints::default(),
             rows: Vec::new(),
             trig: Vec::new(),
+            drifts: Vec::new(),
             order: Vec::new(),
             pairs: Vec::new(),
             parent: Vec::new(),
@@ -477,6 +480,8 @@ impl ThrustBarrier {
         self.rows.clear();
         self.trig.clear();
         self.trig.extend(states.iter().map(|s| s.psi.sin_cos()));
+        self.drifts.clear();
+        self.drifts.extend(states.iter().map(|s| model.drift(s)));
         // pairs farther apart than this are skipped; the squared test, with room for
         // its rounding, skips only pairs that the exact one below would skip too
         let far = reach + 5.0;
@@ -506,7 +511,7 @@ impl ThrustBarrier {
         for i in 0..n {
             let si = &states[i];
             let (sni, csi) = self.trig[i];
-            let ai0 = model.drift(si);
+            let ai0 = self.drifts[i];
             while next < self.pairs.len() && self.pairs[next].0 == i {
                 let j = self.pairs[next].1;
                 next += 1;
@@ -529,7 +534,7 @@ impl ThrustBarrier {
                         let nn = [d[0] / dist, d[1] / dist];
                         let dv = [si.vel[0] - sj.vel[0], si.vel[1] - sj.vel[1]];
                         let dd = nn[0] * dv[0] + nn[1] * dv[1];
-                        let aj0 = model.drift(sj);
+                        let aj0 = self.drifts[j];
                         let geo = (dv[0] * dv[0] + dv[1] * dv[1] - dd * dd) / dist;
                         let free = geo + nn[0] * (ai0[0] - aj0[0]) + nn[1] * (ai0[1] - aj0[1]);
                         let ki = model.l3 * (nn[0] * csi + nn[1] * sni);
