@@ -540,7 +540,9 @@ impl ThrustBarrier {
                         let ki = model.l3 * (nn[0] * csi + nn[1] * sni);
                         let kj = -model.l3 * (nn[0] * csj + nn[1] * snj);
                         let disc = (dist - reach, dd, free, [ki, 0.0, kj, 0.0], self.thrust.brake);
-                        let mut extra = Vec::new();
+                        // the disc's row, then at most one per corner: no allocation per pair
+                        let mut rows = [disc; 9];
+                        let mut count = 1;
                         if disc.0 < 0.0 {
                             // the discs overlap: rows of the boxes' clearance (each
                             // corner against the other box), braked at what the hulls'
@@ -559,24 +561,25 @@ impl ThrustBarrier {
                                         give += k[2].abs() * astern + k[3].abs() * yaw;
                                     }
                                     let brake = (BOX_BRAKE_SHARE * give).clamp(BOX_BRAKE_MIN, self.thrust.brake);
-                                    extra.push((h, dd, free, k, brake));
+                                    rows[count] = (h, dd, free, k, brake);
+                                    count += 1;
                                 }
                             }
                         }
-                        (disc, extra)
+                        (rows, count)
                     }
                     Some((l, rc)) => {
                         if (si.pos[0] - sj.pos[0]).hypot(si.pos[1] - sj.pos[1]) > 2.0 * (l + rc) + p.margin + 5.0 {
                             continue;
                         }
                         match capsule_rates(si, sj, l, 2.0 * rc + p.margin, model) {
-                            Some((h, dd, free, k)) => ((h, dd, free, k, self.thrust.brake), Vec::new()),
+                            Some((h, dd, free, k)) => ([(h, dd, free, k, self.thrust.brake); 9], 1),
                             None => continue,
                         }
                     }
                 };
-                let (first, extra) = geometry;
-                for (g, (h, dd, free, k, brake)) in std::iter::once(first).chain(extra).enumerate() {
+                let (rows, count) = geometry;
+                for (g, &(h, dd, free, k, brake)) in rows[..count].iter().enumerate() {
                     let hb = self.braking_at(h, dd, brake);
                     // the smallest h_b reported is the bound's (disc or capsule), not the boxes'
                     if g == 0 && hb < self.step_min {
